@@ -33,7 +33,18 @@ struct View {
 // The whole model (left wall to the start position of the backstop, base to above the
 // highest element), or with wedge_only a zoom on the wedge next to the backstop. Leaves
 // room at the top for the title and at the bottom for the scale and colour bars.
-View fit_view(const Frame& f, int width_px, int height_px, bool wedge_only);
+View fit_view(const Frame& f, int width_px, int height_px, bool wedge_only, float ui_scale = 1);
+
+// The world rectangle a view must show [m]; for a sequence (a movie, stacked panels)
+// take the union of the frames' boxes and fit once, so that the picture does not jump.
+struct WorldBox {
+  double x0 = 0, x1 = 1, y0 = 0, y1 = 1;  // [m]
+  void unite(const WorldBox& b);
+};
+WorldBox frame_box(const Frame& f, bool wedge_only);
+// Fits box into a viewport, keeping room for the title (top) and the bars (bottom); the
+// box sits on the bottom of the free area so the base lines up across panels.
+View view_for_box(const WorldBox& b, int width_px, int height_px, float ui_scale = 1);
 
 // How a frame is drawn. Plain value; any thread.
 struct DrawOptions {
@@ -55,7 +66,20 @@ struct DrawOptions {
 struct Rgb {
   float r, g, b;
 };
-Rgb element_colour(const Frame& f, std::size_t i, const DrawOptions& o);
+// The normalisation of a frame's field in mode o: the value drawn darkest/brightest.
+struct ColourScale {
+  bool has_field = false;  // false: the field is empty in this frame (drawn mid grey)
+  double max = 1;          // saturation of shift/uplift, velocity or force maximum
+  int nlayers = 1;         // layers in the pack (height mode)
+};
+ColourScale colour_scale(const Frame& f, const DrawOptions& o);
+Rgb element_colour(const Frame& f, std::size_t i, const DrawOptions& o, const ColourScale& s);
+Rgb element_colour(const Frame& f, std::size_t i, const DrawOptions& o);  // computes the scale
+// Colour of t in 0..1 on a map (greys: t = 0 light, 1 black).
+Rgb colormap_at(Colormap c, double t);
+// Colour of initial-height band b of `bands` (bands = 2: Fig. 15's dark grey and black).
+Rgb height_band_colour(Colormap c, int band, int bands);
+constexpr float kNegativeShiftGrey = 0.92f;  // shift < 0 in greys: "light grey" (Fig. 5)
 
 // The renderer. Owns GL objects (buffers, shaders, the font atlas) of the context that
 // was current when it was made; use it only on the thread where that context is current,
@@ -71,6 +95,11 @@ class Renderer {
 
   // Draws f into the currently bound framebuffer (viewport 0,0,width,height); clears it.
   void draw(const Frame& f, const View& v, const DrawOptions& o, int width_px, int height_px);
+  // Draws f into the panel (x_px, y_px, w_px, h_px) (top-left origin) of a framebuffer of
+  // fb_w x fb_h, leaving the rest alone; v is a view of a w_px x h_px viewport.
+  void draw_panel(const Frame& f, const View& v, const DrawOptions& o, int x_px, int y_px, int w_px,
+                  int h_px, int fb_w, int fb_h, bool clear_panel = true);
+  void clear(int width_px, int height_px, float r = 1, float g = 1, float b = 1);
 
   // The element under pixel (px, py), top-left origin, or -1. CPU only, no GL.
   int pick(const Frame& f, const View& v, double px, double py, int width_px, int height_px) const;
