@@ -23,6 +23,7 @@ add_library(decm_render STATIC
   text.cpp
   offscreen.cpp
   headless.cpp
+  movie.cpp
   ${DECM_GLAD_DIR}/src/gl.c
 )
 target_include_directories(decm_render PUBLIC ${CMAKE_SOURCE_DIR} ${DECM_GLAD_DIR}/include)

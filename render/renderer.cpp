@@ -445,6 +445,14 @@ void Renderer::draw_panel(const Frame& f, const View& v, const DrawOptions& o, i
     walls.push_back({WallDraw::Left, 0, 0, 0, float(f.height0_m)});
     if (f.backstop_x_m > 0) walls.push_back({WallDraw::Backstop, float(f.backstop_x_m), 0, float(f.backstop_x_m), float(top)});
   }
+  // the backstop is drawn at least as tall as the wedge against it
+  double top_m = 0;
+  for (std::size_t i = 0; i < n; ++i) top_m = std::max(top_m, double(f.y[i] + f.r[i]));
+  for (auto& w : walls)
+    if (w.kind == WallDraw::Backstop) {
+      if (w.y1 >= w.y0) w.y1 = std::max(w.y1, float(top_m));
+      else w.y0 = std::max(w.y0, float(top_m));
+    }
   double backstop_top = 0, backstop_x = f.backstop_x_m;
   for (const auto& w : walls) {
     float width = 2.0f * ui;

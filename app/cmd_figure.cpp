@@ -1,0 +1,350 @@
+// `decm figure NAME ...`: the paper's figures regenerated from runs, headless.
+//   fig4 (also fig12, fig13): final stages of several runs stacked, labelled by μb
+//   stages (fig5 6 7 9 10 14 15 17 18): stages of one run stacked, labelled by convergence
+//   fig8: maximum height against convergence; fig11: ANS against μb (PNG + CSV)
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <sstream>
+
+#include "app/cli.h"
+#include "app/commands.h"
+#include "app/figure_runs.h"
+#include "app/plot.h"
+#include "render/headless.h"
+
+namespace decm::app {
+
+namespace {
+
+std::string fmt_g(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
+std::string mu_label(const RunInfo& i, bool with_e) {
+  std::string s;
+  if (with_e && !std::isnan(i.mu_e)) s += "\u03bc_{e} = " + fmt_g(i.mu_e) + "  ";
+  s += std::isnan(i.mu_b) ? i.title : "\u03bc_{b} = " + fmt_g(i.mu_b);
+  return s;
+}
+
+std::string replace_ext(const std::string& p, const std::string& ext) {
+  return std::filesystem::path(p).replace_extension(ext).string();
+}
+
+void make_parent(const std::string& p) {
+  const auto parent = std::filesystem::path(p).parent_path();
+  if (!parent.empty()) std::filesystem::create_directories(parent);
+}
+
+// Splits "DIR... --opts" into run dirs and option argv for Args.
+std::vector<char*> split_dirs(int argc, char** argv, std::vector<std::string>& dirs, const std::vector<std::string>& flags) {
+  std::vector<char*> rest;
+  for (int k = 0; k < argc; ++k) {
+    const std::string s = argv[k];
+    if (s.rfind("--", 0) == 0) {
+      rest.push_back(argv[k]);
+      const bool is_flag = std::find(flags.begin(), flags.end(), s) != flags.end() || s.find('=') != std::string::npos;
+      if (!is_flag && k + 1 < argc) rest.push_back(argv[++k]);
+    } else {
+      dirs.push_back(s);
+    }
+  }
+  return rest;
+}
+
+// A stack of model panels sharing one scale, a label left of each, one heading on top and
+// the scale and colour bars under the last.
+struct Panel {
+  Frame frame;
+  std::string label;
+};
+
+void write_stack(const std::vector<Panel>& panels, const std::string& heading, const render::DrawOptions& base,
+                 bool wedge, int width, const std::string& out) {
+  const float ui = std::max(1.0f, float(width) / 1600.0f);
+  render::WorldBox box = render::frame_box(panels.front().frame, wedge);
+  for (const auto& p : panels) box.unite(render::frame_box(p.frame, wedge));
+  const double label_w = 150 * ui, pad = 14 * ui, head = 44 * ui, gap = 10 * ui, bottom = 70 * ui;
+  const double mpp = (box.x1 - box.x0) / (width - label_w - 2 * pad);
+  const int panel_h = std::max(8, int(std::ceil((box.y1 - box.y0) / mpp + 2 * gap)));
+  int height = int(head + panels.size() * panel_h + bottom);
+  height += height % 2;
+  render::FrameWriter fw(width, height);
+  auto& r = fw.renderer();
+  r.clear(width, height);
+  const int px = int(label_w + pad), pw = int(width - label_w - 2 * pad);
+  for (std::size_t k = 0; k < panels.size(); ++k) {
+    const bool last = k + 1 == panels.size();
+    render::DrawOptions o = base;
+    o.ui_scale = ui;
+    o.title = false;
+    o.scale_bar = o.colour_bar = last && base.colour_bar;
+    const int py = int(head + k * panel_h);
+    const int ph = panel_h + (last ? int(bottom) : 0);
+    render::View v;
+    v.m_per_px = mpp;
+    v.cx_m = 0.5 * (box.x0 + box.x1);
+    // the box sits gap px above the panel's model area bottom
+    v.cy_m = box.y0 + (panel_h - gap - 0.5 * ph) * mpp;
+    r.draw_panel(panels[k].frame, v, o, px, py, pw, ph, width, height, false);
+    r.begin_overlay(width, height);
+    r.text(pad, py + 0.5 * panel_h + 6 * ui, panels[k].label, 16 * ui, 0.05f, 0.05f, 0.05f);
+    r.end_overlay();
+  }
+  r.begin_overlay(width, height);
+  r.text(pad, 28 * ui, heading, 18 * ui, 0.05f, 0.05f, 0.05f);
+  r.end_overlay();
+  make_parent(out);
+  if (!render::write_png(out, width, height, fw.context().read_rgba_top_down()))
+    throw std::runtime_error(out + ": cannot write PNG");
+  std::printf("%s  (%dx%d, %zu panels)\n", out.c_str(), width, height, panels.size());
+}
+
+int fig_final_stages(const std::string& name, int argc, char** argv) {
+  Args a("figure " + name, "RUN_DIR... --out FILE.png [options]",
+         "Final stages of several runs stacked, one panel per run sorted by basal friction,\n"
+         "labelled by μb, with the line right of the backstop showing the shortening (Figs 4, 12, 13).");
+  a.positional("RUN_DIR...", "run directories (one panel each)");
+  declare_draw_options(a);
+  a.option("out", "FILE.png", "the figure", name + ".png")
+      .option("width", "PX", "figure width", "1800")
+      .option("interval", "I", "shift/uplift interval", "1824")
+      .option("at", "KM", "use the stage nearest this convergence instead of the last");
+  // Args takes one positional per declaration: collect the run directories ourselves.
+  std::vector<std::string> dirs;
+  auto rest = split_dirs(argc, argv, dirs, {"--help", "--no-title", "--no-bars"});
+  if (!dirs.empty()) rest.insert(rest.begin(), dirs.front().data());
+  if (!a.parse(int(rest.size()), rest.data())) return 0;
+  const render::DrawOptions o = draw_options(a);
+  std::vector<std::pair<RunInfo, Panel>> runs;
+  for (const auto& d : dirs) {
+    auto st = open_stages(d);
+    const std::size_t k = a.has("at") ? st->nearest(a.get_double("at") * 1000) : st->count() - 1;
+    const RunInfo info = read_run_info(d);
+    runs.push_back({info, Panel{stage_frame(*st, k, o, parse_interval(a.get("interval"), *st)), mu_label(info, false)}});
+  }
+  std::stable_sort(runs.begin(), runs.end(), [](const auto& x, const auto& y) { return x.first.mu_b < y.first.mu_b; });
+  std::vector<Panel> panels;
+  std::string heading = "Final stages";
+  if (!runs.empty() && !std::isnan(runs[0].first.mu_e)) heading += ",  \u03bc_{e} = " + fmt_g(runs[0].first.mu_e);
+  for (auto& [info, p] : runs) panels.push_back(std::move(p));
+  write_stack(panels, heading, o, false, int(a.get_int("width")), a.get("out"));
+  return 0;
+}
+
+int fig_stages(const std::string& name, const std::string& mode, const std::string& interval, const std::string& bands,
+               int argc, char** argv) {
+  Args a("figure " + name, "RUN_DIR --at KM,... --out FILE.png [options]",
+         "Stages of one run stacked and labelled by convergence (Figs 5, 6, 7, 9, 10, 14, 15, 17, 18).");
+  a.positional("RUN_DIR", "a run directory");
+  declare_draw_options(a, mode);
+  a.option("out", "FILE.png", "the figure", name + ".png")
+      .option("width", "PX", "figure width", "1800")
+      .option("interval", "I", "shift/uplift interval: metres or steps", interval)
+      .option("at", "KM,...", "convergences of the stages [km] (default five evenly spaced)")
+      .option("whole", "", "show the whole model instead of the wedge");
+  // the figure kind's defaults for bands
+  std::vector<char*> args(argv, argv + argc);
+  std::string bands_opt = "--bands=" + bands;
+  bool has_bands = false;
+  for (auto* s : args) has_bands |= std::string(s).rfind("--bands", 0) == 0;
+  if (!has_bands) args.push_back(bands_opt.data());
+  if (!a.parse(int(args.size()), args.data())) return 0;
+  const render::DrawOptions o = draw_options(a);
+  auto st = open_stages(a.pos(0));
+  std::vector<std::size_t> ks;
+  if (a.has("at")) {
+    ks = stages_at_km(a.get("at"), *st);
+  } else {
+    for (int q = 1; q <= 5; ++q) ks.push_back(std::size_t((st->count() - 1) * q / 5));
+  }
+  const double iv = parse_interval(a.get("interval"), *st);
+  static const char* kRoman[] = {"i", "ii", "iii", "iv", "v", "vi", "vii", "viii", "ix", "x"};
+  std::vector<Panel> panels;
+  for (std::size_t q = 0; q < ks.size(); ++q) {
+    Frame f = stage_frame(*st, ks[q], o, iv);
+    char lab[96];
+    std::snprintf(lab, sizeof lab, "%s   %.1f km", q < 10 ? kRoman[q] : "", f.convergence_m / 1000);
+    panels.push_back({std::move(f), lab});
+  }
+  const RunInfo info = read_run_info(a.pos(0));
+  std::string heading = info.title + "   " + mu_label(info, true) + "   shaded by " + render::mode_name(o.mode);
+  if (o.mode == render::ColourMode::Shift || o.mode == render::ColourMode::Uplift)
+    heading += " over the last " + (iv >= 1000 ? fmt_g(std::round(iv / 100) / 10) + " km" : fmt_g(std::round(iv)) + " m") +
+               " of convergence";
+  write_stack(panels, heading, o, !a.has("whole"), int(a.get_int("width")), a.get("out"));
+  return 0;
+}
+
+void write_chart_png(const Chart& c, int w, int h, const std::string& out) {
+  render::FrameWriter fw(w, h);
+  draw_chart(fw.renderer(), c, w, h);
+  make_parent(out);
+  if (!render::write_png(out, w, h, fw.context().read_rgba_top_down())) throw std::runtime_error(out + ": cannot write PNG");
+}
+
+// Linear interpolation of y at x in a table sorted by x; NaN outside.
+double interpolate(const std::vector<double>& xs, const std::vector<double>& ys, double x) {
+  for (std::size_t k = 1; k < xs.size(); ++k)
+    if ((xs[k - 1] <= x && x <= xs[k]) && std::isfinite(ys[k - 1]) && std::isfinite(ys[k])) {
+      const double t = xs[k] == xs[k - 1] ? 0 : (x - xs[k - 1]) / (xs[k] - xs[k - 1]);
+      return ys[k - 1] + t * (ys[k] - ys[k - 1]);
+    }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+int fig8(int argc, char** argv) {
+  Args a("figure fig8", "RUN_DIR... --out FILE.png [options]",
+         "Maximum height of any element against convergence, one line per run (Fig. 8).\n"
+         "Writes the PNG and a CSV beside it.");
+  a.option("out", "FILE.png", "the chart (the CSV gets the same name)", "fig8.png").option("size", "WxH", "chart size", "1200x800");
+  std::vector<std::string> dirs;
+  auto rest = split_dirs(argc, argv, dirs, {"--help"});
+  if (!a.parse(int(rest.size()), rest.data())) return 0;
+  if (dirs.empty()) throw UsageError("decm figure fig8: give at least one run directory");
+  int w = 0, h = 0;
+  parse_size(a.get("size"), w, h);
+  std::vector<std::pair<RunInfo, Metrics>> runs;
+  for (const auto& d : dirs) runs.push_back({read_run_info(d), read_metrics(d + "/metrics.csv")});
+  std::stable_sort(runs.begin(), runs.end(), [](const auto& x, const auto& y) { return x.first.mu_b < y.first.mu_b; });
+  Chart c;
+  c.x_label = "convergence [km]";
+  c.y_label = "maximum height [km]";
+  c.title = "Maximum height against convergence";
+  if (!std::isnan(runs[0].first.mu_e)) c.title += ",  \u03bc_{e} = " + fmt_g(runs[0].first.mu_e);
+  std::ostringstream csv;
+  csv << "run,mu_e,mu_b,convergence_m,max_height_m\n";
+  for (const auto& [info, m] : runs) {
+    const auto* cx = m.column("convergence_m");
+    const auto* hy = m.column("max_height_m");
+    if (!cx || !hy) throw std::runtime_error(info.dir + "/metrics.csv: needs columns convergence_m and max_height_m");
+    Series s;
+    s.label = mu_label(info, false);
+    for (std::size_t k = 0; k < cx->size(); ++k) {
+      s.x.push_back((*cx)[k] / 1000);
+      s.y.push_back((*hy)[k] / 1000);
+      csv << std::filesystem::path(info.dir).filename().string() << ',' << fmt_g(info.mu_e) << ',' << fmt_g(info.mu_b) << ','
+          << (*cx)[k] << ',' << (*hy)[k] << '\n';
+    }
+    c.series.push_back(std::move(s));
+  }
+  const std::string out = a.get("out");
+  write_chart_png(c, w, h, out);
+  write_text_file(replace_ext(out, ".csv"), csv.str());
+  std::printf("%s\n%s\n", out.c_str(), replace_ext(out, ".csv").c_str());
+  return 0;
+}
+
+int fig11(int argc, char** argv) {
+  Args a("figure fig11", "RUN_DIR... --out FILE.png [options]",
+         "Average neighbour shift against basal friction, one line per amount of convergence\n"
+         "(Fig. 11). Writes the PNG and a CSV beside it.");
+  a.option("out", "FILE.png", "the chart (the CSV gets the same name)", "fig11.png")
+      .option("size", "WxH", "chart size", "1200x800")
+      .option("at", "KM,...", "convergences [km] (default four evenly spaced up to the shortest run)")
+      .option("log-x", "", "logarithmic μb axis (for μb = 100)");
+  std::vector<std::string> dirs;
+  auto rest = split_dirs(argc, argv, dirs, {"--help", "--log-x"});
+  if (!a.parse(int(rest.size()), rest.data())) return 0;
+  if (dirs.empty()) throw UsageError("decm figure fig11: give at least one run directory");
+  int w = 0, h = 0;
+  parse_size(a.get("size"), w, h);
+  std::vector<std::pair<RunInfo, Metrics>> runs;
+  double reach = std::numeric_limits<double>::infinity();
+  for (const auto& d : dirs) {
+    runs.push_back({read_run_info(d), read_metrics(d + "/metrics.csv")});
+    const auto* cx = runs.back().second.column("convergence_m");
+    if (!cx || !runs.back().second.column("ans_m"))
+      throw std::runtime_error(d + "/metrics.csv: needs columns convergence_m and ans_m");
+    reach = std::min(reach, cx->empty() ? 0.0 : cx->back());
+  }
+  std::stable_sort(runs.begin(), runs.end(), [](const auto& x, const auto& y) { return x.first.mu_b < y.first.mu_b; });
+  std::vector<double> at_km;
+  if (a.has("at")) {
+    std::stringstream s(a.get("at"));
+    std::string p;
+    while (std::getline(s, p, ',')) at_km.push_back(std::strtod(p.c_str(), nullptr));
+  } else {
+    for (int q = 1; q <= 4; ++q) at_km.push_back(std::floor(reach / 1000 * q / 4 * 10) / 10);
+  }
+  Chart c;
+  c.x_label = "basal friction \u03bc_{b}";
+  c.y_label = "average neighbour shift [m]";
+  c.title = "Average neighbour shift against basal friction";
+  if (!std::isnan(runs[0].first.mu_e)) c.title += ",  \u03bc_{e} = " + fmt_g(runs[0].first.mu_e);
+  c.log_x = a.has("log-x");
+  std::ostringstream csv;
+  csv << "convergence_km,run,mu_e,mu_b,ans_m\n";
+  for (double km : at_km) {
+    Series s;
+    s.label = fmt_g(km) + " km";
+    s.markers = true;
+    for (const auto& [info, m] : runs) {
+      const double ans = interpolate(*m.column("convergence_m"), *m.column("ans_m"), km * 1000);
+      s.x.push_back(info.mu_b);
+      s.y.push_back(ans);
+      csv << km << ',' << std::filesystem::path(info.dir).filename().string() << ',' << fmt_g(info.mu_e) << ','
+          << fmt_g(info.mu_b) << ',' << (std::isfinite(ans) ? fmt_g(ans) : std::string()) << '\n';
+    }
+    c.series.push_back(std::move(s));
+  }
+  const std::string out = a.get("out");
+  write_chart_png(c, w, h, out);
+  write_text_file(replace_ext(out, ".csv"), csv.str());
+  std::printf("%s\n%s\n", out.c_str(), replace_ext(out, ".csv").c_str());
+  return 0;
+}
+
+void usage() {
+  std::printf(
+      "usage: decm figure NAME [options]   (decm figure NAME --help for its options)\n\n"
+      "figures:\n"
+      "  fig4 fig12 fig13   final stages of several runs stacked by μb    RUN_DIR...\n"
+      "  fig5 fig14 fig18   stages of one run by neighbour shift (1.8 km) RUN_DIR\n"
+      "  fig6 fig10         stages of one run by uplift (1.8 km)          RUN_DIR\n"
+      "  fig7               stages by shift over 91 m                     RUN_DIR\n"
+      "  fig9 fig17         stages of one run by initial height           RUN_DIR\n"
+      "  fig15              stages by initial height in two halves        RUN_DIR\n"
+      "  stages             stages of one run, any --mode                 RUN_DIR\n"
+      "  fig8               maximum height against convergence (PNG+CSV)  RUN_DIR...\n"
+      "  fig11              ANS against μb at several convergences        RUN_DIR...\n");
+}
+
+}  // namespace
+
+int cmd_figure(int argc, char** argv) {
+  return guarded("figure", [&] {
+    if (argc < 1 || std::string(argv[0]) == "--help" || std::string(argv[0]) == "-h") {
+      usage();
+      return argc < 1 ? 2 : 0;
+    }
+    const std::string name = argv[0];
+    --argc, ++argv;
+    if (name == "fig4" || name == "fig12" || name == "fig13") return fig_final_stages(name, argc, argv);
+    if (name == "fig8") return fig8(argc, argv);
+    if (name == "fig11") return fig11(argc, argv);
+    struct Kind {
+      const char* name;
+      const char* mode;
+      const char* interval;
+      const char* bands;
+    };
+    static const Kind kKinds[] = {{"fig5", "shift", "1824", "15"},  {"fig14", "shift", "1824", "15"},
+                                  {"fig18", "shift", "1824", "15"}, {"fig6", "uplift", "1824", "15"},
+                                  {"fig10", "uplift", "1824", "15"}, {"fig7", "shift", "91", "15"},
+                                  {"fig9", "height", "1824", "15"}, {"fig17", "height", "1824", "15"},
+                                  {"fig15", "height", "1824", "2"}, {"stages", "height", "1824", "15"}};
+    for (const auto& k : kKinds)
+      if (name == k.name) return fig_stages(name, k.mode, k.interval, k.bands, argc, argv);
+    std::fprintf(stderr, "decm figure: unknown figure '%s'\n\n", name.c_str());
+    usage();
+    return 2;
+  });
+}
+
+}  // namespace decm::app

@@ -1,0 +1,60 @@
+// `decm render RUN_DIR --mode M --out DIR`: stored stages of a run to PNG, headless.
+#include <cstdio>
+#include <filesystem>
+
+#include "app/cli.h"
+#include "app/commands.h"
+#include "app/figure_runs.h"
+#include "render/headless.h"
+
+namespace decm::app {
+
+int cmd_render(int argc, char** argv) {
+  return guarded("render", [&] {
+    Args a("render", "RUN_DIR --mode M --out DIR [options]",
+           "Renders stored stages of a run (RUN_DIR/stages.bin) to PNG files DIR/MODE_KKKK.png,\n"
+           "headless (OSMesa). Shift and uplift are taken over --interval of convergence.");
+    a.positional("RUN_DIR", "a directory written by decm run");
+    declare_draw_options(a);
+    a.option("out", "DIR", "where the PNGs go (made if missing)")
+        .option("interval", "I", "shift/uplift interval: metres (1824, 1.8km) or steps (100000steps)", "1824")
+        .option("size", "WxH", "picture size in pixels", "1920x1080")
+        .option("wedge", "", "zoom to the wedge next to the backstop")
+        .option("stages", "a:b:step", "stage indices, inclusive, negative from the end (default all)")
+        .option("at", "KM,...", "stages nearest these convergences [km] instead of --stages")
+        .option("fit", "all|each", "one view for all pictures, or each fitted on its own", "all");
+    if (!a.parse(argc, argv)) return 0;
+    if (!a.has("out")) throw UsageError("decm render: --out DIR is required");
+    render::DrawOptions o = draw_options(a);
+    int w = 0, h = 0;
+    parse_size(a.get("size"), w, h);
+    const bool wedge = a.has("wedge");
+    const std::string fit = a.get("fit");
+    if (fit != "all" && fit != "each") throw UsageError("--fit: 'all' or 'each'");
+    auto stages = open_stages(a.pos(0));
+    const double interval = parse_interval(a.get("interval"), *stages);
+    const auto ks = a.has("at") ? stages_at_km(a.get("at"), *stages) : parse_stage_range(a.get("stages"), stages->count());
+    const std::string out = a.get("out");
+    std::filesystem::create_directories(out);
+
+    render::FrameWriter writer(w, h);
+    render::WorldBox box;
+    if (fit == "all") {
+      box = render::frame_box(stages->read(ks.front()), wedge);
+      for (std::size_t k : {ks[ks.size() / 2], ks.back()}) box.unite(render::frame_box(stages->read(k), wedge));
+    }
+    for (std::size_t k : ks) {
+      const Frame f = stage_frame(*stages, k, o, interval);
+      const render::View v = fit == "all" ? render::view_for_box(box, w, h, o.ui_scale) : render::fit_view(f, w, h, wedge, o.ui_scale);
+      char name[64];
+      std::snprintf(name, sizeof name, "/%s_%04zu.png", render::mode_name(o.mode), k);
+      const std::string path = out + name;
+      if (!render::write_png(path, w, h, writer.render(f, o, v))) throw std::runtime_error(path + ": cannot write PNG");
+      std::printf("%s  (stage %zu, step %lld, convergence %.0f m)\n", path.c_str(), k, static_cast<long long>(f.step),
+                  f.convergence_m);
+    }
+    return 0;
+  });
+}
+
+}  // namespace decm::app

@@ -1,0 +1,240 @@
+#include "app/figure_runs.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include <toml++/toml.h>
+
+namespace decm::app {
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+bool exists(const std::string& p) { return std::ifstream(p).good(); }
+
+std::string slurp(const std::string& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// value of "key": number in a flat-ish JSON text, NaN if absent
+double json_number(const std::string& j, const std::string& key) {
+  const auto k = j.find("\"" + key + "\"");
+  if (k == std::string::npos) return kNaN;
+  auto p = j.find(':', k);
+  if (p == std::string::npos) return kNaN;
+  char* end = nullptr;
+  const double v = std::strtod(j.c_str() + p + 1, &end);
+  return end == j.c_str() + p + 1 ? kNaN : v;
+}
+
+std::string basename_of(std::string d) {
+  while (d.size() > 1 && d.back() == '/') d.pop_back();
+  const auto s = d.rfind('/');
+  return s == std::string::npos ? d : d.substr(s + 1);
+}
+}  // namespace
+
+RunInfo read_run_info(const std::string& dir) {
+  RunInfo info{dir, basename_of(dir), kNaN, kNaN};
+  if (exists(dir + "/config.toml")) {
+    try {
+      const auto t = toml::parse_file(dir + "/config.toml");
+      if (auto v = t["material"]["mu"].value<double>()) info.mu_e = *v;
+      if (auto v = t["base"]["mu"].value<double>()) info.mu_b = *v;
+      if (auto v = t["title"].value<std::string>()) info.title = *v;
+      else if (auto n = t["name"].value<std::string>()) info.title = *n;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "decm: %s/config.toml: %s (ignored)\n", dir.c_str(), e.what());
+    }
+  }
+  if ((std::isnan(info.mu_e) || std::isnan(info.mu_b)) && exists(dir + "/stages.bin")) {
+    try {
+      StageReader r(dir + "/stages.bin");
+      if (std::isnan(info.mu_e)) info.mu_e = r.header().mu_e;
+      if (std::isnan(info.mu_b)) info.mu_b = r.header().mu_b;
+    } catch (const std::exception&) {
+    }
+  }
+  if ((std::isnan(info.mu_e) || std::isnan(info.mu_b)) && exists(dir + "/summary.json")) {
+    const std::string j = slurp(dir + "/summary.json");
+    if (std::isnan(info.mu_e)) info.mu_e = json_number(j, "mu_e");
+    if (std::isnan(info.mu_b)) info.mu_b = json_number(j, "mu_b");
+  }
+  return info;
+}
+
+const std::vector<double>* Metrics::column(const std::string& name) const {
+  for (std::size_t k = 0; k < names.size(); ++k)
+    if (names[k] == name) return &columns[k];
+  return nullptr;
+}
+
+Metrics read_metrics(const std::string& csv_path) {
+  std::ifstream in(csv_path);
+  if (!in) throw std::runtime_error(csv_path + ": cannot read (is this a run directory?)");
+  Metrics m;
+  std::string line;
+  if (!std::getline(in, line)) throw std::runtime_error(csv_path + ": empty");
+  {
+    std::stringstream s(line);
+    std::string name;
+    while (std::getline(s, name, ',')) {
+      while (!name.empty() && (name.back() == '\r' || name.back() == ' ')) name.pop_back();
+      m.names.push_back(name);
+    }
+  }
+  m.columns.resize(m.names.size());
+  std::size_t lineno = 1;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.empty() || line[0] == '#') continue;
+    std::stringstream s(line);
+    std::string cell;
+    std::vector<double> row;
+    while (std::getline(s, cell, ',')) {
+      char* end = nullptr;
+      const double v = std::strtod(cell.c_str(), &end);
+      row.push_back(end == cell.c_str() ? kNaN : v);
+    }
+    if (row.size() < m.names.size()) continue;  // a line cut short by a crash
+    for (std::size_t k = 0; k < m.names.size(); ++k) m.columns[k].push_back(row[k]);
+  }
+  return m;
+}
+
+std::unique_ptr<StageReader> open_stages(const std::string& dir) {
+  const std::string p = dir + "/stages.bin";
+  if (!exists(p)) throw UsageError(dir + ": no stages.bin (run `decm run` with stages, or check the directory)");
+  auto r = std::make_unique<StageReader>(p);
+  if (r->count() == 0) throw std::runtime_error(p + ": holds no complete stage");
+  return r;
+}
+
+double parse_interval(const std::string& s, const StageReader& r) {
+  auto number = [&](const std::string& t) {
+    char* end = nullptr;
+    const double v = std::strtod(t.c_str(), &end);
+    if (t.empty() || *end != '\0' || !(v > 0))
+      throw UsageError("--interval: '" + s + "' is not a positive length (e.g. 1824, 1.8km, 100000steps)");
+    return v;
+  };
+  auto ends = [&](const char* suf) {
+    const std::string x = suf;
+    return s.size() > x.size() && s.compare(s.size() - x.size(), x.size(), x) == 0;
+  };
+  if (ends("steps")) {
+    const double steps = number(s.substr(0, s.size() - 5));
+    const auto& st = r.steps();
+    const auto& cv = r.convergence();
+    if (st.size() < 2 || st.back() == st.front())
+      throw UsageError("--interval in steps needs at least two stages to convert steps to convergence");
+    return steps * (cv.back() - cv.front()) / double(st.back() - st.front());
+  }
+  if (ends("km")) return 1000 * number(s.substr(0, s.size() - 2));
+  if (ends("m")) return number(s.substr(0, s.size() - 1));
+  return number(s);
+}
+
+std::vector<std::size_t> parse_stage_range(const std::string& spec, std::size_t count) {
+  std::vector<std::size_t> out;
+  if (count == 0) return out;
+  if (spec.empty() || spec == "all") {
+    for (std::size_t k = 0; k < count; ++k) out.push_back(k);
+    return out;
+  }
+  std::vector<std::string> parts;
+  std::stringstream s(spec);
+  std::string p;
+  while (std::getline(s, p, ':')) parts.push_back(p);
+  if (spec.back() == ':') parts.emplace_back();
+  if (parts.empty() || parts.size() > 3) throw UsageError("--stages: '" + spec + "' is not a:b:step");
+  auto idx = [&](const std::string& t, long long def) {
+    if (t.empty()) return def;
+    char* end = nullptr;
+    const long long v = std::strtoll(t.c_str(), &end, 10);
+    if (*end) throw UsageError("--stages: '" + spec + "' is not a:b:step");
+    return v < 0 ? static_cast<long long>(count) + v : v;
+  };
+  const long long n = static_cast<long long>(count);
+  const long long a = std::clamp(idx(parts[0], 0), 0LL, n - 1);
+  const long long b = parts.size() == 1 ? a : std::clamp(idx(parts[1], n - 1), 0LL, n - 1);
+  const long long step = parts.size() == 3 ? idx(parts[2], 1) : 1;
+  if (step <= 0) throw UsageError("--stages: step must be positive");
+  for (long long k = a; k <= b; k += step) out.push_back(static_cast<std::size_t>(k));
+  return out;
+}
+
+std::vector<std::size_t> stages_at_km(const std::string& list, const StageReader& r) {
+  std::vector<std::size_t> out;
+  std::stringstream s(list);
+  std::string p;
+  while (std::getline(s, p, ',')) {
+    char* end = nullptr;
+    const double km = std::strtod(p.c_str(), &end);
+    if (p.empty() || *end) throw UsageError("--at: '" + list + "' is not a comma list of km");
+    out.push_back(r.nearest(km * 1000));
+  }
+  return out;
+}
+
+void parse_size(const std::string& s, int& w, int& h) {
+  const auto x = s.find('x');
+  char* e1 = nullptr;
+  char* e2 = nullptr;
+  if (x != std::string::npos) {
+    w = static_cast<int>(std::strtol(s.substr(0, x).c_str(), &e1, 10));
+    h = static_cast<int>(std::strtol(s.c_str() + x + 1, &e2, 10));
+  }
+  if (x == std::string::npos || *e1 || *e2 || w < 16 || h < 16 || w > 16384 || h > 16384)
+    throw UsageError("--size: '" + s + "' is not WxH (e.g. 1920x1080)");
+}
+
+Frame stage_frame(const StageReader& r, std::size_t k, const render::DrawOptions& o, double interval_m) {
+  Frame now = r.read(k);
+  if (o.mode == render::ColourMode::Shift || o.mode == render::ColourMode::Uplift) {
+    const std::size_t j = r.nearest(now.convergence_m - interval_m);
+    const Frame then = r.read(std::min(j, k));
+    fill_interval_fields(then, now);
+  }
+  return now;
+}
+
+void declare_draw_options(Args& a, const std::string& default_mode) {
+  a.option("mode", "M", "colour by: height, shift, uplift, velocity or force", default_mode)
+      .option("colormap", "NAME", "greys (the paper's) or viridis", "greys")
+      .option("bands", "N", "initial-height bands (2 = the halves of Fig. 15)", "15")
+      .option("saturation", "M", "shift/uplift shading saturates at this many metres", "500")
+      .option("no-title", "", "leave out the title line")
+      .option("no-bars", "", "leave out the scale bar and colour bar");
+}
+
+render::DrawOptions draw_options(const Args& a) {
+  render::DrawOptions o;
+  if (!render::parse_mode(a.get("mode"), o.mode))
+    throw UsageError("--mode: '" + a.get("mode") + "' is not one of height, shift, uplift, velocity, force");
+  if (!render::parse_colormap(a.get("colormap"), o.cmap))
+    throw UsageError("--colormap: '" + a.get("colormap") + "' is not greys or viridis");
+  o.height_bands = static_cast<int>(a.get_int("bands"));
+  if (o.height_bands < 1 || o.height_bands > 1000) throw UsageError("--bands must be 1..1000");
+  o.shift_saturation_m = o.uplift_saturation_m = a.get_double("saturation");
+  if (!(o.shift_saturation_m > 0)) throw UsageError("--saturation must be positive");
+  o.title = !a.has("no-title");
+  o.scale_bar = o.colour_bar = !a.has("no-bars");
+  return o;
+}
+
+void write_text_file(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  if (!out) throw std::runtime_error(path + ": cannot write");
+}
+
+}  // namespace decm::app
