@@ -1,0 +1,159 @@
+// Diagnostics: what metrics.csv reports, computed on request from the state (never in
+// the step loop). Serial and in a fixed order, so the numbers are the same for any
+// thread count.
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "engine/world_impl.h"
+
+namespace decm {
+
+namespace {
+// Elastic energy and normal force of element k against wall q, from the current state.
+struct WallState {
+  double overlap = 0, fn = 0;
+};
+WallState wall_state(const World::Impl& s, std::size_t q, std::size_t k) {
+  const Wall& wa = s.walls[q];
+  const double along = wa.vertical ? s.y[k] : s.x[k];
+  const double across = wa.vertical ? s.x[k] : s.y[k];
+  const double dist_plane = wa.side * (across - wa.pos);
+  double dist = dist_plane;
+  if (!(along >= wa.lo && along <= wa.hi)) {
+    if (dist_plane < 0) return {};
+    const double e = std::clamp(along, wa.lo, wa.hi);
+    const double px = wa.vertical ? wa.pos : e, py = wa.vertical ? e : wa.pos;
+    dist = std::hypot(px - s.x[k], py - s.y[k]);
+  }
+  if (dist >= s.r[k]) return {};
+  const double overlap = s.r[k] - dist;
+  return {overlap, wa.law.kn * overlap};
+}
+}  // namespace
+
+double World::Impl::mechanical_energy() const {
+  const double g = cfg.time.gravity_m_s2;
+  double ke = 0, pe = 0, el = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    ke += 0.5 * mass[k] * (vx[k] * vx[k] + vy[k] * vy[k]) + 0.5 * w[k] * w[k] / inv_i[k];
+    pe += mass[k] * g * y[k];
+  }
+  for (std::size_t p = 0; p < pairs.size(); ++p) {
+    const auto a = static_cast<std::size_t>(pairs.i[p]), b = static_cast<std::size_t>(pairs.j[p]);
+    const double ov = r[a] + r[b] - std::hypot(x[b] - x[a], y[b] - y[a]);
+    el += contact_elastic_energy(pair_law, std::max(ov, 0.0), pairs.shear[p]);
+  }
+  for (std::size_t q = 0; q < walls.size(); ++q)
+    for (std::size_t k = 0; k < n; ++k) {
+      const WallState ws = wall_state(*this, q, k);
+      el += contact_elastic_energy(walls[q].law, ws.overlap, wall_shear[q][k]);
+    }
+  return ke + pe + el;
+}
+
+Metrics World::Impl::metrics() const {
+  Metrics m;
+  const double g = cfg.time.gravity_m_s2;
+  m.step = step;
+  m.time_s = time;
+  m.convergence_m = speed * time;
+  double ke = 0, pe = 0, el = 0, weight = 0, top = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    ke += 0.5 * mass[k] * (vx[k] * vx[k] + vy[k] * vy[k]) + 0.5 * w[k] * w[k] / inv_i[k];
+    pe += mass[k] * g * y[k];
+    weight += mass[k] * g;
+    top = std::max(top, y[k] + r[k]);
+  }
+  double max_ov = 0;
+  std::size_t contacts = 0;
+  for (std::size_t p = 0; p < pairs.size(); ++p) {
+    const auto a = static_cast<std::size_t>(pairs.i[p]), b = static_cast<std::size_t>(pairs.j[p]);
+    const double ov = r[a] + r[b] - std::hypot(x[b] - x[a], y[b] - y[a]);
+    if (ov > 0) {
+      ++contacts;
+      max_ov = std::max(max_ov, ov / std::min(r[a], r[b]));
+    }
+    el += contact_elastic_energy(pair_law, std::max(ov, 0.0), pairs.shear[p]);
+  }
+  double base_f = 0, back_f = 0;
+  std::size_t wall_contacts = 0;
+  for (std::size_t q = 0; q < walls.size(); ++q)
+    for (std::size_t k = 0; k < n; ++k) {
+      const WallState ws = wall_state(*this, q, k);
+      if (ws.overlap <= 0) continue;
+      ++wall_contacts;
+      max_ov = std::max(max_ov, ws.overlap / r[k]);
+      el += contact_elastic_energy(walls[q].law, ws.overlap, wall_shear[q][k]);
+      if (walls[q].kind == WallDraw::Base) base_f += ws.fn;
+      if (walls[q].kind == WallDraw::Backstop || walls[q].kind == WallDraw::UpperWall) back_f += ws.fn;
+    }
+  double work = 0, fric = friction_J, damp = damping_J;
+  for (std::size_t p = 0; p < pairs.size(); ++p) {
+    fric += pairs.friction_J[p];
+    damp += pairs.damping_J[p];
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    work += elem_work_J[k];
+    fric += elem_friction_J[k];
+    damp += elem_damping_J[k];
+  }
+  m.kinetic_energy_J = ke;
+  m.potential_energy_J = pe;
+  m.elastic_energy_J = el;
+  m.backstop_work_J = work;
+  m.friction_dissipation_J = fric;
+  m.damping_dissipation_J = damp;
+  m.energy_residual_J = phase == Phase::Settling ? 0.0 : (ke + pe + el) - energy0_J - work + fric + damp;
+  m.base_force_N = base_f;
+  m.weight_N = weight;
+  m.backstop_force_N = back_f;
+  m.max_overlap_ratio = max_ov;
+  m.contacts_per_element = n ? double(2 * contacts + wall_contacts) / double(n) : 0.0;
+  m.max_height_m = top;
+  m.max_force_ratio = last_max_force_ratio;
+  m.ans_m = phase == Phase::Settling ? 0.0 : average_neighbour_shift(initial_pairs, x, y);
+
+  // surface profile: highest element top in columns 2R wide between the walls
+  const double R = cfg.pack.radius_m;
+  double xb = length0;
+  for (const auto& wa : walls)
+    if (wa.kind == WallDraw::Backstop || wa.kind == WallDraw::UpperWall) xb = wa.pos;
+  const double col = 2.0 * R;
+  const auto ncol = static_cast<std::size_t>(std::max(1.0, std::ceil(xb / col)));
+  std::vector<double> h(ncol, 0.0);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (x[k] < 0 || x[k] >= xb) continue;
+    const auto c = std::min(ncol - 1, static_cast<std::size_t>(x[k] / col));
+    h[c] = std::max(h[c], y[k] + r[k]);
+  }
+  // the wedge: the uplifted region joined to the backstop (surface above h0 + R),
+  // from its toe to the crest (the highest column); slope by least squares
+  const double raised = height0 + R;
+  std::size_t crest = ncol - 1;
+  for (std::size_t c = 0; c < ncol; ++c)
+    if (h[c] > h[crest]) crest = c;
+  std::size_t toe = ncol;  // none
+  if (h[ncol - 1] > raised || h[crest] > raised) {
+    std::size_t c = crest;
+    while (c > 0 && h[c - 1] > raised) --c;
+    toe = c;
+  }
+  m.toe_x_m = toe < ncol ? toe * col : xb;
+  if (toe < crest && crest - toe >= 3) {
+    double sx = 0, sy = 0, sxx = 0, sxy = 0, cnt = 0;
+    for (std::size_t c = toe; c <= crest; ++c) {
+      const double xc = (c + 0.5) * col;
+      sx += xc;
+      sy += h[c];
+      sxx += xc * xc;
+      sxy += xc * h[c];
+      cnt += 1;
+    }
+    const double slope = (cnt * sxy - sx * sy) / (cnt * sxx - sx * sx);
+    m.surface_slope_deg = std::atan(std::abs(slope)) * 180.0 / std::numbers::pi;
+  }
+  return m;
+}
+
+}  // namespace decm

@@ -1,0 +1,140 @@
+#include "engine/fields.h"
+
+#include "engine/frame.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace decm {
+
+std::vector<NeighbourPair> find_neighbours(std::span<const float> x, std::span<const float> y,
+                                           std::span<const float> r, double factor) {
+  const std::size_t n = x.size();
+  std::vector<NeighbourPair> out;
+  if (n == 0) return out;
+  float rmax = 0, xmin = x[0], xmax = x[0], ymin = y[0], ymax = y[0];
+  for (std::size_t k = 0; k < n; ++k) {
+    rmax = std::max(rmax, r[k]);
+    xmin = std::min(xmin, x[k]);
+    xmax = std::max(xmax, x[k]);
+    ymin = std::min(ymin, y[k]);
+    ymax = std::max(ymax, y[k]);
+  }
+  const double cell = std::max(1e-9, factor * 2.0 * rmax);
+  const auto nx = static_cast<std::int64_t>((xmax - xmin) / cell) + 1;
+  const auto ny = static_cast<std::int64_t>((ymax - ymin) / cell) + 1;
+  // counting sort of elements into cells (CSR), then scan the 3x3 block around each
+  std::vector<std::int32_t> start(static_cast<std::size_t>(nx * ny) + 1, 0), order(n);
+  std::vector<std::int64_t> cell_of(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto cx = static_cast<std::int64_t>((x[k] - xmin) / cell);
+    const auto cy = static_cast<std::int64_t>((y[k] - ymin) / cell);
+    cell_of[k] = cy * nx + cx;
+    ++start[static_cast<std::size_t>(cell_of[k]) + 1];
+  }
+  for (std::size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
+  {
+    std::vector<std::int32_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t k = 0; k < n; ++k) order[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell_of[k])]++)] = static_cast<std::int32_t>(k);
+  }
+  std::vector<NeighbourPair> mine;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int64_t cx = cell_of[i] % nx, cy = cell_of[i] / nx;
+    mine.clear();
+    for (std::int64_t dy = -1; dy <= 1; ++dy) {
+      for (std::int64_t dx = -1; dx <= 1; ++dx) {
+        const std::int64_t ox = cx + dx, oy = cy + dy;
+        if (ox < 0 || oy < 0 || ox >= nx || oy >= ny) continue;
+        const auto c = static_cast<std::size_t>(oy * nx + ox);
+        for (auto s = start[c]; s < start[c + 1]; ++s) {
+          const auto j = order[static_cast<std::size_t>(s)];
+          if (j <= static_cast<std::int32_t>(i)) continue;
+          const double ddx = double(x[static_cast<std::size_t>(j)]) - x[i];
+          const double ddy = double(y[static_cast<std::size_t>(j)]) - y[i];
+          const double reach = factor * (double(r[i]) + r[static_cast<std::size_t>(j)]);
+          const double d2 = ddx * ddx + ddy * ddy;
+          if (d2 < reach * reach)
+            mine.push_back({static_cast<std::int32_t>(i), j, static_cast<float>(std::sqrt(d2))});
+        }
+      }
+    }
+    std::sort(mine.begin(), mine.end(), [](const auto& a, const auto& b) { return a.j < b.j; });
+    out.insert(out.end(), mine.begin(), mine.end());
+  }
+  return out;
+}
+
+std::vector<float> neighbour_shift(std::span<const NeighbourPair> pairs, std::span<const float> x,
+                                   std::span<const float> y, std::size_t n) {
+  constexpr float none = -std::numeric_limits<float>::infinity();
+  std::vector<float> s(n, none);
+  for (const auto& p : pairs) {
+    const auto i = static_cast<std::size_t>(p.i), j = static_cast<std::size_t>(p.j);
+    const double dx = double(x[j]) - x[i], dy = double(y[j]) - y[i];
+    const auto change = static_cast<float>(std::sqrt(dx * dx + dy * dy) - p.d0);
+    s[i] = std::max(s[i], change);
+    s[j] = std::max(s[j], change);
+  }
+  for (auto& v : s)
+    if (v == none) v = 0.0f;
+  return s;
+}
+
+std::vector<float> uplift(std::span<const float> y_then, std::span<const float> y_now) {
+  std::vector<float> u(y_now.size());
+  for (std::size_t k = 0; k < u.size(); ++k) u[k] = y_now[k] - y_then[k];
+  return u;
+}
+
+template <class T>
+static double ans_impl(std::span<const NeighbourPair> pairs, std::span<const T> x, std::span<const T> y) {
+  if (pairs.empty()) return 0.0;
+  double sum = 0;
+  for (const auto& p : pairs) {
+    const auto i = static_cast<std::size_t>(p.i), j = static_cast<std::size_t>(p.j);
+    const double dx = double(x[j]) - double(x[i]), dy = double(y[j]) - double(y[i]);
+    sum += std::abs(std::sqrt(dx * dx + dy * dy) - double(p.d0));
+  }
+  return sum / double(pairs.size());
+}
+double average_neighbour_shift(std::span<const NeighbourPair> pairs, std::span<const float> x,
+                               std::span<const float> y) {
+  return ans_impl<float>(pairs, x, y);
+}
+double average_neighbour_shift(std::span<const NeighbourPair> pairs, std::span<const double> x,
+                               std::span<const double> y) {
+  return ans_impl<double>(pairs, x, y);
+}
+
+void IntervalTracker::set_interval(double interval_m) {
+  if (interval_m != interval_m_) {
+    interval_m_ = interval_m;
+    refs_.clear();
+  }
+}
+
+void IntervalTracker::apply(Frame& f) {
+  // references every quarter interval: the one used is at most a quarter off
+  const double spacing = std::max(1e-9, interval_m_ / 4.0);
+  if (refs_.empty() || f.convergence_m < refs_.back().convergence_m ||
+      f.convergence_m - refs_.back().convergence_m >= spacing) {
+    if (!refs_.empty() && f.convergence_m < refs_.back().convergence_m) refs_.clear();  // reset
+    Ref r{f.convergence_m, f.x, f.y, find_neighbours(f.x, f.y, f.r)};
+    refs_.push_back(std::move(r));
+  }
+  const double want = f.convergence_m - interval_m_;
+  std::size_t best = 0;
+  for (std::size_t k = 1; k < refs_.size(); ++k)
+    if (std::abs(refs_[k].convergence_m - want) < std::abs(refs_[best].convergence_m - want)) best = k;
+  const Ref& ref = refs_[best];
+  f.shift = neighbour_shift(ref.pairs, f.x, f.y, f.size());
+  f.uplift = uplift(ref.y, f.y);
+  f.interval_m = f.convergence_m - ref.convergence_m;
+  // drop references older than needed
+  std::size_t keep_from = 0;
+  while (keep_from + 1 < refs_.size() && refs_[keep_from + 1].convergence_m <= want) ++keep_from;
+  if (keep_from > 0) refs_.erase(refs_.begin(), refs_.begin() + static_cast<std::ptrdiff_t>(keep_from));
+}
+
+}  // namespace decm

@@ -1,0 +1,375 @@
+// Presets: TOML (toml++) into Config, with every key checked against one schema table.
+// The same table writes the complete configuration back out (to_toml), so a run
+// directory always holds exactly what ran.
+#include "engine/preset.h"
+
+#include <toml++/toml.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <functional>
+#include <limits>
+#include <numbers>
+#include <set>
+#include <sstream>
+#include <variant>
+
+namespace decm {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using Ref = std::variant<double*, int*, bool*, std::string*, std::vector<int>*, std::uint64_t*, std::int64_t*>;
+
+// One key of the preset format: where it goes, what it may hold, what it means.
+struct Key {
+  const char* path;
+  std::function<Ref(Config&)> ref;
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+  bool lo_open = false;  // value must be > lo (not >=)
+  const char* doc = "";
+};
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+const std::vector<Key>& schema() {
+  static const std::vector<Key> keys = {
+      {"description", [](Config& c) -> Ref { return &c.description; }, -kInf, kInf, false, "what the experiment is"},
+      {"pack.radius_m", [](Config& c) -> Ref { return &c.pack.radius_m; }, 0, kInf, true, "disc radius R [m]"},
+      {"pack.density_kg_m2", [](Config& c) -> Ref { return &c.pack.density_kg_m2; }, 0, kInf, true, "areal density [kg/m^2]"},
+      {"pack.rows", [](Config& c) -> Ref { return &c.pack.rows; }, 1, 100000, false, "layers"},
+      {"pack.bottom_row", [](Config& c) -> Ref { return &c.pack.bottom_row; }, 2, 1e8, false, "discs in the bottom row"},
+      {"pack.layer_steps", [](Config& c) -> Ref { return &c.pack.layer_steps; }, 1, 100000, false,
+       "rows per equal-width segment, left to right (Fig. 17)"},
+      {"pack.length_m", [](Config& c) -> Ref { return &c.pack.length_m; }, 0, kInf, false,
+       "left wall to backstop [m] (0: fits the bottom row)"},
+      {"pack.perturbation", [](Config& c) -> Ref { return &c.pack.perturbation; }, 0, 0.5, false,
+       "random shrink and shift, fraction of R"},
+      {"pack.radius_spread", [](Config& c) -> Ref { return &c.pack.radius_spread; }, 0, 0.5, false,
+       "random radius reduction, fraction of R"},
+      {"pack.seed", [](Config& c) -> Ref { return &c.pack.seed; }, 0, kInf, false, "random seed"},
+      {"material.kn_N_m", [](Config& c) -> Ref { return &c.material.kn_N_m; }, 0, kInf, true, "normal stiffness [N/m]"},
+      {"material.ks_N_m", [](Config& c) -> Ref { return &c.material.ks_N_m; }, 0, kInf, false, "shear stiffness [N/m]"},
+      {"material.mu", [](Config& c) -> Ref { return &c.material.mu; }, 0, kInf, false, "inter-element friction mu_e"},
+      {"material.cohesion_N", [](Config& c) -> Ref { return &c.material.cohesion_N; }, 0, kInf, false, "cohesion [N]"},
+      {"material.damping", [](Config& c) -> Ref { return &c.material.damping; }, 0, 1, false,
+       "contact dashpots, fraction of critical"},
+      {"base.enabled", [](Config& c) -> Ref { return &c.base.enabled; }},
+      {"base.mu", [](Config& c) -> Ref { return &c.base.mu; }, 0, kInf, false, "base friction mu_b"},
+      {"base.cohesion_N", [](Config& c) -> Ref { return &c.base.cohesion_N; }, 0, kInf, false, "[N]"},
+      {"left.enabled", [](Config& c) -> Ref { return &c.left.enabled; }},
+      {"left.mu", [](Config& c) -> Ref { return &c.left.mu; }, 0, kInf, false, "left wall friction"},
+      {"left.cohesion_N", [](Config& c) -> Ref { return &c.left.cohesion_N; }, 0, kInf, false, "[N]"},
+      {"backstop.enabled", [](Config& c) -> Ref { return &c.backstop.enabled; }},
+      {"backstop.mu", [](Config& c) -> Ref { return &c.backstop.mu; }, 0, kInf, false, "backstop friction"},
+      {"backstop.cohesion_N", [](Config& c) -> Ref { return &c.backstop.cohesion_N; }, 0, kInf, false, "[N]"},
+      {"backstop.strain_per_step", [](Config& c) -> Ref { return &c.motion.strain_per_step; }, 0, 1e-2, false,
+       "delta epsilon per step (of L0)"},
+      {"backstop.step_m", [](Config& c) -> Ref { return &c.motion.step_m; }, 0, kInf, false, "displacement per step [m]"},
+      {"backstop.speed_m_s", [](Config& c) -> Ref { return &c.motion.speed_m_s; }, 0, kInf, false, "speed [m/s]"},
+      {"backstop.shortening", [](Config& c) -> Ref { return &c.motion.shortening; }, 0, 0.95, false,
+       "total shortening, fraction of L0"},
+      {"shear_box.enabled", [](Config& c) -> Ref { return &c.shear_box.enabled; }},
+      {"shear_box.top_stress_Pa", [](Config& c) -> Ref { return &c.shear_box.top_stress_Pa; }, 0, kInf, false,
+       "stress on the top elements [Pa]"},
+      {"shear_box.split_height", [](Config& c) -> Ref { return &c.shear_box.split_height; }, 0, 1, true,
+       "right wall cut, fraction of pack height"},
+      {"shear_box.strain", [](Config& c) -> Ref { return &c.shear_box.strain; }, 0, 1, true,
+       "upper wall travel / length"},
+      {"time.dt_over_period", [](Config& c) -> Ref { return &c.time.dt_over_period; }, 0, kInf, true,
+       "time step / (2 pi sqrt(m/k))"},
+      {"time.integrator", [](Config& c) -> Ref { return &c.time.integrator; }, -kInf, kInf, false,
+       "\"paper\" (A8-A13) or \"verlet\""},
+      {"time.gravity_m_s2", [](Config& c) -> Ref { return &c.time.gravity_m_s2; }, 0, kInf, false, "[m/s^2]"},
+      {"settle.enabled", [](Config& c) -> Ref { return &c.settle.enabled; }},
+      {"settle.force_ratio", [](Config& c) -> Ref { return &c.settle.force_ratio; }, 0, 1, true,
+       "settled when max net force < this * weight"},
+      {"settle.damping", [](Config& c) -> Ref { return &c.settle.damping; }, 0, 10, false,
+       "extra damping while settling, fraction of sqrt(k/m)"},
+      {"settle.max_steps", [](Config& c) -> Ref { return &c.settle.max_steps; }, 1, kInf, false, "give up after"},
+      {"settle.check_every", [](Config& c) -> Ref { return &c.settle.check_every; }, 1, kInf, false, "steps"},
+      {"output.metrics_every_m", [](Config& c) -> Ref { return &c.output.metrics_every_m; }, 0, kInf, true,
+       "convergence between metrics rows [m]"},
+      {"output.stage_every_m", [](Config& c) -> Ref { return &c.output.stage_every_m; }, 0, kInf, true,
+       "convergence between stages [m]"},
+      {"output.checkpoint_every_s", [](Config& c) -> Ref { return &c.output.checkpoint_every_s; }, 0, kInf, true,
+       "wall time between snapshots [s]"},
+      {"output.shift_interval_m", [](Config& c) -> Ref { return &c.output.shift_interval_m; }, 0, kInf, true,
+       "live shift/uplift interval [m]"},
+  };
+  return keys;
+}
+
+const Key* find_key(const std::string& path) {
+  for (const auto& k : schema())
+    if (path == k.path) return &k;
+  return nullptr;
+}
+
+struct Where {
+  std::string file;
+  int line = 0;
+};
+Where where_of(const toml::node& n, const std::string& fallback) {
+  Where w{fallback, 0};
+  const auto& src = n.source();
+  if (src.path && !src.path->empty()) w.file = *src.path;
+  w.line = static_cast<int>(src.begin.line);
+  if (fallback.rfind("--set ", 0) == 0) return {fallback, 0};
+  return w;
+}
+
+[[noreturn]] void fail(const toml::node& n, const std::string& fallback, const std::string& key, const std::string& msg) {
+  const Where w = where_of(n, fallback);
+  throw ConfigError(w.file, w.line, key, msg);
+}
+
+std::string fmt(double v) {
+  std::ostringstream s;
+  s.precision(10);
+  s << v;
+  return s.str();
+}
+
+// A preset is a stack of layers: the files it extends (first), itself, then each --set.
+// Lookups take the last layer that has a key, so every value keeps the file and line it
+// was written at (toml++ nodes lose their source when copied between tables).
+struct Layer {
+  toml::table table;
+  std::string file;
+};
+
+void parse_layers(const std::string& path, int depth, std::vector<Layer>& layers) {
+  if (depth > 8) throw ConfigError(path, 0, "extends", "presets inherit too deeply (a cycle?)");
+  toml::table t;
+  try {
+    t = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    const auto& src = e.source();
+    throw ConfigError(path, static_cast<int>(src.begin.line), "",
+                      std::string("TOML syntax error: ") + std::string(e.description()));
+  }
+  if (auto b = t["extends"]) {
+    const auto* s = b.as_string();
+    if (!s) fail(*b.node(), path, "extends", "must be a string naming another preset file");
+    fs::path bp = fs::path(path).parent_path() / s->get();
+    if (!fs::exists(bp)) fail(*b.node(), path, "extends", "no such preset file '" + bp.string() + "'");
+    parse_layers(bp.string(), depth + 1, layers);
+  }
+  layers.push_back({std::move(t), path});
+}
+
+struct Found {
+  const toml::node* node = nullptr;
+  const std::string* file = nullptr;
+};
+Found lookup(const std::vector<Layer>& layers, const std::string& path) {
+  for (auto it = layers.rbegin(); it != layers.rend(); ++it)
+    if (const toml::node* n = it->table.at_path(path).node()) return {n, &it->file};
+  return {};
+}
+
+void check_unknown(const toml::table& t, const std::string& prefix, const std::string& file) {
+  for (const auto& [k, v] : t) {
+    const std::string path = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    if (path == "extends") continue;
+    if (v.is_table() && !find_key(path)) {
+      check_unknown(*v.as_table(), path, file);
+      continue;
+    }
+    if (!find_key(path)) {
+      // suggest the closest known key in the same table
+      std::string hint;
+      for (const auto& key : schema()) {
+        const std::string kp = key.path;
+        if (kp.rfind(prefix.empty() ? "" : prefix + ".", 0) == 0) hint += (hint.empty() ? "" : ", ") + kp;
+      }
+      fail(v, file, path, "unknown key" + (hint.empty() ? std::string() : " (known here: " + hint + ")"));
+    }
+  }
+}
+
+void assign(Config& c, const Key& key, const toml::node& n, const std::string& file) {
+  const std::string path = key.path;
+  const Ref ref = key.ref(c);
+  auto range = [&](double v) {
+    const bool below = key.lo_open ? !(v > key.lo) : !(v >= key.lo);
+    if (below || !(v <= key.hi) || !std::isfinite(v)) {
+      std::string want = key.lo_open ? "> " + fmt(key.lo) : ">= " + fmt(key.lo);
+      if (std::isfinite(key.hi)) want += " and <= " + fmt(key.hi);
+      fail(n, file, path, "must be " + want + " (got " + fmt(v) + ")");
+    }
+  };
+  std::visit(
+      [&](auto* p) {
+        using T = std::remove_pointer_t<decltype(p)>;
+        if constexpr (std::is_same_v<T, double>) {
+          const auto v = n.value<double>();
+          if (!v || n.is_boolean() || n.is_string()) fail(n, file, path, "must be a number");
+          range(*v);
+          *p = *v;
+        } else if constexpr (std::is_same_v<T, int> || std::is_same_v<T, std::int64_t> ||
+                             std::is_same_v<T, std::uint64_t>) {
+          if (!n.is_integer()) fail(n, file, path, "must be a whole number");
+          const auto v = *n.value<std::int64_t>();
+          range(static_cast<double>(v));
+          *p = static_cast<T>(v);
+        } else if constexpr (std::is_same_v<T, bool>) {
+          if (!n.is_boolean()) fail(n, file, path, "must be true or false");
+          *p = *n.value<bool>();
+        } else if constexpr (std::is_same_v<T, std::string>) {
+          if (!n.is_string()) fail(n, file, path, "must be a string");
+          *p = *n.value<std::string>();
+        } else if constexpr (std::is_same_v<T, std::vector<int>>) {
+          const auto* a = n.as_array();
+          if (!a) fail(n, file, path, "must be an array of whole numbers");
+          p->clear();
+          for (const auto& e : *a) {
+            if (!e.is_integer()) fail(e, file, path, "must be an array of whole numbers");
+            const auto v = *e.value<std::int64_t>();
+            range(static_cast<double>(v));
+            p->push_back(static_cast<int>(v));
+          }
+        }
+      },
+      ref);
+}
+
+void check_config(const Config& c, const std::vector<Layer>& layers, const std::string& file) {
+  auto fail_key = [&](const std::string& key, const std::string& msg) {
+    if (const Found f = lookup(layers, key); f.node) fail(*f.node, *f.file, key, msg);
+    throw ConfigError(file, 0, key, msg);
+  };
+  if (c.time.integrator != "paper" && c.time.integrator != "verlet")
+    fail_key("time.integrator", "must be \"paper\" or \"verlet\" (got \"" + c.time.integrator + "\")");
+  const int speeds = (c.motion.strain_per_step > 0) + (c.motion.step_m > 0) + (c.motion.speed_m_s > 0);
+  if (speeds > 1)
+    fail_key(c.motion.speed_m_s > 0 ? "backstop.speed_m_s" : "backstop.step_m",
+             "give the backstop's motion once: strain_per_step, step_m or speed_m_s");
+  if (speeds == 0 && (c.backstop.enabled || c.shear_box.enabled))
+    fail_key("backstop.strain_per_step", "the backstop needs a speed: strain_per_step, step_m or speed_m_s > 0");
+  // the time step against the single-contact stability limit of the integrator
+  const double R = c.pack.radius_m;
+  const double m = c.pack.density_kg_m2 * std::numbers::pi * R * R;
+  const double dt = c.time.dt_over_period * 2.0 * std::numbers::pi * std::sqrt(m / c.material.kn_N_m);
+  const double limit = 2.0 * std::sqrt(m / std::max(2.0 * c.material.kn_N_m, 6.0 * c.material.ks_N_m));
+  if (dt > limit)
+    fail_key("time.dt_over_period", "time step " + fmt(dt) + " s is above the stability limit " + fmt(limit) +
+                                        " s of one contact (dt_over_period <= " +
+                                        fmt(c.time.dt_over_period * limit / dt) + ")");
+  if (!c.pack.layer_steps.empty() && c.pack.layer_steps.size() > static_cast<std::size_t>(c.pack.bottom_row))
+    fail_key("pack.layer_steps", "more segments than discs in the bottom row");
+  const double lattice = 2.0 * R * c.pack.bottom_row;
+  if (c.pack.length_m > 0 && c.pack.length_m + 1e-9 < lattice)
+    fail_key("pack.length_m", "the pack (" + fmt(lattice) + " m for " + std::to_string(c.pack.bottom_row) +
+                                  " discs of radius " + fmt(R) + " m) does not fit between the walls (" +
+                                  fmt(c.pack.length_m) + " m)");
+}
+
+}  // namespace
+
+Config load_preset(const std::string& path, const std::vector<std::string>& overrides) {
+  if (!fs::exists(path)) throw ConfigError(path, 0, "", "no such preset file");
+  std::vector<Layer> layers;
+  parse_layers(path, 0, layers);
+  for (const auto& o : overrides) {
+    const auto eq = o.find('=');
+    const std::string where = "--set " + o;
+    if (eq == std::string::npos || eq == 0) throw ConfigError(where, 0, "", "expected key=value, e.g. --set base.mu=0.3");
+    const std::string key = o.substr(0, eq), value = o.substr(eq + 1);
+    if (!find_key(key)) throw ConfigError(where, 0, key, "unknown key");
+    toml::table one;
+    try {
+      one = toml::parse("v = " + value);
+    } catch (const toml::parse_error&) {
+      one = toml::parse("v = \"" + value + "\"");  // a bare word is a string: --set time.integrator=verlet
+    }
+    // build {a = {b = value}} for key a.b
+    toml::table layer;
+    toml::table* cur = &layer;
+    std::string rest = key;
+    for (auto dot = rest.find('.'); dot != std::string::npos; dot = rest.find('.')) {
+      cur->insert_or_assign(rest.substr(0, dot), toml::table{});
+      cur = (*cur)[rest.substr(0, dot)].as_table();
+      rest = rest.substr(dot + 1);
+    }
+    cur->insert_or_assign(rest, std::move(*one["v"].node()));
+    layers.push_back({std::move(layer), where});
+  }
+  for (const auto& l : layers) check_unknown(l.table, "", l.file);
+  Config c;
+  c.source = path;
+  c.name = fs::path(path).stem().string();
+  for (const auto& key : schema())
+    if (const Found f = lookup(layers, key.path); f.node) assign(c, key, *f.node, *f.file);
+  check_config(c, layers, path);
+  return c;
+}
+
+std::string to_toml(const Config& c0) {
+  Config c = c0;
+  toml::table t;
+  for (const auto& key : schema()) {
+    const std::string path = key.path;
+    const auto dot = path.find('.');
+    toml::table* tab = &t;
+    std::string leaf = path;
+    if (dot != std::string::npos) {
+      const std::string sect = path.substr(0, dot);
+      leaf = path.substr(dot + 1);
+      if (!t.contains(sect)) t.insert(sect, toml::table{});
+      tab = t[sect].as_table();
+    }
+    std::visit(
+        [&](auto* p) {
+          using T = std::remove_pointer_t<decltype(p)>;
+          if constexpr (std::is_same_v<T, std::vector<int>>) {
+            toml::array a;
+            for (int v : *p) a.push_back(static_cast<std::int64_t>(v));
+            tab->insert(leaf, a);
+          } else if constexpr (std::is_same_v<T, int> || std::is_same_v<T, std::uint64_t>) {
+            tab->insert(leaf, static_cast<std::int64_t>(*p));
+          } else {
+            tab->insert(leaf, *p);
+          }
+        },
+        key.ref(c));
+  }
+  std::ostringstream s;
+  s << "# complete configuration of experiment '" << c.name << "' (from " << c.source << ")\n" << t << "\n";
+  return s.str();
+}
+
+std::string resolve_preset(const std::string& name) {
+  std::vector<fs::path> tries;
+  tries.emplace_back(name);
+  const std::string file = name.size() > 5 && name.substr(name.size() - 5) == ".toml" ? name : name + ".toml";
+  tries.emplace_back(fs::path("presets") / file);
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    tries.push_back(exe.parent_path() / ".." / "presets" / file);
+    tries.push_back(exe.parent_path() / "presets" / file);
+  }
+  tries.push_back(fs::path(DECM_SOURCE_DIR) / "presets" / file);
+  for (const auto& p : tries)
+    if (fs::is_regular_file(p)) return p.lexically_normal().string();
+  return name;  // load_preset reports it missing
+}
+
+std::vector<std::string> list_presets() {
+  std::set<std::string> names;
+  std::vector<fs::path> dirs = {"presets", fs::path(DECM_SOURCE_DIR) / "presets"};
+  for (const auto& d : dirs) {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(d, ec))
+      if (e.path().extension() == ".toml") names.insert(e.path().stem().string());
+  }
+  return {names.begin(), names.end()};
+}
+
+}  // namespace decm

@@ -1,0 +1,623 @@
+// World: building the pack and the phases of one step, in the order they run:
+//   drift (velocity Verlet only) -> neighbour rebuild when needed -> pair forces ->
+//   element forces (sum of pair forces, walls, gravity) and update.
+// Every loop runs on OpenMP threads over a fixed static partition and writes only its
+// own elements or pairs, and every sum has a fixed order (pairs in list order,
+// reductions only by max), so any thread count gives the same bits.
+#include "engine/world.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <numbers>
+
+#include "engine/packing.h"
+#include "engine/preset.h"
+#include "engine/world_impl.h"
+
+namespace decm {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+constexpr double kInf = std::numeric_limits<double>::infinity();
+}  // namespace
+
+void World::Impl::init(const Config& c) { init(c, make_pack(c)); }
+
+void World::Impl::init(const Config& c, Pack pk) {
+  cfg = c;
+  n = pk.x.size();
+  if (n == 0) throw ConfigError(c.source, 0, "pack", "the pack has no elements");
+  x = std::move(pk.x);
+  y = std::move(pk.y);
+  r = std::move(pk.r);
+  layer = std::move(pk.layer);
+  rng = pk.rng;
+  length0 = pk.length_m;
+  height0 = pk.height_m;
+  th.assign(n, 0.0);
+  vx.assign(n, 0.0);
+  vy.assign(n, 0.0);
+  w.assign(n, 0.0);
+  dx.assign(n, 0.0);
+  dy.assign(n, 0.0);
+  dth.assign(n, 0.0);
+  fx.assign(n, 0.0);
+  fy.assign(n, 0.0);
+  tq.assign(n, 0.0);
+  mass.resize(n);
+  inv_m.resize(n);
+  inv_i.resize(n);
+  double m_min = kInf;
+  for (std::size_t k = 0; k < n; ++k) {
+    mass[k] = c.pack.density_kg_m2 * std::numbers::pi * r[k] * r[k];
+    inv_m[k] = 1.0 / mass[k];
+    inv_i[k] = 1.0 / (0.5 * mass[k] * r[k] * r[k]);
+    m_min = std::min(m_min, mass[k]);
+  }
+  x0 = x;
+  y0 = y;
+  elem_work_J.assign(n, 0.0);
+  elem_friction_J.assign(n, 0.0);
+  elem_damping_J.assign(n, 0.0);
+  scratch.assign(n, 0.0);
+
+  const double R = c.pack.radius_m;
+  const double m = c.pack.density_kg_m2 * std::numbers::pi * R * R;  // element of radius R
+  const double kn = c.material.kn_N_m, ks = c.material.ks_N_m;
+  // dt is a fraction of the period of a one-element oscillator, 2 pi sqrt(m/k)
+  dt = c.time.dt_over_period * 2.0 * std::numbers::pi * std::sqrt(m / kn);
+  verlet = c.time.integrator == "verlet";
+  // Dashpots: a fraction of the critical value 2 sqrt(k m) of an element of mass m;
+  // for a pair of equal elements this is the same dashpot (as in the paper).
+  pair_law = {kn, ks, 2.0 * c.material.damping * std::sqrt(kn * m), 2.0 * c.material.damping * std::sqrt(ks * m),
+              c.material.mu, c.material.cohesion_N};
+  skin = 0.25 * R;
+  settle_gamma = c.settle.damping * std::sqrt(kn / m);
+  // runaway: faster than an elastic wave crosses two elements, or 50 x the free fall
+  // from the pack's height, or 50 x the backstop
+  speed_limit = std::max(2.0 * R * std::sqrt(kn / m), 50.0 * std::sqrt(2.0 * c.time.gravity_m_s2 * std::max(height0, R)));
+
+  // backstop speed
+  if (c.motion.speed_m_s > 0)
+    speed = c.motion.speed_m_s;
+  else if (c.motion.step_m > 0)
+    speed = c.motion.step_m / dt;
+  else
+    speed = c.motion.strain_per_step * length0 / dt;
+  speed_limit = std::max(speed_limit, 50.0 * speed);
+  const double travel = c.shear_box.enabled ? c.shear_box.strain * length0 : c.motion.shortening * length0;
+  // no moving wall: the run goes on until stopped
+  total_steps = speed > 0 ? static_cast<std::int64_t>(std::ceil(travel / (speed * dt) - 1e-9))
+                          : std::numeric_limits<std::int64_t>::max() / 2;
+
+  (void)m_min;
+  place_walls();
+  wall_shear.assign(walls.size(), std::vector<double>(n, 0.0));
+  top_stress = c.shear_box.enabled ? c.shear_box.top_stress_Pa : 0.0;
+  top_y = height0 - 0.25 * R;
+  rebuild();
+  if (!c.settle.enabled) begin_compression();
+  // velocity Verlet needs the forces of the starting state
+  if (verlet) {
+    pair_forces();
+    element_forces_and_update(false);
+  }
+}
+
+void World::Impl::place_walls() {
+  walls.clear();
+  const auto law_of = [&](const WallConfig& wc) {
+    const double R = cfg.pack.radius_m;
+    const double m = cfg.pack.density_kg_m2 * std::numbers::pi * R * R;
+    const double kn = cfg.material.kn_N_m, ks = cfg.material.ks_N_m;
+    return ContactLaw{kn, ks, 2.0 * cfg.material.damping * std::sqrt(kn * m),
+                      2.0 * cfg.material.damping * std::sqrt(ks * m), wc.mu, wc.cohesion_N};
+  };
+  if (cfg.base.enabled) {
+    Wall b;
+    b.kind = WallDraw::Base;
+    b.vertical = false;
+    b.pos = b.pos0 = 0.0;
+    b.side = +1;
+    b.law = law_of(cfg.base);
+    walls.push_back(b);
+  }
+  if (cfg.left.enabled) {
+    Wall l;
+    l.kind = WallDraw::Left;
+    l.vertical = true;
+    l.pos = l.pos0 = 0.0;
+    l.side = +1;
+    l.law = law_of(cfg.left);
+    walls.push_back(l);
+  }
+  if (cfg.backstop.enabled) {
+    if (cfg.shear_box.enabled) {
+      const double split = cfg.shear_box.split_height * height0;
+      Wall lower;
+      lower.kind = WallDraw::Fixed;
+      lower.vertical = true;
+      lower.pos = lower.pos0 = length0;
+      lower.side = -1;
+      lower.hi = split;
+      lower.law = law_of(cfg.backstop);
+      walls.push_back(lower);
+      Wall upper = lower;
+      upper.kind = WallDraw::UpperWall;
+      upper.lo = split;
+      upper.hi = kInf;
+      upper.speed = -speed;
+      walls.push_back(upper);
+    } else {
+      Wall bs;
+      bs.kind = WallDraw::Backstop;
+      bs.vertical = true;
+      bs.pos = bs.pos0 = length0;
+      bs.side = -1;
+      bs.speed = -speed;
+      bs.law = law_of(cfg.backstop);
+      walls.push_back(bs);
+    }
+  }
+}
+
+void World::Impl::rebuild() {
+  pairs.build(x, y, r, skin, pair_law.ks, &friction_J, &damping_J);
+  max_disp_since_build = 0;
+  ++profile.rebuilds;
+}
+
+void World::Impl::begin_compression() {
+  phase = Phase::Compressing;
+  x0 = x;
+  y0 = y;
+  {
+    std::vector<float> fx0(x.begin(), x.end()), fy0(y.begin(), y.end()), fr(r.begin(), r.end());
+    initial_pairs = find_neighbours(fx0, fy0, fr, 1.5);
+  }
+  // the energy budget starts here
+  friction_J = damping_J = 0;
+  std::fill(pairs.friction_J.begin(), pairs.friction_J.end(), 0.0);
+  std::fill(pairs.damping_J.begin(), pairs.damping_J.end(), 0.0);
+  std::fill(elem_work_J.begin(), elem_work_J.end(), 0.0);
+  std::fill(elem_friction_J.begin(), elem_friction_J.end(), 0.0);
+  std::fill(elem_damping_J.begin(), elem_damping_J.end(), 0.0);
+  time = 0;
+  step = 0;
+  energy0_J = mechanical_energy();
+}
+
+void World::Impl::drift() {
+  const double h = dt;
+  double maxd2 = max_disp_since_build;
+  const auto N = static_cast<std::int64_t>(n);
+#pragma omp parallel for schedule(static) reduction(max : maxd2)
+  for (std::int64_t k = 0; k < N; ++k) {
+    vx[k] += 0.5 * h * fx[k] * inv_m[k];
+    vy[k] += 0.5 * h * fy[k] * inv_m[k];
+    w[k] += 0.5 * h * tq[k] * inv_i[k];
+    dx[k] = vx[k] * h;
+    dy[k] = vy[k] * h;
+    dth[k] = w[k] * h;
+    x[k] += dx[k];
+    y[k] += dy[k];
+    th[k] += dth[k];
+    const double ex = x[k] - pairs.x_ref[k], ey = y[k] - pairs.y_ref[k];
+    maxd2 = std::max(maxd2, ex * ex + ey * ey);
+  }
+  max_disp_since_build = maxd2;
+}
+
+void World::Impl::pair_forces() {
+  const auto P = static_cast<std::int64_t>(pairs.size());
+  const std::int32_t* pi = pairs.i.data();
+  const std::int32_t* pj = pairs.j.data();
+  double* shear = pairs.shear.data();
+  double* pfx = pairs.fx.data();
+  double* pfy = pairs.fy.data();
+  double* pti = pairs.ti.data();
+  double* ptj = pairs.tj.data();
+  double* pfric = pairs.friction_J.data();
+  double* pdamp = pairs.damping_J.data();
+  const double h = dt;
+  const ContactLaw law = pair_law;
+  const double ks_inv = law.ks > 0 ? 1.0 / law.ks : 0.0;
+  double max_ratio = 0;
+#pragma omp parallel for schedule(static) reduction(max : max_ratio)
+  for (std::int64_t p = 0; p < P; ++p) {
+    const auto a = static_cast<std::size_t>(pi[p]), b = static_cast<std::size_t>(pj[p]);
+    const double ex = x[b] - x[a], ey = y[b] - y[a];
+    const double d2 = ex * ex + ey * ey;
+    const double reach = r[a] + r[b];
+    if (d2 >= reach * reach) {
+      // apart: no force; a shear spring that was loaded loses its energy to friction
+      if (shear[p] != 0.0) {
+        pfric[p] += 0.5 * shear[p] * shear[p] * ks_inv;
+        shear[p] = 0.0;
+      }
+      pfx[p] = pfy[p] = pti[p] = ptj[p] = 0.0;
+      continue;
+    }
+    const double d = std::sqrt(d2);
+    const double nx = ex / d, ny = ey / d;  // from a to b
+    const double tx = -ny, ty = nx;
+    const double overlap = reach - d;
+    const double aa = r[a] - 0.5 * overlap, ab = r[b] - 0.5 * overlap;  // lever arms
+    const double rvx = vx[a] - vx[b], rvy = vy[a] - vy[b];
+    const double vn = rvx * nx + rvy * ny;
+    const double vt = rvx * tx + rvy * ty + w[a] * aa + w[b] * ab;
+    const double slip = (dx[a] - dx[b]) * tx + (dy[a] - dy[b]) * ty + dth[a] * aa + dth[b] * ab;
+    const ContactForce f = contact_force(law, overlap, vn, vt, slip, shear[p], h);
+    pfx[p] = -f.fn * nx + f.ft * tx;
+    pfy[p] = -f.fn * ny + f.ft * ty;
+    pti[p] = aa * f.ft;
+    ptj[p] = ab * f.ft;
+    pfric[p] += f.friction_J;
+    pdamp[p] += f.damping_J;
+    max_ratio = std::max(max_ratio, overlap / std::min(r[a], r[b]));
+  }
+  if (!(max_ratio <= max_overlap_limit)) {
+    // find the worst pair for the message (rare path, serial)
+    std::size_t worst = 0;
+    double wr = -1;
+    for (std::size_t p = 0; p < pairs.size(); ++p) {
+      const auto a = static_cast<std::size_t>(pi[p]), b = static_cast<std::size_t>(pj[p]);
+      const double ov = r[a] + r[b] - std::hypot(x[b] - x[a], y[b] - y[a]);
+      const double rr = ov / std::min(r[a], r[b]);
+      if (!(rr <= wr)) {
+        wr = rr;
+        worst = p;
+      }
+    }
+    const auto a = static_cast<std::size_t>(pi[worst]), b = static_cast<std::size_t>(pj[worst]);
+    char msg[512];
+    std::snprintf(msg, sizeof msg,
+                  "overlap of elements %zu and %zu is %.3g of the radius (limit %.3g) at step %lld (t = %.4g s), "
+                  "near x = %.1f m, y = %.1f m: the time step is too large for this stiffness or the backstop too fast",
+                  a, b, wr, max_overlap_limit, static_cast<long long>(phase == Phase::Settling ? settle_steps : step),
+                  time, x[a], y[a]);
+    throw Unstable(msg);
+  }
+}
+
+void World::Impl::element_forces_and_update(bool check_settled) {
+  const auto N = static_cast<std::int64_t>(n);
+  const double h = dt;
+  const double g = cfg.time.gravity_m_s2;
+  const bool settling = phase == Phase::Settling;
+  const double gamma = settling ? settle_gamma : 0.0;
+  const bool update_paper = !verlet;
+  const std::int32_t* inc_start = pairs.inc_start.data();
+  const std::int32_t* inc = pairs.inc.data();
+  const double* pfx = pairs.fx.data();
+  const double* pfy = pairs.fy.data();
+  const double* pti = pairs.ti.data();
+  const double* ptj = pairs.tj.data();
+  const std::size_t nw = walls.size();
+  const Wall* wl = walls.data();
+  double* const* wshear = nullptr;
+  std::vector<double*> wshear_ptrs(nw);
+  for (std::size_t q = 0; q < nw; ++q) wshear_ptrs[q] = wall_shear[q].data();
+  wshear = wshear_ptrs.data();
+  const double top_s = top_stress, top_h = top_y;
+  const double ks_inv_w = cfg.material.ks_N_m > 0 ? 1.0 / cfg.material.ks_N_m : 0.0;
+  double maxd2 = max_disp_since_build;
+  double maxv2 = 0, max_ratio = 0;
+  std::int64_t bad = -1;
+
+#pragma omp parallel for schedule(static) reduction(max : maxd2, maxv2, max_ratio)
+  for (std::int64_t k = 0; k < N; ++k) {
+    double Fx = 0, Fy = 0, T = 0;
+    for (auto e = inc_start[k]; e < inc_start[k + 1]; ++e) {
+      const auto p = static_cast<std::size_t>(inc[e] >> 1);
+      if (inc[e] & 1) {  // k is the pair's j
+        Fx -= pfx[p];
+        Fy -= pfy[p];
+        T += ptj[p];
+      } else {
+        Fx += pfx[p];
+        Fy += pfy[p];
+        T += pti[p];
+      }
+    }
+    // walls: each acts like a contact neighbour moving with the wall
+    for (std::size_t q = 0; q < nw; ++q) {
+      const Wall& wa = wl[q];
+      const double along = wa.vertical ? y[k] : x[k];
+      const double across = wa.vertical ? x[k] : y[k];
+      const double dist_plane = wa.side * (across - wa.pos);
+      double& s = wshear[q][k];
+      double nx, ny, dist;
+      if (along >= wa.lo && along <= wa.hi) {
+        dist = dist_plane;
+        nx = wa.vertical ? -wa.side : 0.0;
+        ny = wa.vertical ? 0.0 : -wa.side;
+      } else {
+        if (dist_plane < 0) {  // beyond a finite wall's end, on its far side
+          s = 0.0;
+          continue;
+        }
+        const double e = std::clamp(along, wa.lo, wa.hi);
+        const double px = wa.vertical ? wa.pos : e, py = wa.vertical ? e : wa.pos;
+        const double ex = px - x[k], ey = py - y[k];
+        dist = std::sqrt(ex * ex + ey * ey);
+        if (dist <= 0) continue;
+        nx = ex / dist;
+        ny = ey / dist;
+      }
+      if (dist >= r[k]) {
+        if (s != 0.0) {
+          elem_friction_J[k] += 0.5 * s * s * ks_inv_w;
+          s = 0.0;
+        }
+        continue;
+      }
+      const double overlap = r[k] - dist;
+      const double tx = -ny, ty = nx;
+      const double wvx = wa.vertical && !settling ? wa.speed : 0.0;
+      const double wvy = !wa.vertical && !settling ? wa.speed : 0.0;
+      const double rvx = vx[k] - wvx, rvy = vy[k] - wvy;
+      const double vn = rvx * nx + rvy * ny;
+      const double vt = rvx * tx + rvy * ty + w[k] * dist;
+      const double slip = (dx[k] - wvx * h) * tx + (dy[k] - wvy * h) * ty + dth[k] * dist;
+      const ContactForce f = contact_force(wa.law, overlap, vn, vt, slip, s, h);
+      const double cfx = -f.fn * nx + f.ft * tx, cfy = -f.fn * ny + f.ft * ty;
+      Fx += cfx;
+      Fy += cfy;
+      T += dist * f.ft;
+      elem_friction_J[k] += f.friction_J;
+      elem_damping_J[k] += f.damping_J;
+      elem_work_J[k] += (cfx * wvx + cfy * wvy) * h;
+      max_ratio = std::max(max_ratio, overlap / r[k]);
+    }
+    // shear box: constant stress on the elements that reach above the top plate
+    if (top_s > 0 && y[k] + r[k] > top_h) {
+      const double f_top = -top_s * 2.0 * r[k];
+      Fy += f_top;
+      elem_work_J[k] += f_top * vy[k] * h;
+    }
+    Fy -= mass[k] * g;
+    if (check_settled) scratch[k] = std::hypot(Fx, Fy) / (mass[k] * g);
+    // extra global damping while settling only (not part of the net force criterion)
+    const double Dx = -gamma * mass[k] * vx[k], Dy = -gamma * mass[k] * vy[k];
+    const double Dt = -gamma * w[k] / inv_i[k];
+    fx[k] = Fx + Dx;
+    fy[k] = Fy + Dy;
+    tq[k] = T + Dt;
+    const double ax = fx[k] * inv_m[k], ay = fy[k] * inv_m[k], al = tq[k] * inv_i[k];
+    if (update_paper) {
+      // the paper's A8-A13: Euler for velocity, trapezoid for position
+      const double nvx = vx[k] + ax * h, nvy = vy[k] + ay * h, nw_ = w[k] + al * h;
+      dx[k] = 0.5 * (vx[k] + nvx) * h;
+      dy[k] = 0.5 * (vy[k] + nvy) * h;
+      dth[k] = 0.5 * (w[k] + nw_) * h;
+      vx[k] = nvx;
+      vy[k] = nvy;
+      w[k] = nw_;
+      x[k] += dx[k];
+      y[k] += dy[k];
+      th[k] += dth[k];
+      const double ex = x[k] - pairs.x_ref[k], ey = y[k] - pairs.y_ref[k];
+      maxd2 = std::max(maxd2, ex * ex + ey * ey);
+    } else {
+      // velocity Verlet: second half kick
+      vx[k] += 0.5 * h * ax;
+      vy[k] += 0.5 * h * ay;
+      w[k] += 0.5 * h * al;
+    }
+    const double v2 = vx[k] * vx[k] + vy[k] * vy[k];
+    if (!(v2 <= speed_limit * speed_limit)) {
+#pragma omp critical(decm_bad)
+      if (bad < 0 || k < bad) bad = k;
+    }
+    maxv2 = std::max(maxv2, v2);
+  }
+  max_disp_since_build = maxd2;
+  if (bad >= 0) {
+    const auto k = static_cast<std::size_t>(bad);
+    char msg[512];
+    std::snprintf(msg, sizeof msg,
+                  "element %zu moves at %.4g m/s (limit %.4g m/s, %s) at step %lld (t = %.4g s), near x = %.1f m, "
+                  "y = %.1f m: the kinetic energy ran away; the time step is too large or the damping too small",
+                  k, std::sqrt(vx[k] * vx[k] + vy[k] * vy[k]), speed_limit,
+                  std::isfinite(vx[k] + vy[k]) ? "finite" : "not a number",
+                  static_cast<long long>(phase == Phase::Settling ? settle_steps : step), time, x[k], y[k]);
+    throw Unstable(msg);
+  }
+  (void)max_ratio;
+  if (check_settled) {
+    double m = 0;
+    for (std::size_t k = 0; k < n; ++k) m = std::max(m, scratch[k]);
+    last_max_force_ratio = m;
+  }
+}
+
+Phase World::Impl::step_once() {
+  if (phase == Phase::Done) return phase;
+  const bool settling = phase == Phase::Settling;
+  // walls at the time of this step's force evaluation
+  auto t0 = Clock::now();
+  if (verlet) {
+    drift();
+    if (!settling) time += dt;
+  }
+  for (auto& wa : walls) wa.pos = wa.pos0 + (settling ? 0.0 : wa.speed * time);
+  profile.integrate_s += seconds_since(t0);
+
+  t0 = Clock::now();
+  if (max_disp_since_build > 0.25 * skin * skin) rebuild();  // moved more than skin/2
+  profile.neighbour_s += seconds_since(t0);
+
+  t0 = Clock::now();
+  pair_forces();
+  profile.pairs_s += seconds_since(t0);
+
+  t0 = Clock::now();
+  const bool check = settling && (settle_steps % std::max<std::int64_t>(1, cfg.settle.check_every) == 0);
+  element_forces_and_update(check);
+  if (!verlet && !settling) time += dt;
+  profile.gather_walls_s += seconds_since(t0);
+  ++profile.steps;
+
+  if (settling) {
+    ++settle_steps;
+    if (check && last_max_force_ratio < cfg.settle.force_ratio) {
+      begin_compression();
+    } else if (settle_steps >= cfg.settle.max_steps) {
+      char msg[256];
+      std::snprintf(msg, sizeof msg,
+                    "the pack did not settle in %lld steps (largest net force %.3g of the weight, criterion %.3g)",
+                    static_cast<long long>(settle_steps), last_max_force_ratio, cfg.settle.force_ratio);
+      throw Unstable(msg);
+    }
+  } else {
+    ++step;
+    if (step >= total_steps) phase = Phase::Done;
+  }
+  return phase;
+}
+
+// ---- World: the public face ------------------------------------------------------------
+
+World::World(const Config& c) : impl_(std::make_unique<Impl>()) { impl_->init(c); }
+World::World(const Config& c, const Pack& pack) : impl_(std::make_unique<Impl>()) { impl_->init(c, pack); }
+World::World(std::unique_ptr<Impl> p) : impl_(std::move(p)) {}
+World::~World() = default;
+World::World(World&&) noexcept = default;
+World& World::operator=(World&&) noexcept = default;
+
+const Config& World::config() const { return impl_->cfg; }
+Phase World::phase() const { return impl_->phase; }
+std::size_t World::size() const { return impl_->n; }
+double World::dt_s() const { return impl_->dt; }
+double World::speed_m_s() const { return impl_->speed; }
+double World::length0_m() const { return impl_->length0; }
+double World::height0_m() const { return impl_->height0; }
+double World::element_mass_kg() const {
+  const double R = impl_->cfg.pack.radius_m;
+  return impl_->cfg.pack.density_kg_m2 * std::numbers::pi * R * R;
+}
+double World::stability_limit_s() const {
+  // single contact, no damping: a pair's tangential mode couples translation and
+  // rotation (1/m_eff = 2/m + 2 R^2/I = 6/m), its normal mode has m_eff = m/2
+  const double m = element_mass_kg();
+  const double k = std::max(2.0 * impl_->cfg.material.kn_N_m, 6.0 * impl_->cfg.material.ks_N_m);
+  return 2.0 * std::sqrt(m / k);
+}
+std::int64_t World::step_count() const { return impl_->step; }
+std::int64_t World::settle_steps() const { return impl_->settle_steps; }
+std::int64_t World::total_steps() const { return impl_->total_steps; }
+double World::convergence_m() const { return impl_->speed * impl_->time; }
+const StepProfile& World::profile() const { return impl_->profile; }
+const std::vector<double>& World::x() const { return impl_->x; }
+const std::vector<double>& World::y() const { return impl_->y; }
+const std::vector<double>& World::radius() const { return impl_->r; }
+
+Phase World::step() { return impl_->step_once(); }
+
+std::int64_t World::run(std::int64_t steps) {
+  std::int64_t done = 0;
+  while (done < steps && impl_->phase != Phase::Done) {
+    impl_->step_once();
+    ++done;
+  }
+  return done;
+}
+
+Metrics World::metrics() const { return impl_->metrics(); }
+
+std::shared_ptr<Frame> World::make_frame() const {
+  const Impl& s = *impl_;
+  auto f = std::make_shared<Frame>();
+  f->title = s.cfg.name;
+  f->mu_e = s.cfg.material.mu;
+  f->mu_b = s.cfg.base.mu;
+  f->step = s.step;
+  f->time_s = s.time;
+  f->convergence_m = s.speed * s.time;
+  f->length0_m = s.length0;
+  f->height0_m = s.height0;
+  f->settling = s.phase == Phase::Settling;
+  f->backstop_x_m = s.length0;
+  const double top = s.height0 * 1.5 + 4.0 * s.cfg.pack.radius_m;
+  for (const auto& wa : s.walls) {
+    WallDraw d;
+    d.kind = wa.kind;
+    if (wa.vertical) {
+      d.x0 = d.x1 = static_cast<float>(wa.pos);
+      d.y0 = static_cast<float>(std::max(wa.lo, 0.0));
+      d.y1 = static_cast<float>(std::min(wa.hi, top));
+      if (wa.kind == WallDraw::Backstop || wa.kind == WallDraw::UpperWall) f->backstop_x_m = wa.pos;
+    } else {
+      d.y0 = d.y1 = static_cast<float>(wa.pos);
+      d.x0 = static_cast<float>(std::max(wa.lo, 0.0));
+      d.x1 = static_cast<float>(std::min(wa.hi, s.length0));
+    }
+    f->walls.push_back(d);
+  }
+  if (s.top_stress > 0) {
+    WallDraw d;
+    d.kind = WallDraw::TopPlate;
+    d.x0 = 0;
+    d.x1 = static_cast<float>(s.length0);
+    d.y0 = d.y1 = static_cast<float>(s.top_y);
+    f->walls.push_back(d);
+  }
+  const std::size_t n = s.n;
+  f->x.resize(n);
+  f->y.resize(n);
+  f->r.resize(n);
+  f->theta.resize(n);
+  f->x0.resize(n);
+  f->y0.resize(n);
+  f->speed.resize(n);
+  f->force.assign(n, 0.0f);
+  f->layer = s.layer;
+  for (std::size_t k = 0; k < n; ++k) {
+    f->x[k] = static_cast<float>(s.x[k]);
+    f->y[k] = static_cast<float>(s.y[k]);
+    f->r[k] = static_cast<float>(s.r[k]);
+    f->theta[k] = static_cast<float>(s.th[k]);
+    f->x0[k] = static_cast<float>(s.x0[k]);
+    f->y0[k] = static_cast<float>(s.y0[k]);
+    f->speed[k] = static_cast<float>(std::hypot(s.vx[k], s.vy[k]));
+  }
+  for (std::size_t p = 0; p < s.pairs.size(); ++p) {
+    const auto fm = static_cast<float>(std::hypot(s.pairs.fx[p], s.pairs.fy[p]));
+    f->force[static_cast<std::size_t>(s.pairs.i[p])] += fm;
+    f->force[static_cast<std::size_t>(s.pairs.j[p])] += fm;
+  }
+  return f;
+}
+
+std::vector<World::ContactInfo> World::contacts_of(std::size_t e) const {
+  const Impl& s = *impl_;
+  std::vector<ContactInfo> out;
+  if (e >= s.n) return out;
+  for (auto q = s.pairs.inc_start[e]; q < s.pairs.inc_start[e + 1]; ++q) {
+    const auto p = static_cast<std::size_t>(s.pairs.inc[static_cast<std::size_t>(q)] >> 1);
+    const bool is_j = s.pairs.inc[static_cast<std::size_t>(q)] & 1;
+    const auto other = is_j ? s.pairs.i[p] : s.pairs.j[p];
+    const double fxp = s.pairs.fx[p], fyp = s.pairs.fy[p];
+    if (fxp == 0.0 && fyp == 0.0) continue;
+    const auto a = static_cast<std::size_t>(s.pairs.i[p]), b = static_cast<std::size_t>(s.pairs.j[p]);
+    const double ex = s.x[b] - s.x[a], ey = s.y[b] - s.y[a], d = std::hypot(ex, ey);
+    const double nx = ex / d, ny = ey / d;
+    out.push_back({other, -(fxp * nx + fyp * ny), -fxp * ny + fyp * nx});
+  }
+  for (std::size_t q = 0; q < s.walls.size(); ++q) {
+    const Wall& wa = s.walls[q];
+    const double across = wa.vertical ? s.x[e] : s.y[e];
+    const double dist = wa.side * (across - wa.pos);
+    if (dist < s.r[e]) out.push_back({-1 - static_cast<std::int32_t>(q), wa.law.kn * (s.r[e] - dist), s.wall_shear[q][e]});
+  }
+  return out;
+}
+
+}  // namespace decm

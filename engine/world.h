@@ -1,0 +1,106 @@
+#pragma once
+// World: the DEM of the paper's Appendix A. Owns all element, contact and wall state.
+// One thread drives it (step() is not re-entrant); inside a step the loops run on
+// OpenMP threads in a fixed partition, so the result is bitwise the same for any
+// thread count. Everything else here is const and may be called between steps by the
+// thread that steps it.
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "engine/config.h"
+#include "engine/frame.h"
+
+namespace decm {
+
+// Raised by step() when the run goes unstable (NaN, runaway speed, overlap beyond the
+// limit); the message says what, when and where. The World is then not to be stepped.
+struct Unstable : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+enum class Phase : std::int32_t { Settling = 0, Compressing = 1, Done = 2 };
+
+// Diagnostics at one instant (a metrics.csv row). Computed on request, never per step.
+struct Metrics {
+  std::int64_t step = 0;
+  double time_s = 0, convergence_m = 0;
+  double max_height_m = 0, ans_m = 0, surface_slope_deg = 0;
+  double kinetic_energy_J = 0, potential_energy_J = 0, elastic_energy_J = 0;
+  double backstop_work_J = 0, friction_dissipation_J = 0, damping_dissipation_J = 0;
+  double energy_residual_J = 0;  // E(now) - E(start) - work in + dissipated
+  double base_force_N = 0, weight_N = 0, backstop_force_N = 0;
+  double max_overlap_ratio = 0;  // largest overlap / smaller radius
+  double contacts_per_element = 0;
+  double max_force_ratio = 0;    // max |net force| / weight of that element
+  double toe_x_m = 0;            // leftmost point where the surface rises above h0 [m]
+};
+
+// Time spent in each phase of step() [s], accumulated since construction or reset.
+struct StepProfile {
+  double neighbour_s = 0, pairs_s = 0, gather_walls_s = 0, integrate_s = 0;
+  std::int64_t steps = 0, rebuilds = 0;
+};
+
+class World {
+ public:
+  explicit World(const Config& c);  // builds the pack; throws ConfigError if it cannot
+  // A world of given elements (positions, radii, layers in `pack`) instead of the
+  // config's lattice: for tests and hand-made scenes.
+  World(const Config& c, const struct Pack& pack);
+  ~World();
+  World(World&&) noexcept;
+  World& operator=(World&&) noexcept;
+
+  const Config& config() const;
+  Phase phase() const;
+  std::size_t size() const;
+  double dt_s() const;
+  double speed_m_s() const;           // backstop speed
+  double length0_m() const;           // L0 [m]
+  double height0_m() const;           // initial pack height [m]
+  double element_mass_kg() const;     // mass of an element of radius R
+  double stability_limit_s() const;   // single-contact limit of the integrator [s]
+  std::int64_t step_count() const;    // compression steps done
+  std::int64_t settle_steps() const;  // steps spent settling
+  std::int64_t total_steps() const;   // compression steps for the full shortening
+  double convergence_m() const;
+
+  // Advances by one step (settling until settled, then compression). Returns the phase
+  // after the step.
+  Phase step();
+  // Runs n steps or until Done. Returns the steps done.
+  std::int64_t run(std::int64_t n);
+
+  Metrics metrics() const;
+  // A frame with positions, radii, walls and speed/force fields; shift and uplift empty.
+  std::shared_ptr<Frame> make_frame() const;
+  const StepProfile& profile() const;
+
+  // Read-only views for diagnostics and the viewer's element inspector.
+  const std::vector<double>& x() const;
+  const std::vector<double>& y() const;
+  const std::vector<double>& radius() const;
+  // contacts of element i: (other element or -1-wall index, normal force, shear force)
+  struct ContactInfo { std::int32_t other; double fn_N, fs_N; };
+  std::vector<ContactInfo> contacts_of(std::size_t i) const;
+
+  // Complete state, for checkpoints: bitwise resume.
+  void save(const std::string& path) const;  // atomic (write, fsync, rename)
+  static World load(const std::string& path, const Config& c);  // throws std::runtime_error
+  std::uint64_t state_hash() const;
+
+  struct Impl;
+  // The whole state, for tests and diagnostics (engine/world_impl.h). Between steps only.
+  Impl& state() { return *impl_; }
+  const Impl& state() const { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
+  explicit World(std::unique_ptr<Impl> p);
+};
+
+}  // namespace decm
