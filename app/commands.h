@@ -1,0 +1,13 @@
+#pragma once
+// The subcommands of `decm`. Each takes the arguments after its name and returns the
+// process exit code: 0 done, 1 failed, 2 bad input (file, line and key named),
+// 3 the run went unstable (last good snapshot kept).
+namespace decm::app {
+int cmd_run(int argc, char** argv);
+int cmd_info(int argc, char** argv);
+int cmd_bench(int argc, char** argv);
+int cmd_render(int argc, char** argv);
+int cmd_movie(int argc, char** argv);
+int cmd_figure(int argc, char** argv);
+int cmd_view(int argc, char** argv);
+}  // namespace decm::app

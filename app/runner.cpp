@@ -1,0 +1,260 @@
+#include "app/runner.h"
+
+#include <omp.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "app/progress.h"
+#include "engine/preset.h"
+#include "engine/stages.h"
+#include "engine/world.h"
+
+namespace decm::app {
+
+namespace fs = std::filesystem;
+
+std::string metrics_header() {
+  return "step,time_s,convergence_m,max_height_m,ans_m,surface_slope_deg,toe_x_m,kinetic_energy_J,"
+         "potential_energy_J,elastic_energy_J,backstop_work_J,friction_dissipation_J,damping_dissipation_J,"
+         "energy_residual_J,base_force_N,weight_N,backstop_force_N,max_overlap_ratio,contacts_per_element\n";
+}
+
+namespace {
+
+std::string metrics_row(const Metrics& m) {
+  char b[1024];
+  std::snprintf(b, sizeof b,
+                "%lld,%.6f,%.4f,%.4f,%.5f,%.4f,%.2f,%.9e,%.12e,%.9e,%.9e,%.9e,%.9e,%.6e,%.9e,%.9e,%.9e,%.6e,%.4f\n",
+                static_cast<long long>(m.step), m.time_s, m.convergence_m, m.max_height_m, m.ans_m,
+                m.surface_slope_deg, m.toe_x_m, m.kinetic_energy_J, m.potential_energy_J, m.elastic_energy_J,
+                m.backstop_work_J, m.friction_dissipation_J, m.damping_dissipation_J, m.energy_residual_J,
+                m.base_force_N, m.weight_N, m.backstop_force_N, m.max_overlap_ratio, m.contacts_per_element);
+  return b;
+}
+
+// Keeps the header and the rows with step <= keep (none if keep < 0).
+void truncate_metrics(const std::string& path, std::int64_t keep) {
+  std::ifstream in(path);
+  std::string line, out;
+  bool first = true;
+  while (std::getline(in, line)) {
+    if (first) {
+      first = false;
+      continue;
+    }
+    if (line.empty()) continue;
+    const long long s = std::atoll(line.c_str());
+    if (keep >= 0 && s <= keep) out += line + "\n";
+  }
+  std::ofstream o(path, std::ios::trunc);
+  o << metrics_header() << out;
+}
+
+void write_text_atomic(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream o(tmp, std::ios::trunc);
+    o << text;
+    if (!o) throw std::runtime_error(path + ": cannot write");
+  }
+  fs::rename(tmp, path);
+}
+
+std::string json_num(double v) {
+  if (!std::isfinite(v)) return "null";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.10g", v);
+  return b;
+}
+
+}  // namespace
+
+int run_experiment(const RunOptions& o) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  if (o.threads > 0) omp_set_num_threads(o.threads);
+  const std::string preset_path = resolve_preset(o.preset);
+  const Config cfg = load_preset(preset_path, o.overrides);  // throws ConfigError (exit 2)
+
+  fs::create_directories(o.out_dir);
+  const std::string snap = (fs::path(o.out_dir) / "snapshot.bin").string();
+  const std::string metrics_path = (fs::path(o.out_dir) / "metrics.csv").string();
+  const std::string stages_path = (fs::path(o.out_dir) / "stages.bin").string();
+  const std::string summary_path = (fs::path(o.out_dir) / "summary.json").string();
+
+  std::unique_ptr<World> world;
+  bool resumed = false;
+  if (o.resume && fs::exists(snap)) {
+    world = std::make_unique<World>(World::load(snap, cfg));
+    resumed = true;
+    if (!o.quiet)
+      std::fprintf(stderr, "decm run: resuming %s from step %lld (%s)\n", cfg.name.c_str(),
+                   static_cast<long long>(world->phase() == Phase::Settling ? world->settle_steps() : world->step_count()),
+                   world->phase() == Phase::Settling ? "settling" : "compressing");
+  } else {
+    if (o.resume && !o.quiet) std::fprintf(stderr, "decm run: no snapshot in %s, starting afresh\n", o.out_dir.c_str());
+    world = std::make_unique<World>(cfg);
+  }
+  write_text_atomic((fs::path(o.out_dir) / "config.toml").string(), to_toml(cfg));
+
+  const bool was_compressing = world->phase() != Phase::Settling;
+  const std::int64_t keep = was_compressing ? world->step_count() : -1;
+  if (resumed)
+    truncate_metrics(metrics_path, keep);
+  else
+    write_text_atomic(metrics_path, metrics_header());
+  std::FILE* metrics = std::fopen(metrics_path.c_str(), "ab");
+  if (!metrics) throw std::runtime_error(metrics_path + ": cannot open");
+
+  StageHeader sh;
+  sh.title = cfg.name;
+  sh.preset = preset_path;
+  sh.mu_e = cfg.material.mu;
+  sh.mu_b = cfg.base.mu;
+  sh.length0_m = world->length0_m();
+  sh.height0_m = world->height0_m();
+  std::unique_ptr<StageWriter> stages;
+
+  const double step_conv = world->speed_m_s() * world->dt_s();  // convergence per step [m]
+  const auto every = [&](double metres) {
+    return std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(metres / std::max(step_conv, 1e-300))));
+  };
+  const std::int64_t metrics_every = every(cfg.output.metrics_every_m);
+  const std::int64_t stage_every = every(cfg.output.stage_every_m);
+  const std::int64_t total = world->total_steps();
+  const std::int64_t stop_at = o.max_steps >= 0 ? std::min(total, o.max_steps) : total;
+
+  auto last_checkpoint = std::chrono::steady_clock::now();
+  int status = 0;
+  std::string status_text = "done", unstable_msg;
+
+  auto write_summary = [&](const std::string& state) {
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    const Metrics m = world->metrics();
+    std::ostringstream s;
+    s << "{\n  \"experiment\": \"" << cfg.name << "\",\n  \"status\": \"" << state << "\",\n"
+      << "  \"elements\": " << world->size() << ",\n  \"steps\": " << world->step_count() << ",\n"
+      << "  \"total_steps\": " << total << ",\n  \"settle_steps\": " << world->settle_steps() << ",\n"
+      << "  \"convergence_m\": " << json_num(world->convergence_m()) << ",\n"
+      << "  \"shortening\": " << json_num(world->convergence_m() / world->length0_m()) << ",\n"
+      << "  \"max_height_m\": " << json_num(m.max_height_m) << ",\n  \"ans_m\": " << json_num(m.ans_m) << ",\n"
+      << "  \"surface_slope_deg\": " << json_num(m.surface_slope_deg) << ",\n"
+      << "  \"energy_residual_J\": " << json_num(m.energy_residual_J) << ",\n"
+      << "  \"backstop_work_J\": " << json_num(m.backstop_work_J) << ",\n"
+      << "  \"dt_s\": " << json_num(world->dt_s()) << ",\n  \"backstop_speed_m_s\": " << json_num(world->speed_m_s())
+      << ",\n  \"integrator\": \"" << cfg.time.integrator << "\",\n  \"threads\": " << omp_get_max_threads() << ",\n"
+      << "  \"wall_s\": " << json_num(wall) << ",\n"
+      << "  \"state_hash\": \"" << std::hex << world->state_hash() << std::dec << "\"";
+    if (!unstable_msg.empty()) {
+      std::string esc;
+      for (char c : unstable_msg) esc += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
+      s << ",\n  \"message\": \"" << esc << "\"";
+    }
+    s << "\n}\n";
+    write_text_atomic(summary_path, s.str());
+  };
+  auto checkpoint = [&]() {
+    std::fflush(metrics);
+    if (stages) stages->flush();
+    world->save(snap);
+    last_checkpoint = std::chrono::steady_clock::now();
+  };
+  auto record = [&](bool stage_too) {
+    const Metrics m = world->metrics();
+    std::fputs(metrics_row(m).c_str(), metrics);
+    if (stage_too) {
+      auto f = world->make_frame();
+      if (!stages) {
+        sh.r = f->r;
+        sh.x0 = f->x0;
+        sh.y0 = f->y0;
+        sh.layer = f->layer;
+        stages = std::make_unique<StageWriter>(stages_path, sh, resumed, keep);
+      }
+      stages->append(*f);
+      if (o.on_stage) o.on_stage(*f);
+    }
+  };
+
+  try {
+    // settling
+    if (world->phase() == Phase::Settling) {
+      Progress pr("settling " + cfg.name, cfg.settle.max_steps, o.quiet);
+      while (world->phase() == Phase::Settling) {
+        world->step();
+        if (world->settle_steps() % 1000 == 0) {
+          char ex[96];
+          std::snprintf(ex, sizeof ex, "max force/weight %.3g", world->metrics().max_force_ratio);
+          pr.update(world->settle_steps(), ex);
+        }
+        if (o.stop && o.stop->load()) break;
+        if (std::chrono::duration<double>(std::chrono::steady_clock::now() - last_checkpoint).count() >
+            cfg.output.checkpoint_every_s)
+          checkpoint();
+      }
+      if (world->phase() != Phase::Settling) {
+        const Metrics m = world->metrics();
+        if (!o.quiet)
+          std::fprintf(stderr, "settled in %lld steps: base force / weight = %.5f, largest net force %.3g of weight\n",
+                       static_cast<long long>(world->settle_steps()), m.base_force_N / m.weight_N, m.max_force_ratio);
+        record(true);
+        checkpoint();
+      }
+    } else if (!stages && fs::exists(stages_path)) {
+      auto f = world->make_frame();
+      sh.r = f->r;
+      sh.x0 = f->x0;
+      sh.y0 = f->y0;
+      sh.layer = f->layer;
+      stages = std::make_unique<StageWriter>(stages_path, sh, true, keep);
+    }
+
+    // compression
+    Progress pr("compressing " + cfg.name, total, o.quiet);
+    while (world->phase() == Phase::Compressing && world->step_count() < stop_at && !(o.stop && o.stop->load())) {
+      const std::int64_t s = world->step_count();
+      // run to the next event: a metrics row, a stage, the stop, or a progress tick
+      std::int64_t next = std::min({(s / metrics_every + 1) * metrics_every, (s / stage_every + 1) * stage_every,
+                                    stop_at, s + 2000});
+      world->run(next - s);
+      const std::int64_t now = world->step_count();
+      const bool at_metrics = now % metrics_every == 0 || world->phase() == Phase::Done || now == stop_at;
+      const bool at_stage = now % stage_every == 0 || world->phase() == Phase::Done || now == stop_at;
+      if (at_metrics || at_stage) record(at_stage);
+      char ex[96];
+      std::snprintf(ex, sizeof ex, "conv %.2f km", world->convergence_m() / 1000.0);
+      pr.update(now, ex);
+      if (std::chrono::duration<double>(std::chrono::steady_clock::now() - last_checkpoint).count() >
+          cfg.output.checkpoint_every_s)
+        checkpoint();
+    }
+    char ex[96];
+    std::snprintf(ex, sizeof ex, "conv %.2f km", world->convergence_m() / 1000.0);
+    pr.finish(world->step_count(), ex);
+    if (o.stop && o.stop->load()) {
+      status = 130;
+      status_text = "interrupted";
+    } else if (world->phase() != Phase::Done) {
+      status_text = "stopped";
+    }
+    checkpoint();
+  } catch (const Unstable& e) {
+    // keep the last good snapshot: do not overwrite it with the broken state
+    std::fflush(metrics);
+    if (stages) stages->flush();
+    unstable_msg = e.what();
+    std::fprintf(stderr, "\ndecm run: %s: the run went unstable: %s\n", cfg.name.c_str(), e.what());
+    std::fprintf(stderr, "decm run: the last good snapshot is %s\n", snap.c_str());
+    status = 3;
+    status_text = "unstable";
+  }
+  std::fclose(metrics);
+  write_summary(status_text);
+  return status;
+}
+
+}  // namespace decm::app

@@ -1,0 +1,36 @@
+#pragma once
+// Runner: one experiment into one run directory (metrics.csv, stages.bin, snapshot.bin,
+// config.toml, summary.json), resumable. Used by `decm run` and by sweeps. Runs on the
+// calling thread.
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace decm {
+struct Frame;
+}
+
+namespace decm::app {
+
+struct RunOptions {
+  std::string preset;                    // path or name
+  std::vector<std::string> overrides;    // --set key=value
+  std::string out_dir;
+  std::int64_t max_steps = -1;           // stop after this many compression steps (-1: all)
+  bool resume = false;
+  bool quiet = false;
+  int threads = 0;                       // 0: all cores
+  // called with every stage frame (e.g. to write PNGs); may be empty
+  std::function<void(const Frame&)> on_stage;
+  const std::atomic<bool>* stop = nullptr;  // checkpoint and return when set
+};
+
+// Exit codes as documented: 0 done, 2 bad input, 3 unstable, 130 interrupted.
+int run_experiment(const RunOptions& o);
+
+// metrics.csv columns (header) and one row.
+std::string metrics_header();
+
+}  // namespace decm::app
