@@ -1,0 +1,113 @@
+// The World as a whole: the Table 1 pack, settling, determinism across threads,
+// bitwise resume, and instability reported rather than exploding.
+#include <omp.h>
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <filesystem>
+
+#include "engine/preset.h"
+#include "tests/scenes.h"
+
+using namespace decm;
+using namespace decm::test;
+
+TEST_CASE("the Table 1 pack has 8,993 elements and is about 998 m high", "[world][pack]") {
+  const Config c = load_preset(resolve_preset("table1"));
+  const Pack p = make_pack(c);
+  CHECK(p.x.size() == 8993);
+  CHECK(p.height_m == Approx(2 * 38 + 14 * 38 * std::sqrt(3.0)).epsilon(1e-12));
+  CHECK(p.height_m == Approx(997.5).margin(0.5));
+  CHECK(p.length_m == Approx(45600.0));
+  const World w(c);
+  CHECK(w.dt_s() == Approx(0.01 * std::sqrt(w.element_mass_kg() / 1e10)).epsilon(1e-12));
+  CHECK(w.dt_s() == Approx(3.3677e-4).epsilon(1e-4));
+  CHECK(w.speed_m_s() * w.dt_s() == Approx(0.018).epsilon(1e-12));
+}
+
+TEST_CASE("a settled pack rests on the base: base force equals the weight within 0.5%", "[world][settle]") {
+  Config c = small_wedge(6, 60);
+  World w(c);
+  while (w.phase() == Phase::Settling) w.step();
+  const Metrics m = w.metrics();
+  INFO("settled in " << w.settle_steps() << " steps, base/weight " << m.base_force_N / m.weight_N);
+  CHECK(m.max_force_ratio < 0.01);
+  CHECK(m.base_force_N / m.weight_N == Approx(1.0).epsilon(0.005));
+}
+
+static std::uint64_t hash_after(const Config& c, int threads, int steps) {
+  omp_set_num_threads(threads);
+  World w(c);
+  while (w.phase() == Phase::Settling) w.step();
+  w.run(steps);
+  return w.state_hash();
+}
+
+TEST_CASE("the same state hash for 1 and 2 threads", "[world][determinism]") {
+  Config c = small_wedge(5, 80);
+  c.motion.step_m = 0.05;  // a fast backstop (150 m/s): something happens in few steps
+  const auto h1 = hash_after(c, 1, 3000);
+  const auto h2 = hash_after(c, 2, 3000);
+  CHECK(h1 == h2);
+  c.time.integrator = "verlet";
+  CHECK(hash_after(c, 1, 1000) == hash_after(c, 2, 1000));
+  omp_set_num_threads(omp_get_num_procs());
+}
+
+TEST_CASE("a run resumed from a snapshot ends bitwise identical", "[world][resume]") {
+  for (const char* integ : {"paper", "verlet"}) {
+    Config c = small_wedge(4, 50);
+    c.motion.step_m = 0.05;
+    c.time.integrator = integ;
+    const auto snap = (std::filesystem::temp_directory_path() / "decm-test-resume.bin").string();
+    World a(c);
+    a.run(800);  // part settling, part compression
+    a.save(snap);
+    a.run(1500);
+    World b = World::load(snap, c);
+    b.run(1500);
+    CHECK(a.state_hash() == b.state_hash());
+    CHECK(a.step_count() == b.step_count());
+    std::filesystem::remove(snap);
+  }
+}
+
+TEST_CASE("a snapshot made with another configuration is refused", "[world][resume]") {
+  Config c = small_wedge(3, 20);
+  const auto snap = (std::filesystem::temp_directory_path() / "decm-test-other.bin").string();
+  World a(c);
+  a.run(10);
+  a.save(snap);
+  Config d = c;
+  d.base.mu = 0.9;
+  CHECK_THROWS_WITH(World::load(snap, d), Catch::Contains("different configuration"));
+  std::filesystem::remove(snap);
+}
+
+TEST_CASE("an unstable run stops with a message saying what, when and where", "[world][stability]") {
+  Config c = small_wedge(4, 30);
+  c.time.integrator = "verlet";
+  c.time.dt_over_period = 0.3;  // far above what a pack of contacts can take
+  World w(c);
+  try {
+    for (int k = 0; k < 20000; ++k) w.step();
+    FAIL("no instability detected");
+  } catch (const Unstable& e) {
+    const std::string msg = e.what();
+    CHECK_THAT(msg, Catch::Contains("step"));
+    CHECK_THAT(msg, Catch::Contains("x ="));
+  }
+}
+
+TEST_CASE("energy budget of a short compression closes", "[world][energy]") {
+  Config c = small_wedge(5, 60);
+  c.motion.step_m = 0.02;
+  World w(c);
+  while (w.phase() == Phase::Settling) w.step();
+  w.run(20000);
+  const Metrics m = w.metrics();
+  INFO("work " << m.backstop_work_J << " residual " << m.energy_residual_J << " friction "
+               << m.friction_dissipation_J << " damping " << m.damping_dissipation_J);
+  REQUIRE(m.backstop_work_J > 0);
+  CHECK(std::abs(m.energy_residual_J) < 0.02 * m.backstop_work_J);
+}
