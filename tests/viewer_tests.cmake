@@ -5,3 +5,17 @@ add_executable(decm_viewer_tests test_viewer_handoff.cpp)
 target_include_directories(decm_viewer_tests PRIVATE ${CMAKE_SOURCE_DIR})
 target_link_libraries(decm_viewer_tests PRIVATE Catch2::Catch2 Threads::Threads)
 catch_discover_tests(decm_viewer_tests TEST_PREFIX "viewer: ")
+
+# The real viewer in a window under Xvfb: 200 compression steps, a screenshot of the
+# whole window, exit; then the screenshot must show discs and the UI.
+find_program(XVFB_RUN xvfb-run)
+if(TARGET decm_viewer AND XVFB_RUN)
+  add_executable(decm_viewer_screenshot_check test_viewer_screenshot.cpp)
+  target_link_libraries(decm_viewer_screenshot_check PRIVATE stb)
+  find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb)
+  target_include_directories(decm_viewer_screenshot_check PRIVATE ${STB_INCLUDE_DIR})
+  set(_shot ${CMAKE_CURRENT_BINARY_DIR}/viewer_xvfb.png)
+  add_test(NAME "viewer: window under Xvfb, screenshot shows discs and UI"
+           COMMAND sh -c "rm -f '${_shot}' && ${XVFB_RUN} -a -s '-screen 0 1280x800x24' $<TARGET_FILE:decm> view classroom-weak-base --run-steps 200 --screenshot '${_shot}' --quit && $<TARGET_FILE:decm_viewer_screenshot_check> '${_shot}' 1280 800")
+  set_tests_properties("viewer: window under Xvfb, screenshot shows discs and UI" PROPERTIES TIMEOUT 600)
+endif()

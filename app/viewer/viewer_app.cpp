@@ -1,0 +1,942 @@
+#include "app/viewer/viewer_app.h"
+
+// GL through glad (loaded from GLFW's glfwGetProcAddress); GLFW must not pull in a GL
+// header of its own.
+#include <glad/gl.h>
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <thread>
+#include <memory>
+
+#include "app/viewer/engine_thread.h"
+#include "app/viewer/mode_caption.h"
+#include "app/viewer/plots.h"
+#include "app/viewer/recorder.h"
+#include "engine/preset.h"
+#include "render/renderer.h"
+
+namespace decm::app {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+
+void* gl_get_proc(const char* name) { return reinterpret_cast<void*>(glfwGetProcAddress(name)); }
+
+// Series colours of run A and run B in the plots and captions.
+constexpr ImU32 kRunColour[2] = {IM_COL32(255, 170, 60, 255), IM_COL32(90, 200, 255, 255)};
+constexpr const char* kRunName[2] = {"A", "B"};
+const char* run_name(std::size_t k) { return k < 2 ? kRunName[k] : "?"; }
+
+std::string thousands(std::int64_t v) {
+  const std::string digits = std::to_string(v < 0 ? -v : v);
+  std::string s = v < 0 ? "-" : "";
+  for (std::size_t i = 0; i < digits.size(); ++i) {
+    if (i > 0 && (digits.size() - i) % 3 == 0) s += ',';
+    s += digits[i];
+  }
+  return s;
+}
+
+std::string duration(double s) {
+  if (s < 0 || !std::isfinite(s)) return "?";
+  char b[32];
+  const long t = std::lround(s);
+  if (t >= 3600) std::snprintf(b, sizeof b, "%ldh%02ldm", t / 3600, (t / 60) % 60);
+  else if (t >= 60) std::snprintf(b, sizeof b, "%ldm%02lds", t / 60, t % 60);
+  else std::snprintf(b, sizeof b, "%lds", t);
+  return b;
+}
+
+// "out.bin" -> "out-2.bin" for the second run's final snapshot.
+std::string second_path(const std::string& p) {
+  const std::filesystem::path fp(p);
+  return (fp.parent_path() / (fp.stem().string() + "-2" + fp.extension().string())).string();
+}
+
+// An off-screen colour target the renderer draws one run into; shown as an ImGui image.
+// Owned by RunView; UI thread with the window's context current.
+struct ViewTarget {
+  GLuint fbo = 0, tex = 0;
+  int w = 0, h = 0;
+  void resize(int nw, int nh) {
+    nw = std::max(nw, 16);
+    nh = std::max(nh, 16);
+    if (nw == w && nh == h && fbo) return;
+    release();
+    w = nw;
+    h = nh;
+    glGenTextures(1, &tex);
+    glBindTexture(GL_TEXTURE_2D, tex);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    glGenFramebuffers(1, &fbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, tex, 0);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+      std::fprintf(stderr, "decm view: framebuffer %dx%d incomplete\n", w, h);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  }
+  void release() {
+    if (fbo) glDeleteFramebuffers(1, &fbo);
+    if (tex) glDeleteTextures(1, &tex);
+    fbo = tex = 0;
+    w = h = 0;
+  }
+};
+
+// The parameters the user may edit before a restart. Plain value; UI thread.
+struct Edits {
+  int preset = -1;         // index into the preset list, -1 = the current one
+  float mu_e = 0.5f, mu_b = 0.5f;
+  float speed_m_s = 0;     // backstop speed [m/s]
+  float dt_over_period = 0;
+  int integrator = 0;      // 0 paper, 1 verlet
+};
+
+// One run in the window: its engine thread, the latest snapshot drawn, its view
+// (pan/zoom), its target and the edits waiting for a restart. Owned by the viewer; UI
+// thread only (the EngineThread's own methods are thread safe).
+struct RunView {
+  std::unique_ptr<EngineThread> engine;
+  std::shared_ptr<const Snapshot> snap;
+  std::uint64_t run_id = 0;
+  render::View view;
+  bool auto_fit = true, wedge_only = false;
+  ViewTarget target;
+  int hover = -1, selected = -1;
+  ModeCaption caption;
+  Edits edits;
+  std::string load_error;
+  bool visible = false;  // its image was laid out this frame
+  // what its target holds, so an unchanged picture is not drawn again
+  struct DrawKey {
+    std::uint64_t seq = 0;
+    double cx = 0, cy = 0, mpp = 0;
+    int mode = -1, cmap = -1, highlight = -2, w = 0, h = 0;
+    float ui = 0;
+    bool operator==(const DrawKey&) const = default;
+  } drawn;
+};
+
+Edits edits_from(const Config& c, double speed_m_s) {
+  Edits e;
+  e.mu_e = static_cast<float>(c.material.mu);
+  e.mu_b = static_cast<float>(c.base.mu);
+  e.speed_m_s = static_cast<float>(speed_m_s > 0 ? speed_m_s : c.motion.speed_m_s);
+  e.dt_over_period = static_cast<float>(c.time.dt_over_period);
+  e.integrator = c.time.integrator == "verlet" ? 1 : 0;
+  return e;
+}
+
+// The Config a restart with these edits builds.
+Config apply_edits(Config c, const Edits& e) {
+  const double old_mu_b = c.base.mu;
+  c.material.mu = e.mu_e;
+  c.base.mu = e.mu_b;
+  // mu_b is the default of every wall: walls that followed it follow the edit
+  if (c.left.mu == old_mu_b) c.left.mu = e.mu_b;
+  if (c.backstop.mu == old_mu_b) c.backstop.mu = e.mu_b;
+  if (e.speed_m_s > 0) {
+    c.motion.speed_m_s = e.speed_m_s;
+    c.motion.step_m = 0;
+    c.motion.strain_per_step = 0;
+  }
+  c.time.dt_over_period = e.dt_over_period;
+  c.time.integrator = e.integrator == 1 ? "verlet" : "paper";
+  return c;
+}
+
+bool edits_differ(const Edits& a, const Edits& b) {
+  return a.preset >= 0 || a.mu_e != b.mu_e || a.mu_b != b.mu_b || std::fabs(a.speed_m_s - b.speed_m_s) > 1e-9f * b.speed_m_s ||
+         a.dt_over_period != b.dt_over_period || a.integrator != b.integrator;
+}
+
+// The whole window. UI thread only.
+class Viewer {
+ public:
+  explicit Viewer(const ViewerOptions& o) : opt_(o), ui_scale_(o.ui_scale) {}
+  int run();
+
+ private:
+  bool open_window();
+  void load_fonts(float scale);
+  void frame_ui();
+  void view_panel(RunView& r, int k, ImVec2 size);
+  void side_panel(float width);
+  void run_controls();
+  void parameters(RunView& r, int k);
+  void plots(float width, float height);
+  void inspector();
+  void help_overlay();
+  void keys();
+  void draw_views();
+  void take_screenshot(const std::string& path);
+  double speed_of(const RunView& r) const;
+
+  ViewerOptions opt_;
+  GLFWwindow* window_ = nullptr;
+  std::unique_ptr<render::Renderer> renderer_;
+  std::vector<RunView> runs_;
+  render::DrawOptions draw_;
+  std::vector<std::string> presets_;
+  MovieRecorder movie_;
+  std::string record_message_;
+  float ui_scale_ = 1, pending_scale_ = 0, scale_edit_ = 1;
+  ImFont* caption_font_ = nullptr;
+  bool help_ = false, paused_ = false, full_speed_ = true, mouse_moved_ = false;
+  float max_steps_per_s_ = 1000;
+  float interval_m_ = 1824;
+  int edit_run_ = 0;  // which run the parameter and inspector panels show
+  char movie_path_[256] = "decm-view.mp4", shot_path_[256] = "decm-view.png";
+  // UI frame rate
+  double fps_ = 0;
+  long frames_ = 0;
+  Clock::time_point t_start_, t_fps_;
+  long frames_at_fps_ = 0;
+  float panel_w_ = 0;
+};
+
+bool Viewer::open_window() {
+  glfwSetErrorCallback([](int code, const char* what) { std::fprintf(stderr, "decm view: GLFW %d: %s\n", code, what); });
+  if (!glfwInit()) {
+    std::fprintf(stderr, "decm view: cannot initialise GLFW (no display? try xvfb-run)\n");
+    return false;
+  }
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+  std::string title = "decm view - " + opt_.configs[0].name;
+  if (opt_.configs.size() > 1) title += " | " + opt_.configs[1].name;
+  window_ = glfwCreateWindow(opt_.width, opt_.height, title.c_str(), nullptr, nullptr);
+  if (!window_) {
+    std::fprintf(stderr, "decm view: cannot open a %dx%d OpenGL 3.3 core window\n", opt_.width, opt_.height);
+    glfwTerminate();
+    return false;
+  }
+  glfwMakeContextCurrent(window_);
+  glfwSwapInterval(opt_.vsync && !opt_.quit ? 1 : 0);
+  if (!gladLoadGL(glfwGetProcAddress)) {
+    std::fprintf(stderr, "decm view: cannot load OpenGL entry points\n");
+    return false;
+  }
+  return true;
+}
+
+void Viewer::load_fonts(float scale) {
+  ImGuiIO& io = ImGui::GetIO();
+  io.Fonts->Clear();
+  // DejaVu Sans (Debian's fonts-dejavu-core) scales cleanly; ImGui's bitmap font does not.
+  const char* candidates[] = {DECM_SOURCE_DIR "/assets/fonts/DejaVuSans.ttf",
+                              "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"};
+  ImFont* body = nullptr;
+  for (const char* c : candidates) {
+    if (!std::filesystem::exists(c)) continue;
+    body = io.Fonts->AddFontFromFileTTF(c, std::round(15.0f * scale));
+    caption_font_ = io.Fonts->AddFontFromFileTTF(c, std::round(22.0f * scale));
+    break;
+  }
+  if (!body) {
+    ImFontConfig fc;
+    fc.SizePixels = std::round(13.0f * scale);
+    io.Fonts->AddFontDefault(&fc);
+    fc.SizePixels = std::round(20.0f * scale);
+    caption_font_ = io.Fonts->AddFontDefault(&fc);
+  }
+  ImGuiStyle& style = ImGui::GetStyle();
+  style = ImGuiStyle();
+  ImGui::StyleColorsDark();
+  style.WindowRounding = 0;
+  style.ScaleAllSizes(scale);
+}
+
+double Viewer::speed_of(const RunView& r) const {
+  if (!r.snap || !r.snap->frame || r.snap->frame->time_s <= 0) return 0;
+  return r.snap->frame->convergence_m / r.snap->frame->time_s;
+}
+
+int Viewer::run() {
+  {
+    // Mesa's software rasteriser (llvmpipe, e.g. under Xvfb) starts one thread per core
+    // and competes with the engine; leave it the cores the engine does not use. Other
+    // drivers ignore the variable; a value set by the user wins.
+    const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    const int nruns = static_cast<int>(opt_.configs.size());
+    const int engine = opt_.threads > 0 ? opt_.threads * nruns : std::max(1, (hw - 1) / nruns) * nruns;
+    setenv("LP_NUM_THREADS", std::to_string(std::max(1, hw - engine)).c_str(), 0);
+  }
+  if (!open_window()) return 1;
+  try {
+    renderer_ = std::make_unique<render::Renderer>(gl_get_proc);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "decm view: renderer: %s\n", e.what());
+    glfwDestroyWindow(window_);
+    glfwTerminate();
+    return 1;
+  }
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini littering the working directory
+  load_fonts(ui_scale_);
+  ImGui_ImplGlfw_InitForOpenGL(window_, true);
+  ImGui_ImplOpenGL3_Init("#version 330");
+  presets_ = list_presets();
+
+  // Threads: by default the runs share the machine's cores less one for the UI. An
+  // OpenMP team that loses a core to the UI stalls at every barrier (measured on 2 cores:
+  // 2 engine threads + UI ran 10-40x slower than 1 engine thread + UI).
+  const int nruns = static_cast<int>(opt_.configs.size());
+  const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  runs_.resize(opt_.configs.size());
+  for (int k = 0; k < nruns; ++k) {
+    EngineThread::Options eo;
+    eo.threads = opt_.threads > 0 ? opt_.threads : std::max(1, (hw - 1) / nruns);
+    eo.run_steps = opt_.run_steps;
+    eo.start_paused = opt_.start_paused;
+    if (!opt_.final_snapshot.empty()) eo.final_snapshot = k == 0 ? opt_.final_snapshot : second_path(opt_.final_snapshot);
+    runs_[k].engine = std::make_unique<EngineThread>(opt_.configs[k], eo);
+    runs_[k].edits = edits_from(opt_.configs[k], 0);
+  }
+  paused_ = opt_.start_paused;
+  interval_m_ = static_cast<float>(opt_.configs[0].output.shift_interval_m);
+
+  t_start_ = t_fps_ = Clock::now();
+  bool shot_done = opt_.screenshot.empty();
+  int frames_after_target = -1;
+  int exit_code = 0;
+  auto frame_t0 = Clock::now();
+  while (!glfwWindowShouldClose(window_)) {
+    glfwPollEvents();
+    if (pending_scale_ > 0) {
+      ui_scale_ = pending_scale_;
+      pending_scale_ = 0;
+      load_fonts(ui_scale_);
+      ImGui_ImplOpenGL3_DestroyFontsTexture();
+      ImGui_ImplOpenGL3_CreateFontsTexture();
+    }
+    for (auto& r : runs_) {
+      auto s = r.engine->latest();
+      if (!s) continue;
+      if (s->status.run_id != r.run_id) {  // a new World: fit it, forget the selection
+        r.run_id = s->status.run_id;
+        r.auto_fit = true;
+        r.selected = r.hover = -1;
+        r.engine->inspect(-1);
+        if (s->config) r.edits = edits_from(*s->config, 0);
+      }
+      r.snap = std::move(s);
+      if (r.snap->frame) r.caption = classify_mode(*r.snap->frame, r.snap->metrics.toe_x_m);
+    }
+
+    ImGui_ImplOpenGL3_NewFrame();
+    ImGui_ImplGlfw_NewFrame();
+    ImGui::NewFrame();
+    keys();
+    frame_ui();
+    ImGui::Render();
+
+    draw_views();
+    int fbw = 0, fbh = 0;
+    glfwGetFramebufferSize(window_, &fbw, &fbh);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glViewport(0, 0, fbw, fbh);
+    glClearColor(0.10f, 0.10f, 0.11f, 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+
+    // --run-steps / --screenshot / --quit: wait until every run is at its target (or
+    // cannot go on), let two more frames show the final snapshot, then act.
+    bool all_there = true;
+    for (const auto& r : runs_) {
+      const bool there = r.snap && r.snap->frame &&
+                         (opt_.run_steps < 0 ? true
+                                             : (r.snap->status.target_reached || r.snap->status.phase == Phase::Done));
+      const bool failed = r.snap && !r.snap->status.error.empty();
+      if (failed) exit_code = 1;
+      all_there = all_there && (there || failed);
+    }
+    if (all_there && frames_after_target < 0) frames_after_target = 0;
+    if (frames_after_target >= 0) ++frames_after_target;
+    if (frames_after_target >= 3) {
+      if (!shot_done) {
+        take_screenshot(opt_.screenshot);
+        if (!std::filesystem::exists(opt_.screenshot)) exit_code = 1;
+        shot_done = true;
+      }
+      if (opt_.quit) glfwSetWindowShouldClose(window_, GLFW_TRUE);
+    }
+    if (movie_.recording()) {
+      if (fbw != movie_.width() + (fbw & 1) || fbh != movie_.height() + (fbh & 1)) {
+        movie_.stop();
+        record_message_ = "window resized: movie stopped; " + movie_.message();
+      } else if (!movie_.add_frame()) {
+        record_message_ = movie_.message();
+      }
+    }
+    glfwSwapBuffers(window_);
+
+    ++frames_;
+    if (opt_.max_fps > 0) {  // without vsync (Xvfb, --no-vsync) hold the UI to max_fps
+      const auto next = frame_t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / opt_.max_fps));
+      if (Clock::now() < next) std::this_thread::sleep_until(next);
+    }
+    frame_t0 = Clock::now();
+    const double dt = std::chrono::duration<double>(Clock::now() - t_fps_).count();
+    if (dt >= 0.5) {
+      fps_ = static_cast<double>(frames_ - frames_at_fps_) / dt;
+      frames_at_fps_ = frames_;
+      t_fps_ = Clock::now();
+    }
+  }
+
+  const double wall = std::chrono::duration<double>(Clock::now() - t_start_).count();
+  std::fprintf(stderr, "decm view: %ld UI frames in %.1f s (%.1f fps)", frames_, wall,
+               wall > 0 ? static_cast<double>(frames_) / wall : 0.0);
+  for (std::size_t k = 0; k < runs_.size(); ++k)
+    if (runs_[k].snap)
+      std::fprintf(stderr, "; run %s: %s compression steps, %.0f steps/s (mean while stepping)", run_name(k),
+                   thousands(runs_[k].snap->status.step).c_str(), runs_[k].snap->status.mean_steps_per_s);
+  std::fprintf(stderr, "\n");
+
+  if (movie_.recording()) {
+    movie_.stop();
+    std::fprintf(stderr, "decm view: %s\n", movie_.message().c_str());
+  }
+  // Engines first (they join their threads and write final snapshots), then GL objects
+  // while the context is current, then ImGui and the window.
+  for (auto& r : runs_) {
+    r.engine.reset();
+    r.snap.reset();
+    r.target.release();
+  }
+  renderer_.reset();
+  ImGui_ImplOpenGL3_Shutdown();
+  ImGui_ImplGlfw_Shutdown();
+  ImGui::DestroyContext();
+  glfwDestroyWindow(window_);
+  glfwTerminate();
+  return exit_code;
+}
+
+void Viewer::keys() {
+  const ImGuiIO& io = ImGui::GetIO();
+  if (io.WantTextInput) return;
+  auto pressed = [](int key) { return ImGui::IsKeyPressed(key, false); };
+  if (pressed(GLFW_KEY_SPACE)) {
+    paused_ = !paused_;
+    for (auto& r : runs_) r.engine->set_paused(paused_);
+  }
+  if (pressed(GLFW_KEY_N)) {
+    if (!paused_) {
+      paused_ = true;
+      for (auto& r : runs_) r.engine->set_paused(true);
+    } else {
+      for (auto& r : runs_) r.engine->single_step(1);
+    }
+  }
+  if (pressed(GLFW_KEY_R))
+    for (auto& r : runs_) r.engine->reset();
+  if (pressed(GLFW_KEY_F))
+    for (auto& r : runs_) r.auto_fit = true;
+  const render::ColourMode modes[] = {render::ColourMode::Height, render::ColourMode::Shift,
+                                      render::ColourMode::Uplift, render::ColourMode::Velocity,
+                                      render::ColourMode::Force};
+  for (int k = 0; k < 5; ++k)
+    if (pressed(GLFW_KEY_1 + k) || pressed(GLFW_KEY_KP_1 + k)) draw_.mode = modes[k];
+  if (pressed(GLFW_KEY_H)) help_ = !help_;
+  if (pressed(GLFW_KEY_ESCAPE) && help_) help_ = false;
+}
+
+void Viewer::frame_ui() {
+  const ImGuiViewport* vp = ImGui::GetMainViewport();
+  panel_w_ = std::round(std::min(380.0f * ui_scale_, vp->WorkSize.x * 0.45f));
+  const float views_w = vp->WorkSize.x - panel_w_;
+
+  // the views, one above the other
+  ImGui::SetNextWindowPos(vp->WorkPos);
+  ImGui::SetNextWindowSize(ImVec2(views_w, vp->WorkSize.y));
+  ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(0, 0));
+  ImGui::PushStyleVar(ImGuiStyleVar_ItemSpacing, ImVec2(0, 0));
+  ImGui::Begin("views", nullptr,
+               ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoBringToFrontOnFocus |
+                   ImGuiWindowFlags_NoScrollWithMouse | ImGuiWindowFlags_NoSavedSettings);
+  // Wedges are long and low (Table 1: 45.6 km by 1 km), so the views share the column
+  // with the live plots below them rather than leave most of it empty.
+  const float plots_h = std::round(vp->WorkSize.y * (runs_.size() > 1 ? 0.26f : 0.36f));
+  const float each = std::floor((vp->WorkSize.y - plots_h) / static_cast<float>(runs_.size()));
+  for (std::size_t k = 0; k < runs_.size(); ++k) view_panel(runs_[k], static_cast<int>(k), ImVec2(views_w, each));
+  ImGui::PopStyleVar(2);
+  ImGui::SetCursorPos(ImVec2(ImGui::GetStyle().FramePadding.x, ImGui::GetCursorPosY() + ImGui::GetStyle().FramePadding.y));
+  plots(views_w - 2 * ImGui::GetStyle().FramePadding.x, plots_h - 2 * ImGui::GetStyle().FramePadding.y);
+  ImGui::End();
+
+  side_panel(panel_w_);
+  if (help_) help_overlay();
+}
+
+// One run: caption line (large font), the image, a status line.
+void Viewer::view_panel(RunView& r, int k, ImVec2 size) {
+  const ImGuiStyle& style = ImGui::GetStyle();
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  const ImVec2 origin = ImGui::GetCursorScreenPos();
+  const float cap_h = caption_font_->FontSize + 2 * style.FramePadding.y;
+  const float status_h = ImGui::GetFontSize() + 2 * style.FramePadding.y;
+  const Snapshot* s = r.snap.get();
+
+  // caption
+  dl->AddRectFilled(origin, ImVec2(origin.x + size.x, origin.y + cap_h), IM_COL32(32, 34, 40, 255));
+  std::string cap;
+  if (!s) cap = "starting";
+  else if (s->status.building) cap = "Building the pack...";
+  else if (!s->status.error.empty()) cap = s->status.error;
+  else cap = r.caption.text;
+  const std::string who = runs_.size() > 1 ? std::string(kRunName[k]) + "  " : std::string();
+  ImGui::PushFont(caption_font_);
+  ImU32 cap_colour = IM_COL32(240, 240, 240, 255);
+  if (s && !s->status.error.empty()) cap_colour = IM_COL32(255, 110, 110, 255);
+  else if (r.caption.kind == ModeCaption::Underthrusting) cap_colour = IM_COL32(255, 200, 120, 255);
+  else if (r.caption.kind == ModeCaption::Frontal) cap_colour = IM_COL32(150, 220, 255, 255);
+  float x = origin.x + style.FramePadding.x;
+  if (!who.empty()) {
+    dl->AddText(ImVec2(x, origin.y + style.FramePadding.y), kRunColour[k], who.c_str());
+    x += ImGui::CalcTextSize(who.c_str()).x;
+  }
+  dl->AddText(ImVec2(x, origin.y + style.FramePadding.y), cap_colour, cap.c_str());
+  ImGui::PopFont();
+  ImGui::Dummy(ImVec2(size.x, cap_h));
+
+  // the image
+  const ImVec2 img_size(size.x, std::max(16.0f, size.y - cap_h - status_h));
+  const ImVec2 img_pos = ImGui::GetCursorScreenPos();
+  const ImVec2 fb_scale = ImGui::GetIO().DisplayFramebufferScale;
+  const int tw = static_cast<int>(img_size.x * fb_scale.x), th = static_cast<int>(img_size.y * fb_scale.y);
+  r.visible = s && s->frame;
+  if (r.visible) {
+    r.target.resize(tw, th);  // a new texture has new size, so the key differs
+    if (r.auto_fit) r.view = render::fit_view(*s->frame, r.target.w, r.target.h, r.wedge_only);
+    dl->AddImage(reinterpret_cast<ImTextureID>(static_cast<std::intptr_t>(r.target.tex)), img_pos,
+                 ImVec2(img_pos.x + img_size.x, img_pos.y + img_size.y), ImVec2(0, 1), ImVec2(1, 0));
+  } else {
+    dl->AddRectFilled(img_pos, ImVec2(img_pos.x + img_size.x, img_pos.y + img_size.y), IM_COL32(60, 60, 60, 255));
+  }
+  ImGui::PushID(k);
+  ImGui::InvisibleButton("view", img_size, ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight);
+  ImGui::PopID();
+  const ImGuiIO& io = ImGui::GetIO();
+  r.hover = -1;
+  if (r.visible && (ImGui::IsItemHovered() || ImGui::IsItemActive())) {
+    const double px = (io.MousePos.x - img_pos.x) * fb_scale.x, py = (io.MousePos.y - img_pos.y) * fb_scale.y;
+    if (ImGui::IsItemActive() && (io.MouseDelta.x != 0 || io.MouseDelta.y != 0) &&
+        ImGui::IsMouseDragging(ImGuiMouseButton_Left, 2.0f)) {
+      r.auto_fit = false;
+      r.view.cx_m -= io.MouseDelta.x * fb_scale.x * r.view.m_per_px;
+      r.view.cy_m += io.MouseDelta.y * fb_scale.y * r.view.m_per_px;
+    }
+    if (io.MouseWheel != 0) {
+      r.auto_fit = false;
+      // zoom about the point under the cursor
+      const double wx = r.view.cx_m + (px - r.target.w / 2.0) * r.view.m_per_px;
+      const double wy = r.view.cy_m - (py - r.target.h / 2.0) * r.view.m_per_px;
+      r.view.m_per_px *= std::pow(0.85, io.MouseWheel);
+      r.view.m_per_px = std::clamp(r.view.m_per_px, 0.05, 1000.0);
+      r.view.cx_m = wx - (px - r.target.w / 2.0) * r.view.m_per_px;
+      r.view.cy_m = wy + (py - r.target.h / 2.0) * r.view.m_per_px;
+    }
+    // no hover until the pointer has moved (a pointer parked in the window, as under
+    // Xvfb, would put a tooltip into every screenshot)
+    if (io.MouseDelta.x != 0 || io.MouseDelta.y != 0) mouse_moved_ = true;
+    if (mouse_moved_) r.hover = renderer_->pick(*s->frame, r.view, px, py, r.target.w, r.target.h);
+    if (ImGui::IsMouseReleased(ImGuiMouseButton_Left) && ImGui::IsItemHovered() &&
+        ImGui::GetMouseDragDelta(ImGuiMouseButton_Left, 0).x == 0 &&
+        ImGui::GetMouseDragDelta(ImGuiMouseButton_Left, 0).y == 0) {
+      r.selected = r.hover;
+      r.engine->inspect(r.selected);
+      edit_run_ = k;
+    }
+    if (ImGui::IsMouseClicked(ImGuiMouseButton_Right)) r.auto_fit = true;
+    if (r.hover >= 0) {
+      const Frame& f = *s->frame;
+      const auto i = static_cast<std::size_t>(r.hover);
+      ImGui::BeginTooltip();
+      ImGui::Text("element %d", r.hover);
+      ImGui::Text("x %.3f km, y %.1f m", f.x[i] / 1000.0, static_cast<double>(f.y[i]));
+      if (i < f.y0.size()) ImGui::Text("initial height %.1f m (layer %d)", static_cast<double>(f.y0[i]), i < f.layer.size() ? f.layer[i] : -1);
+      if (i < f.shift.size()) ImGui::Text("shift %.1f m, uplift %.1f m", static_cast<double>(f.shift[i]), static_cast<double>(f.uplift[i]));
+      ImGui::TextDisabled("click for contacts and forces");
+      ImGui::EndTooltip();
+    }
+  }
+
+  // status line
+  const ImVec2 sp = ImGui::GetCursorScreenPos();
+  dl->AddRectFilled(sp, ImVec2(sp.x + size.x, sp.y + status_h), IM_COL32(32, 34, 40, 255));
+  char line[320] = "";
+  if (s) {
+    const EngineStatus& st = s->status;
+    if (st.building)
+      std::snprintf(line, sizeof line, "building...");
+    else if (st.phase == Phase::Settling)
+      std::snprintf(line, sizeof line, "settling: step %s, max force / weight %.3g (target %.3g)   %s steps/s%s",
+                    thousands(st.settle_steps).c_str(), s->metrics.max_force_ratio,
+                    s->config ? s->config->settle.force_ratio : 0.0, thousands(std::llround(st.steps_per_s)).c_str(),
+                    st.paused ? "   PAUSED" : "");
+    else
+      std::snprintf(line, sizeof line, "step %s / %s   convergence %.3f km   %s steps/s   ETA %s%s%s",
+                    thousands(st.step).c_str(), thousands(st.total_steps).c_str(), st.convergence_m / 1000,
+                    thousands(std::llround(st.steps_per_s)).c_str(), duration(st.eta_s).c_str(),
+                    st.phase == Phase::Done ? "   DONE" : "", st.paused ? "   PAUSED" : "");
+  }
+  dl->AddText(ImVec2(sp.x + style.FramePadding.x, sp.y + style.FramePadding.y), IM_COL32(220, 220, 220, 255), line);
+  ImGui::Dummy(ImVec2(size.x, status_h));
+}
+
+void Viewer::draw_views() {
+  for (auto& r : runs_) {
+    if (!r.visible || !r.snap || !r.snap->frame || !r.target.fbo) continue;
+    render::DrawOptions o = draw_;
+    o.ui_scale = ui_scale_ * ImGui::GetIO().DisplayFramebufferScale.x;
+    o.highlight = r.selected >= 0 ? r.selected : r.hover;
+    const RunView::DrawKey key{r.snap->seq, r.view.cx_m, r.view.cy_m, r.view.m_per_px, static_cast<int>(o.mode),
+                               static_cast<int>(o.cmap), o.highlight, r.target.w, r.target.h, o.ui_scale};
+    if (key == r.drawn) continue;  // the target already shows this (software GL is not free)
+    r.drawn = key;
+    glBindFramebuffer(GL_FRAMEBUFFER, r.target.fbo);
+    glViewport(0, 0, r.target.w, r.target.h);
+    renderer_->draw(*r.snap->frame, r.view, o, r.target.w, r.target.h);
+  }
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+}
+
+void Viewer::side_panel(float width) {
+  const ImGuiViewport* vp = ImGui::GetMainViewport();
+  ImGui::SetNextWindowPos(ImVec2(vp->WorkPos.x + vp->WorkSize.x - width, vp->WorkPos.y));
+  ImGui::SetNextWindowSize(ImVec2(width, vp->WorkSize.y));
+  ImGui::Begin("DECM", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
+                                    ImGuiWindowFlags_NoSavedSettings);
+  run_controls();
+  if (ImGui::CollapsingHeader("Inspector", ImGuiTreeNodeFlags_DefaultOpen)) inspector();
+  if (ImGui::CollapsingHeader("Parameters (restart)", ImGuiTreeNodeFlags_DefaultOpen)) {
+    if (runs_.size() > 1) {
+      for (int k = 0; k < static_cast<int>(runs_.size()); ++k) {
+        if (k) ImGui::SameLine();
+        ImGui::RadioButton(kRunName[k], &edit_run_, k);
+      }
+    }
+    parameters(runs_[static_cast<std::size_t>(edit_run_)], edit_run_);
+  }
+  if (ImGui::CollapsingHeader("Record", ImGuiTreeNodeFlags_DefaultOpen)) {
+    ImGui::InputText("PNG", shot_path_, sizeof shot_path_);
+    if (ImGui::Button("Screenshot")) {
+      take_screenshot(shot_path_);
+    }
+    ImGui::InputText("MP4", movie_path_, sizeof movie_path_);
+    if (!movie_.recording()) {
+      if (ImGui::Button("Start movie")) {
+        int fbw = 0, fbh = 0;
+        glfwGetFramebufferSize(window_, &fbw, &fbh);
+        movie_.start(movie_path_, fbw, fbh, 30);
+        record_message_ = movie_.message();
+      }
+    } else {
+      if (ImGui::Button("Stop movie")) {
+        movie_.stop();
+        record_message_ = movie_.message();
+      }
+      ImGui::SameLine();
+      ImGui::Text("%ld frames", movie_.frames());
+    }
+    if (!record_message_.empty()) ImGui::TextWrapped("%s", record_message_.c_str());
+  }
+  if (ImGui::CollapsingHeader("Classroom", ImGuiTreeNodeFlags_DefaultOpen)) {
+    if (!ImGui::IsAnyItemActive()) scale_edit_ = ui_scale_;
+    ImGui::SliderFloat("UI scale", &scale_edit_, 0.75f, 3.0f, "%.2f");
+    if (ImGui::IsItemDeactivatedAfterEdit()) pending_scale_ = scale_edit_;
+    ImGui::SameLine();
+    if (ImGui::SmallButton("large")) pending_scale_ = 2.0f;
+  }
+  ImGui::End();
+}
+
+void Viewer::run_controls() {
+  // status: paused/running, UI frame rate
+  if (ImGui::Button(paused_ ? "Run  (space)" : "Pause (space)")) {
+    paused_ = !paused_;
+    for (auto& r : runs_) r.engine->set_paused(paused_);
+  }
+  ImGui::SameLine();
+  if (ImGui::Button("Step (n)")) {
+    paused_ = true;
+    for (auto& r : runs_) {
+      if (!r.engine->paused()) r.engine->set_paused(true);
+      else r.engine->single_step(1);
+    }
+  }
+  ImGui::SameLine();
+  if (ImGui::Button("Reset (r)"))
+    for (auto& r : runs_) r.engine->reset();
+  ImGui::SameLine();
+  if (ImGui::Button("Fit (f)"))
+    for (auto& r : runs_) r.auto_fit = true;
+  ImGui::SameLine();
+  if (ImGui::Button("Help (h)")) help_ = !help_;
+
+  if (ImGui::Checkbox("full speed", &full_speed_) ||
+      (!full_speed_ && ImGui::IsItemDeactivatedAfterEdit()))
+    for (auto& r : runs_) r.engine->set_max_steps_per_s(full_speed_ ? 0 : max_steps_per_s_);
+  if (!full_speed_) {
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(-FLT_MIN);
+    if (ImGui::SliderFloat("##speed", &max_steps_per_s_, 10, 100000, "%.0f steps/s", ImGuiSliderFlags_Logarithmic))
+      for (auto& r : runs_) r.engine->set_max_steps_per_s(max_steps_per_s_);
+  }
+
+  // colouring
+  static const char* mode_names[] = {"1 height", "2 shift", "3 uplift", "4 velocity", "5 force"};
+  int mode = static_cast<int>(draw_.mode);
+  ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x * 0.45f);
+  if (ImGui::Combo("##mode", &mode, mode_names, 5)) draw_.mode = static_cast<render::ColourMode>(mode);
+  ImGui::SameLine();
+  int cmap = static_cast<int>(draw_.cmap);
+  static const char* cmap_names[] = {"greys", "viridis"};
+  ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x * 0.5f);
+  if (ImGui::Combo("##cmap", &cmap, cmap_names, 2)) draw_.cmap = static_cast<render::Colormap>(cmap);
+  ImGui::SameLine();
+  bool wedge = !runs_.empty() && runs_[0].wedge_only;
+  if (ImGui::Checkbox("wedge", &wedge))
+    for (auto& r : runs_) {
+      r.wedge_only = wedge;
+      r.auto_fit = true;
+    }
+  ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x * 0.6f);
+  if (ImGui::SliderFloat("interval", &interval_m_, 45, 5000, "%.0f m", ImGuiSliderFlags_Logarithmic))
+    for (auto& r : runs_) r.engine->set_interval(interval_m_);
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("convergence over which shift and uplift are taken (paper: 1824 m)");
+  ImGui::SameLine();
+  ImGui::TextDisabled("UI %.0f fps", fps_);
+}
+
+void Viewer::parameters(RunView& r, int k) {
+  const Snapshot* s = r.snap.get();
+  if (!s || !s->config) return;
+  Edits now = edits_from(*s->config, speed_of(r));
+  if (r.edits.speed_m_s <= 0) r.edits.speed_m_s = now.speed_m_s;
+  const std::string current = s->config->name;
+  const char* shown = r.edits.preset >= 0 && r.edits.preset < static_cast<int>(presets_.size())
+                          ? presets_[static_cast<std::size_t>(r.edits.preset)].c_str()
+                          : current.c_str();
+  ImGui::PushID(k);
+  if (ImGui::BeginCombo("preset", shown)) {
+    for (int i = 0; i < static_cast<int>(presets_.size()); ++i)
+      if (ImGui::Selectable(presets_[static_cast<std::size_t>(i)].c_str(), presets_[static_cast<std::size_t>(i)] == shown)) {
+        r.edits.preset = i;
+        // a new preset brings its own parameters
+        try {
+          const Config c = load_preset(resolve_preset(presets_[static_cast<std::size_t>(i)]), opt_.overrides);
+          Edits e = edits_from(c, 0);
+          e.preset = i;
+          r.edits = e;
+          r.load_error.clear();
+        } catch (const std::exception& e) {
+          r.load_error = e.what();
+        }
+      }
+    ImGui::EndCombo();
+  }
+  ImGui::SliderFloat("mu_e", &r.edits.mu_e, 0.0f, 10.0f, "%.2f", ImGuiSliderFlags_Logarithmic);
+  ImGui::SliderFloat("mu_b", &r.edits.mu_b, 0.0f, 100.0f, "%.2f", ImGuiSliderFlags_Logarithmic);
+  ImGui::InputFloat("backstop m/s", &r.edits.speed_m_s, 0, 0, "%.4g");
+  ImGui::InputFloat("dt / period", &r.edits.dt_over_period, 0, 0, "%.4g");
+  static const char* integrators[] = {"paper (A8-A13)", "velocity Verlet"};
+  ImGui::Combo("integrator", &r.edits.integrator, integrators, 2);
+  if (s->status.dt_s > 0) ImGui::TextDisabled("dt now %.3g s; backstop now %.3g m/s", s->status.dt_s, now.speed_m_s);
+  const bool changed = edits_differ(r.edits, now);
+  if (changed) ImGui::TextColored(ImVec4(1, 0.8f, 0.4f, 1), "edits take effect on restart");
+  if (ImGui::Button("Restart with these")) {
+    try {
+      Config base = *s->config;
+      if (r.edits.preset >= 0)
+        base = load_preset(resolve_preset(presets_[static_cast<std::size_t>(r.edits.preset)]), opt_.overrides);
+      Edits e = r.edits;
+      if (r.edits.preset >= 0 && e.speed_m_s == edits_from(base, 0).speed_m_s) e.speed_m_s = 0;  // keep its own form
+      r.engine->restart(apply_edits(base, e));
+      r.edits.preset = -1;
+      r.load_error.clear();
+    } catch (const std::exception& e) {
+      r.load_error = e.what();
+    }
+  }
+  ImGui::SameLine();
+  if (ImGui::Button("Undo edits")) r.edits = now;
+  ImGui::SameLine();
+  if (ImGui::Button("Save state")) r.engine->save((s->config->name.empty() ? "decm" : s->config->name) + "-view.state");
+  if (!r.load_error.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", r.load_error.c_str());
+  ImGui::PopID();
+}
+
+void Viewer::plots(float width, float height) {
+  // a grid of three columns and two rows
+  const float h = std::floor(height / 2 - ImGui::GetStyle().CellPadding.y * 2 - 1);
+  if (!ImGui::BeginTable("plots", 3, ImGuiTableFlags_SizingStretchSame, ImVec2(width, height))) return;
+  struct Col {
+    const char* title;
+    const char* unit;
+    const std::vector<float> PlotHistory::*a;
+    const std::vector<float> PlotHistory::*b;  // second series of the same run (or null)
+    const char* la;
+    const char* lb;
+  };
+  const Col cols[] = {
+      {"max height", "m", &PlotHistory::max_height_m, nullptr, "", ""},
+      {"ANS", "m", &PlotHistory::ans_m, nullptr, "", ""},
+      {"kinetic energy", "J/m", &PlotHistory::kinetic_J, nullptr, "", ""},
+      {"backstop force", "MN/m", &PlotHistory::backstop_MN, nullptr, "", ""},
+      {"base force", "MN/m", &PlotHistory::base_MN, nullptr, "", ""},
+  };
+  for (const auto& c : cols) {
+    std::vector<PlotSeries> ser;
+    for (std::size_t k = 0; k < runs_.size(); ++k) {
+      if (!runs_[k].snap) continue;
+      const PlotHistory& ph = *runs_[k].snap->history;
+      const std::string tag = runs_.size() > 1 ? std::string(kRunName[k]) : std::string();
+      ser.push_back({runs_.size() > 1 && !c.b ? kRunName[k] : c.la, ph.convergence_km.data(), (ph.*c.a).data(),
+                     ph.size(), kRunColour[k]});
+      if (c.b) {
+        const ImU32 dim = (kRunColour[k] & 0x00FFFFFF) | 0x90000000;
+        ser.push_back({c.lb, ph.convergence_km.data(), (ph.*c.b).data(), ph.size(), dim});
+      }
+    }
+    ImGui::TableNextColumn();
+    plot_lines(c.title, c.unit, ser, h);
+  }
+  // energy budget of the run being inspected
+  const RunView& r = runs_[static_cast<std::size_t>(edit_run_)];
+  if (r.snap && r.snap->history->size() > 0) {
+    const PlotHistory& ph = *r.snap->history;
+    // potential energy as its change since compression started: the budget's term
+    std::vector<float> dpe(ph.potential_J);
+    for (auto& v : dpe) v -= ph.potential_J.front();
+    const std::vector<PlotSeries> ser = {
+        {"work", ph.convergence_km.data(), ph.work_J.data(), ph.size(), IM_COL32(255, 255, 255, 255)},
+        {"friction", ph.convergence_km.data(), ph.friction_J.data(), ph.size(), IM_COL32(255, 140, 60, 255)},
+        {"dPE", ph.convergence_km.data(), dpe.data(), dpe.size(), IM_COL32(100, 200, 255, 255)},
+        {"elastic", ph.convergence_km.data(), ph.elastic_J.data(), ph.size(), IM_COL32(120, 230, 120, 255)},
+        {"damping", ph.convergence_km.data(), ph.damping_J.data(), ph.size(), IM_COL32(220, 120, 220, 255)},
+        {"residual", ph.convergence_km.data(), ph.residual_J.data(), ph.size(), IM_COL32(255, 80, 80, 255)},
+    };
+    std::string title = runs_.size() > 1 ? std::string("energy ") + kRunName[edit_run_] : std::string("energy");
+    ImGui::TableNextColumn();
+    plot_lines(title.c_str(), "J/m", ser, h, true);
+  }
+  ImGui::EndTable();
+}
+
+void Viewer::inspector() {
+  if (runs_.size() > 1) {
+    for (int k = 0; k < static_cast<int>(runs_.size()); ++k) {
+      if (k) ImGui::SameLine();
+      ImGui::PushID(100 + k);
+      ImGui::RadioButton(kRunName[k], &edit_run_, k);
+      ImGui::PopID();
+    }
+  }
+  const RunView& r = runs_[static_cast<std::size_t>(edit_run_)];
+  const Snapshot* s = r.snap.get();
+  if (!s || !s->frame || r.selected < 0 || static_cast<std::size_t>(r.selected) >= s->frame->size()) {
+    ImGui::TextDisabled("click an element to inspect it");
+    return;
+  }
+  const Frame& f = *s->frame;
+  const auto i = static_cast<std::size_t>(r.selected);
+  ImGui::Text("element %d   x %.3f km   y %.1f m", r.selected, f.x[i] / 1000.0, static_cast<double>(f.y[i]));
+  if (i < f.y0.size())
+    ImGui::Text("initial height %.1f m (layer %d), radius %.1f m", static_cast<double>(f.y0[i]),
+                i < f.layer.size() ? f.layer[i] : -1, static_cast<double>(f.r[i]));
+  if (i < f.speed.size() && i < f.force.size())
+    ImGui::Text("speed %.3g m/s, sum |F| %.3g N", static_cast<double>(f.speed[i]), static_cast<double>(f.force[i]));
+  if (s->inspection.id != r.selected) {
+    ImGui::TextDisabled("contacts: waiting for the engine");
+    return;
+  }
+  const char* walls[] = {"base", "left wall", "backstop", "upper wall", "top plate", "wall"};
+  if (ImGui::BeginTable("contacts", 3, ImGuiTableFlags_RowBg | ImGuiTableFlags_SizingStretchProp)) {
+    ImGui::TableSetupColumn("contact");
+    ImGui::TableSetupColumn("Fn [N]");
+    ImGui::TableSetupColumn("Fs [N]");
+    ImGui::TableHeadersRow();
+    for (const auto& c : s->inspection.contacts) {
+      ImGui::TableNextRow();
+      ImGui::TableNextColumn();
+      if (c.other >= 0) ImGui::Text("element %d", c.other);
+      else ImGui::Text("%s", walls[std::min(5, -1 - c.other)]);
+      ImGui::TableNextColumn();
+      ImGui::Text("%.3g", c.fn_N);
+      ImGui::TableNextColumn();
+      ImGui::Text("%.3g", c.fs_N);
+    }
+    ImGui::EndTable();
+  }
+  if (s->inspection.contacts.empty()) ImGui::TextDisabled("no contacts");
+}
+
+void Viewer::help_overlay() {
+  const ImGuiViewport* vp = ImGui::GetMainViewport();
+  ImGui::SetNextWindowPos(ImVec2(vp->WorkPos.x + vp->WorkSize.x * 0.5f - panel_w_ * 0.5f, vp->WorkPos.y + vp->WorkSize.y * 0.5f),
+                          ImGuiCond_Always, ImVec2(0.5f, 0.5f));
+  ImGui::SetNextWindowBgAlpha(0.92f);
+  ImGui::Begin("Keys", &help_, ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoCollapse);
+  ImGui::PushFont(caption_font_);
+  const char* rows[][2] = {{"space", "pause / run"},       {"n", "single step (pauses first)"},
+                           {"r", "reset (rebuild and settle)"}, {"f", "fit the view"},
+                           {"1", "colour by initial height"}, {"2", "colour by recent neighbour shift"},
+                           {"3", "colour by uplift"},       {"4", "colour by velocity"},
+                           {"5", "colour by force"},        {"h", "this help"},
+                           {"drag / wheel", "pan / zoom"}, {"right click", "fit again"},
+                           {"click", "inspect an element"}};
+  if (ImGui::BeginTable("keys", 2)) {
+    for (const auto& row : rows) {
+      ImGui::TableNextRow();
+      ImGui::TableNextColumn();
+      ImGui::TextColored(ImVec4(1, 0.8f, 0.4f, 1), "%s", row[0]);
+      ImGui::TableNextColumn();
+      ImGui::TextUnformatted(row[1]);
+    }
+    ImGui::EndTable();
+  }
+  ImGui::PopFont();
+  ImGui::End();
+}
+
+void Viewer::take_screenshot(const std::string& path) {
+  int fbw = 0, fbh = 0;
+  glfwGetFramebufferSize(window_, &fbw, &fbh);
+  const auto px = read_window_rgba_top_down(fbw, fbh);
+  if (render::write_png(path, fbw, fbh, px)) {
+    record_message_ = "wrote " + path;
+    std::fprintf(stderr, "decm view: screenshot %s (%dx%d)\n", path.c_str(), fbw, fbh);
+  } else {
+    record_message_ = "cannot write " + path;
+    std::fprintf(stderr, "decm view: cannot write %s\n", path.c_str());
+  }
+}
+}  // namespace
+
+int run_viewer(const ViewerOptions& o) {
+  if (o.configs.empty()) return 2;
+  Viewer v(o);
+  return v.run();
+}
+
+}  // namespace decm::app
