@@ -282,7 +282,7 @@ int fig11(int argc, char** argv) {
   csv << "convergence_km,run,mu_e,mu_b,ans_m\n";
   for (double km : at_km) {
     Series s;
-    s.label = fmt_g(km) + " km";
+    s.label = "convergence " + fmt_g(km) + " km";
     s.markers = true;
     for (const auto& [info, m] : runs) {
       const double ans = interpolate(*m.column("convergence_m"), *m.column("ans_m"), km * 1000);

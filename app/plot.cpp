@@ -51,6 +51,13 @@ void draw_chart(render::Renderer& r, const Chart& c, int w, int h) {
   if (!(x1 >= x0)) x0 = 0, x1 = 1, y0 = 0, y1 = 1;
   if (c.y_from_zero) y0 = std::min(0.0, y0);
   if (x1 == x0) x0 -= 0.5, x1 += 0.5;
+  bool any_markers = false;
+  for (const auto& s : c.series) any_markers |= s.markers;
+  if (any_markers && !c.log_x) {  // keep markers off the axes
+    const double m = 0.04 * (x1 - x0);
+    x0 = x0 - m < 0 && x0 >= 0 ? 0 : x0 - m;
+    x1 += m;
+  }
   if (y1 == y0) y1 = y0 + 1;
   y1 += 0.05 * (y1 - y0);
   if (c.log_x) {
@@ -131,8 +138,24 @@ void draw_chart(render::Renderer& r, const Chart& c, int w, int h) {
   if (!c.series.empty()) {
     double lw_max = 0;
     for (const auto& se : c.series) lw_max = std::max(lw_max, r.text_width(se.label, fs));
-    const double bx = left + 0.8 * fs, by = top + 0.6 * fs, row = 1.45 * fs;
-    r.rect(bx, by, bx + lw_max + 3.6 * fs, by + row * double(c.series.size()) + 0.5 * fs, 1, 1, 1, 0.92f);
+    const double row = 1.45 * fs, lw_box = lw_max + 3.6 * fs, lh_box = row * double(c.series.size()) + 0.5 * fs;
+    // the corner of the axes where the legend hides the fewest data points
+    double bx = left + 0.8 * fs, by = top + 0.6 * fs;
+    std::size_t best = std::numeric_limits<std::size_t>::max();
+    for (int corner = 0; corner < 4; ++corner) {
+      const double cx = corner % 2 ? left + pw - 0.8 * fs - lw_box : left + 0.8 * fs;
+      const double cy = corner / 2 ? top + ph - 0.6 * fs - lh_box : top + 0.6 * fs;
+      std::size_t hidden = 0;
+      for (const auto& se : c.series)
+        for (std::size_t k = 0; k < std::min(se.x.size(), se.y.size()); ++k) {
+          const double X = fx(se.x[k]), Y = se.y[k];
+          if (!std::isfinite(X) || !std::isfinite(Y)) continue;
+          const double qx = PX(X), qy = PY(Y);
+          hidden += qx >= cx - fs && qx <= cx + lw_box + fs && qy >= cy - fs && qy <= cy + lh_box + fs;
+        }
+      if (hidden < best) best = hidden, bx = cx, by = cy;
+    }
+    r.rect(bx, by, bx + lw_box, by + lh_box, 1, 1, 1, 0.92f);
     for (std::size_t s = 0; s < c.series.size(); ++s) {
       const auto col = series_colour(s);
       const double yy = by + 0.5 * fs + row * (double(s) + 0.5);

@@ -185,12 +185,36 @@ void WorldBox::unite(const WorldBox& b) {
   y1 = std::max(y1, b.y1);
 }
 
+namespace {
+// The surface of the pack: per column of width `bin` from xmin, the top of the elements
+// connected to the base through gaps smaller than 1.5 diameters, so that elements thrown
+// up (or a spray from an unstable run) do not set the picture's height.
+std::vector<double> surface(const Frame& f, double xmin, double bin, std::size_t nb) {
+  std::vector<std::vector<std::pair<float, float>>> cols(nb);  // (bottom, top) of elements
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    const auto k = static_cast<long long>((f.x[i] - xmin) / bin);
+    if (k >= 0 && k < static_cast<long long>(nb)) cols[k].push_back({f.y[i] - f.r[i], f.y[i] + f.r[i]});
+  }
+  std::vector<double> top(nb, 0);
+  for (std::size_t k = 0; k < nb; ++k) {
+    auto& c = cols[k];
+    std::sort(c.begin(), c.end());
+    double t = 0;
+    for (const auto& [lo, hi] : c) {
+      if (lo > t + 1.5 * bin) break;
+      t = std::max(t, double(hi));
+    }
+    top[k] = t;
+  }
+  return top;
+}
+}  // namespace
+
 WorldBox frame_box(const Frame& f, bool wedge_only) {
   const std::size_t n = f.size();
-  double rmean = 0, top = 0, xmin = 0, xmax = std::max(f.length0_m, f.backstop_x_m + f.convergence_m);
+  double rmean = 0, xmin = 0, xmax = std::max(f.length0_m, f.backstop_x_m + f.convergence_m);
   for (std::size_t i = 0; i < n; ++i) {
     rmean += f.r[i];
-    top = std::max(top, double(f.y[i] + f.r[i]));
     xmin = std::min(xmin, double(f.x[i] - f.r[i]));
     xmax = std::max(xmax, double(f.x[i] + f.r[i]));
   }
@@ -200,6 +224,11 @@ WorldBox frame_box(const Frame& f, bool wedge_only) {
     xmin = std::min<double>(xmin, std::min(w.x0, w.x1));
     xmax = std::max<double>(xmax, std::max(w.x0, w.x1));
   }
+  const double bin = 2 * rmean;
+  const auto nb = static_cast<std::size_t>(std::max(1.0, std::ceil((xmax - xmin) / bin)));
+  const auto col = surface(f, xmin, bin, nb);
+  double top = 0;
+  for (double t : col) top = std::max(top, t);
   const double h0 = f.height0_m > 0 ? f.height0_m : top;
   WorldBox b{xmin, xmax, 0.0, std::max(top, h0) + 2 * rmean};
   if (!wedge_only || n == 0) return b;
@@ -207,18 +236,12 @@ WorldBox frame_box(const Frame& f, bool wedge_only) {
   // The wedge: from the backstop leftwards over the columns that stand above the initial
   // surface, gaps shorter than 3 pack heights allowed (pop-ups ahead of the wedge).
   const double bx = f.backstop_x_m > 0 ? f.backstop_x_m : xmax;
-  const double bin = 2 * rmean;
-  const auto nb = static_cast<std::size_t>(std::max(1.0, std::ceil((bx - xmin) / bin)));
-  std::vector<double> col(nb, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto k = static_cast<long long>((f.x[i] - xmin) / bin);
-    if (k >= 0 && k < static_cast<long long>(nb)) col[k] = std::max(col[k], double(f.y[i] + f.r[i]));
-  }
   const double threshold = h0 + 2 * rmean;
   double toe = bx;
   double last_high = bx;
   for (std::size_t k = nb; k-- > 0;) {
     const double xc = xmin + (double(k) + 0.5) * bin;
+    if (xc > bx) continue;
     if (col[k] > threshold) {
       toe = xc;
       last_high = xc;

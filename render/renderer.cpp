@@ -446,8 +446,8 @@ void Renderer::draw_panel(const Frame& f, const View& v, const DrawOptions& o, i
     if (f.backstop_x_m > 0) walls.push_back({WallDraw::Backstop, float(f.backstop_x_m), 0, float(f.backstop_x_m), float(top)});
   }
   // the backstop is drawn at least as tall as the wedge against it
-  double top_m = 0;
-  for (std::size_t i = 0; i < n; ++i) top_m = std::max(top_m, double(f.y[i] + f.r[i]));
+  // (the surface of the pack, not elements thrown up above it)
+  const double top_m = frame_box(f, false).y1;
   for (auto& w : walls)
     if (w.kind == WallDraw::Backstop) {
       if (w.y1 >= w.y0) w.y1 = std::max(w.y1, float(top_m));
@@ -467,7 +467,7 @@ void Renderer::draw_panel(const Frame& f, const View& v, const DrawOptions& o, i
   }
   // shortening line (Figs 4, 12, 13): from the backstop to where it started
   if (o.shortening_line && f.convergence_m > 0) {
-    const double yl = 0.5 * (backstop_top > 0 ? backstop_top : f.height0_m);
+    const double yl = 0.5 * (f.height0_m > 0 ? f.height0_m : backstop_top);
     const double x0 = X(backstop_x), x1 = X(backstop_x + f.convergence_m);
     line(x0, Y(yl), x1, Y(yl), 2.5f * ui, 0.1f, 0.1f, 0.1f);
     line(x1, Y(yl) - 5 * ui, x1, Y(yl) + 5 * ui, 2.0f * ui, 0.1f, 0.1f, 0.1f);
