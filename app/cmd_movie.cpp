@@ -20,7 +20,7 @@ int cmd_movie(int argc, char** argv) {
     declare_draw_options(a);
     a.option("out", "FILE.mp4", "the movie to write")
         .option("interval", "I", "shift/uplift interval: metres (1824, 1.8km) or steps (100000steps)", "1824")
-        .option("size", "WxH", "frame size in pixels, even (odd sizes are rounded up)", "1280x720")
+        .option("size", "WxH", "frame size in pixels, even (odd sizes are rounded up; Wx0: fit the model)", "1280x720")
         .option("fps", "N", "video frames per second", "15")
         .option("wedge", "", "zoom to the wedge next to the backstop")
         .option("stages", "a:b:step", "stage indices, inclusive, negative from the end (default all)");
@@ -29,11 +29,6 @@ int cmd_movie(int argc, char** argv) {
     render::DrawOptions o = draw_options(a);
     int w = 0, h = 0;
     parse_size(a.get("size"), w, h);
-    if (w % 2 || h % 2) {
-      w += w % 2;
-      h += h % 2;
-      std::fprintf(stderr, "decm movie: size rounded up to %dx%d (H.264 yuv420p needs even sizes)\n", w, h);
-    }
     const long long fps = a.get_int("fps");
     if (fps < 1 || fps > 240) throw UsageError("--fps must be 1..240");
     const bool wedge = a.has("wedge");
@@ -44,6 +39,12 @@ int cmd_movie(int argc, char** argv) {
     // one view for the whole movie: the union of a few stages' boxes
     render::WorldBox box = render::frame_box(stages->read(ks.front()), wedge);
     for (std::size_t q = 1; q <= 4; ++q) box.unite(render::frame_box(stages->read(ks[(ks.size() - 1) * q / 4]), wedge));
+    if (h == 0) h = fit_height(box, w, o.ui_scale);
+    if (w % 2 || h % 2) {
+      w += w % 2;
+      h += h % 2;
+      std::fprintf(stderr, "decm movie: size rounded up to %dx%d (H.264 yuv420p needs even sizes)\n", w, h);
+    }
     const render::View v = render::view_for_box(box, w, h, o.ui_scale);
 
     render::FrameWriter writer(w, h);

@@ -1,4 +1,5 @@
 // `decm render RUN_DIR --mode M --out DIR`: stored stages of a run to PNG, headless.
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 
@@ -18,7 +19,7 @@ int cmd_render(int argc, char** argv) {
     declare_draw_options(a);
     a.option("out", "DIR", "where the PNGs go (made if missing)")
         .option("interval", "I", "shift/uplift interval: metres (1824, 1.8km) or steps (100000steps)", "1824")
-        .option("size", "WxH", "picture size in pixels", "1920x1080")
+        .option("size", "WxH", "picture size in pixels (Wx0: height to fit the model)", "1920x1080")
         .option("wedge", "", "zoom to the wedge next to the backstop")
         .option("stages", "a:b:step", "stage indices, inclusive, negative from the end (default all)")
         .option("at", "KM,...", "stages nearest these convergences [km] instead of --stages")
@@ -37,22 +38,29 @@ int cmd_render(int argc, char** argv) {
     const std::string out = a.get("out");
     std::filesystem::create_directories(out);
 
+    render::WorldBox box = render::frame_box(stages->read(ks.front()), wedge);
+    for (std::size_t k : {ks[ks.size() / 2], ks.back()}) box.unite(render::frame_box(stages->read(k), wedge));
+    if (h == 0) h = fit_height(box, w, o.ui_scale);
     render::FrameWriter writer(w, h);
-    render::WorldBox box;
-    if (fit == "all") {
-      box = render::frame_box(stages->read(ks.front()), wedge);
-      for (std::size_t k : {ks[ks.size() / 2], ks.back()}) box.unite(render::frame_box(stages->read(k), wedge));
-    }
+    using clock = std::chrono::steady_clock;
+    double draw_ms = 0, png_ms = 0;
     for (std::size_t k : ks) {
       const Frame f = stage_frame(*stages, k, o, interval);
       const render::View v = fit == "all" ? render::view_for_box(box, w, h, o.ui_scale) : render::fit_view(f, w, h, wedge, o.ui_scale);
       char name[64];
       std::snprintf(name, sizeof name, "/%s_%04zu.png", render::mode_name(o.mode), k);
       const std::string path = out + name;
-      if (!render::write_png(path, w, h, writer.render(f, o, v))) throw std::runtime_error(path + ": cannot write PNG");
+      const auto t0 = clock::now();
+      const auto rgba = writer.render(f, o, v);
+      const auto t1 = clock::now();
+      if (!render::write_png(path, w, h, rgba)) throw std::runtime_error(path + ": cannot write PNG");
+      draw_ms += std::chrono::duration<double, std::milli>(t1 - t0).count();
+      png_ms += std::chrono::duration<double, std::milli>(clock::now() - t1).count();
       std::printf("%s  (stage %zu, step %lld, convergence %.0f m)\n", path.c_str(), k, static_cast<long long>(f.step),
                   f.convergence_m);
     }
+    std::fprintf(stderr, "decm render: %zu pictures of %zu elements at %dx%d: %.1f ms drawing + read-back, %.1f ms PNG each\n",
+                 ks.size(), stages->header().size(), w, h, draw_ms / double(ks.size()), png_ms / double(ks.size()));
     return 0;
   });
 }

@@ -193,8 +193,15 @@ void parse_size(const std::string& s, int& w, int& h) {
     w = static_cast<int>(std::strtol(s.substr(0, x).c_str(), &e1, 10));
     h = static_cast<int>(std::strtol(s.c_str() + x + 1, &e2, 10));
   }
-  if (x == std::string::npos || *e1 || *e2 || w < 16 || h < 16 || w > 16384 || h > 16384)
-    throw UsageError("--size: '" + s + "' is not WxH (e.g. 1920x1080)");
+  if (x == std::string::npos || *e1 || *e2 || w < 16 || (h < 16 && h != 0) || w > 16384 || h > 16384)
+    throw UsageError("--size: '" + s + "' is not WxH (e.g. 1920x1080, or 1920x0 for a height to fit the model)");
+}
+
+int fit_height(const render::WorldBox& b, int w, float ui_scale) {
+  const double content = (b.y1 - b.y0) / (b.x1 - b.x0) * (w - 2 * 14 * ui_scale);
+  int h = static_cast<int>(std::ceil(content + (34 + 66) * ui_scale));
+  h = std::clamp(h, 120, 16384);
+  return h + h % 2;
 }
 
 Frame stage_frame(const StageReader& r, std::size_t k, const render::DrawOptions& o, double interval_m) {

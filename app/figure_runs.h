@@ -40,8 +40,10 @@ double parse_interval(const std::string& s, const StageReader& r);
 std::vector<std::size_t> parse_stage_range(const std::string& spec, std::size_t count);
 // Comma list of convergences in km ("10.9,12.8") -> nearest stage indices.
 std::vector<std::size_t> stages_at_km(const std::string& list, const StageReader& r);
-// "WxH"; throws UsageError.
+// "WxH"; H = 0 means "fit the model's aspect" (see fit_height). Throws UsageError.
 void parse_size(const std::string& s, int& w, int& h);
+// The height of a w-wide picture that shows box b with the title and bars, even.
+int fit_height(const render::WorldBox& b, int w, float ui_scale);
 
 // Stage k, with shift and uplift over interval_m if the mode needs them.
 Frame stage_frame(const StageReader& r, std::size_t k, const render::DrawOptions& o, double interval_m);
