@@ -113,7 +113,7 @@ int fig_final_stages(const std::string& name, int argc, char** argv) {
   declare_draw_options(a);
   a.option("out", "FILE.png", "the figure", name + ".png")
       .option("width", "PX", "figure width", "1800")
-      .option("interval", "I", "shift/uplift interval", "1824")
+      .option("interval", "I", "shift/uplift interval: metres (1824, 1.8km) or steps (100000steps); default the run's output.shift_interval_m, else 1824")
       .option("at", "KM", "use the stage nearest this convergence instead of the last");
   // Args takes one positional per declaration: collect the run directories ourselves.
   std::vector<std::string> dirs;
@@ -126,7 +126,7 @@ int fig_final_stages(const std::string& name, int argc, char** argv) {
     auto st = open_stages(d);
     const std::size_t k = a.has("at") ? st->nearest(a.get_double("at") * 1000) : st->count() - 1;
     const RunInfo info = read_run_info(d);
-    runs.push_back({info, Panel{stage_frame(*st, k, o, parse_interval(a.get("interval"), *st)), mu_label(info, false)}});
+    runs.push_back({info, Panel{stage_frame(*st, k, o, interval_option(a, *st, d)), mu_label(info, false)}});
   }
   std::stable_sort(runs.begin(), runs.end(), [](const auto& x, const auto& y) { return x.first.mu_b < y.first.mu_b; });
   std::vector<Panel> panels;
@@ -145,7 +145,7 @@ int fig_stages(const std::string& name, const std::string& mode, const std::stri
   declare_draw_options(a, mode);
   a.option("out", "FILE.png", "the figure", name + ".png")
       .option("width", "PX", "figure width", "1800")
-      .option("interval", "I", "shift/uplift interval: metres or steps", interval)
+      .option("interval", "I", interval.empty() ? "shift/uplift interval: metres (1824, 1.8km) or steps (100000steps); default the run's output.shift_interval_m, else 1824" : "shift/uplift interval: metres or steps", interval)
       .option("at", "KM,...", "convergences of the stages [km] (default five evenly spaced)")
       .option("whole", "", "show the whole model instead of the wedge");
   // the figure kind's defaults for bands
@@ -163,7 +163,7 @@ int fig_stages(const std::string& name, const std::string& mode, const std::stri
   } else {
     for (int q = 1; q <= 5; ++q) ks.push_back(std::size_t((st->count() - 1) * q / 5));
   }
-  const double iv = parse_interval(a.get("interval"), *st);
+  const double iv = interval_option(a, *st, a.pos(0));
   static const char* kRoman[] = {"i", "ii", "iii", "iv", "v", "vi", "vii", "viii", "ix", "x"};
   std::vector<Panel> panels;
   for (std::size_t q = 0; q < ks.size(); ++q) {
@@ -334,11 +334,11 @@ int cmd_figure(int argc, char** argv) {
       const char* interval;
       const char* bands;
     };
-    static const Kind kKinds[] = {{"fig5", "shift", "1824", "15"},  {"fig14", "shift", "1824", "15"},
-                                  {"fig18", "shift", "1824", "15"}, {"fig6", "uplift", "1824", "15"},
-                                  {"fig10", "uplift", "1824", "15"}, {"fig7", "shift", "91", "15"},
-                                  {"fig9", "height", "1824", "15"}, {"fig17", "height", "1824", "15"},
-                                  {"fig15", "height", "1824", "2"}, {"stages", "height", "1824", "15"}};
+    static const Kind kKinds[] = {{"fig5", "shift", "", "15"},  {"fig14", "shift", "", "15"},
+                                  {"fig18", "shift", "", "15"}, {"fig6", "uplift", "", "15"},
+                                  {"fig10", "uplift", "", "15"}, {"fig7", "shift", "91", "15"},
+                                  {"fig9", "height", "", "15"}, {"fig17", "height", "", "15"},
+                                  {"fig15", "height", "", "2"}, {"stages", "height", "", "15"}};
     for (const auto& k : kKinds)
       if (name == k.name) return fig_stages(name, k.mode, k.interval, k.bands, argc, argv);
     std::fprintf(stderr, "decm figure: unknown figure '%s'\n\n", name.c_str());

@@ -19,7 +19,7 @@ int cmd_movie(int argc, char** argv) {
     a.positional("RUN_DIR", "a directory written by decm run");
     declare_draw_options(a);
     a.option("out", "FILE.mp4", "the movie to write")
-        .option("interval", "I", "shift/uplift interval: metres (1824, 1.8km) or steps (100000steps)", "1824")
+        .option("interval", "I", "shift/uplift interval: metres (1824, 1.8km) or steps (100000steps); default the run's output.shift_interval_m, else 1824")
         .option("size", "WxH", "frame size in pixels, even (odd sizes are rounded up; Wx0: fit the model)", "1280x720")
         .option("fps", "N", "video frames per second", "15")
         .option("wedge", "", "zoom to the wedge next to the backstop")
@@ -33,7 +33,7 @@ int cmd_movie(int argc, char** argv) {
     if (fps < 1 || fps > 240) throw UsageError("--fps must be 1..240");
     const bool wedge = a.has("wedge");
     auto stages = open_stages(a.pos(0));
-    const double interval = parse_interval(a.get("interval"), *stages);
+    const double interval = interval_option(a, *stages, a.pos(0));
     const auto ks = parse_stage_range(a.get("stages"), stages->count());
 
     // one view for the whole movie: the union of a few stages' boxes

@@ -18,7 +18,7 @@ int cmd_render(int argc, char** argv) {
     a.positional("RUN_DIR", "a directory written by decm run");
     declare_draw_options(a);
     a.option("out", "DIR", "where the PNGs go (made if missing)")
-        .option("interval", "I", "shift/uplift interval: metres (1824, 1.8km) or steps (100000steps)", "1824")
+        .option("interval", "I", "shift/uplift interval: metres (1824, 1.8km) or steps (100000steps); default the run's output.shift_interval_m, else 1824")
         .option("size", "WxH", "picture size in pixels (Wx0: height to fit the model)", "1920x1080")
         .option("wedge", "", "zoom to the wedge next to the backstop")
         .option("stages", "a:b:step", "stage indices, inclusive, negative from the end (default all)")
@@ -33,7 +33,7 @@ int cmd_render(int argc, char** argv) {
     const std::string fit = a.get("fit");
     if (fit != "all" && fit != "each") throw UsageError("--fit: 'all' or 'each'");
     auto stages = open_stages(a.pos(0));
-    const double interval = parse_interval(a.get("interval"), *stages);
+    const double interval = interval_option(a, *stages, a.pos(0));
     const auto ks = a.has("at") ? stages_at_km(a.get("at"), *stages) : parse_stage_range(a.get("stages"), stages->count());
     const std::string out = a.get("out");
     std::filesystem::create_directories(out);

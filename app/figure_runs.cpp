@@ -43,12 +43,13 @@ std::string basename_of(std::string d) {
 }  // namespace
 
 RunInfo read_run_info(const std::string& dir) {
-  RunInfo info{dir, basename_of(dir), kNaN, kNaN};
+  RunInfo info{dir, basename_of(dir), kNaN, kNaN, kNaN};
   if (exists(dir + "/config.toml")) {
     try {
       const auto t = toml::parse_file(dir + "/config.toml");
       if (auto v = t["material"]["mu"].value<double>()) info.mu_e = *v;
       if (auto v = t["base"]["mu"].value<double>()) info.mu_b = *v;
+      if (auto v = t["output"]["shift_interval_m"].value<double>()) info.shift_interval_m = *v;
       if (auto v = t["title"].value<std::string>()) info.title = *v;
       else if (auto n = t["name"].value<std::string>()) info.title = *n;
     } catch (const std::exception& e) {
@@ -141,6 +142,12 @@ double parse_interval(const std::string& s, const StageReader& r) {
   if (ends("km")) return 1000 * number(s.substr(0, s.size() - 2));
   if (ends("m")) return number(s.substr(0, s.size() - 1));
   return number(s);
+}
+
+double interval_option(const Args& a, const StageReader& r, const std::string& run_dir) {
+  if (a.has("interval") || !a.get("interval").empty()) return parse_interval(a.get("interval"), r);
+  const double iv = read_run_info(run_dir).shift_interval_m;
+  return iv > 0 ? iv : 1824.0;
 }
 
 std::vector<std::size_t> parse_stage_range(const std::string& spec, std::size_t count) {

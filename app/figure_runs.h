@@ -17,6 +17,7 @@ namespace decm::app {
 struct RunInfo {
   std::string dir, title;
   double mu_e, mu_b;
+  double shift_interval_m;  // the run's output.shift_interval_m [m]
 };
 // From config.toml (material.mu, base.mu), else the stage header, else summary.json.
 RunInfo read_run_info(const std::string& dir);
@@ -36,6 +37,8 @@ std::unique_ptr<StageReader> open_stages(const std::string& dir);
 // "1824", "1824m", "1.8km" or "100000steps" -> metres of convergence (steps converted
 // with the run's stage spacing). Throws UsageError.
 double parse_interval(const std::string& s, const StageReader& r);
+// --interval if given, else the run's output.shift_interval_m, else 1824 m.
+double interval_option(const Args& a, const StageReader& r, const std::string& run_dir);
 // "a:b:step" (inclusive, negative from the end, parts may be empty), "a", or "" (all).
 std::vector<std::size_t> parse_stage_range(const std::string& spec, std::size_t count);
 // Comma list of convergences in km ("10.9,12.8") -> nearest stage indices.
