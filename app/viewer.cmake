@@ -33,16 +33,22 @@ if(DECM_VIEWER_ENABLED)
   target_compile_options(decm_imgui_gl3 PRIVATE -include glad/gl.h -w)
   target_link_libraries(decm_imgui_gl3 PRIVATE decm_render)
 
-  # The viewer proper, as a library so that tests can link the engine thread.
-  add_library(decm_viewer STATIC
+  # The engine thread and the caption rule: no GL, so tests (and TSAN) can link them.
+  add_library(decm_viewer_core STATIC
     ${CMAKE_CURRENT_LIST_DIR}/viewer/engine_thread.cpp
     ${CMAKE_CURRENT_LIST_DIR}/viewer/mode_caption.cpp
+  )
+  target_include_directories(decm_viewer_core PUBLIC ${CMAKE_SOURCE_DIR})
+  target_link_libraries(decm_viewer_core PUBLIC decm_engine Threads::Threads)
+
+  # The window, UI, plots and recorder.
+  add_library(decm_viewer STATIC
     ${CMAKE_CURRENT_LIST_DIR}/viewer/plots.cpp
     ${CMAKE_CURRENT_LIST_DIR}/viewer/recorder.cpp
     ${CMAKE_CURRENT_LIST_DIR}/viewer/viewer_app.cpp
   )
   target_include_directories(decm_viewer PUBLIC ${CMAKE_SOURCE_DIR} PRIVATE ${IMGUI_INCLUDE_DIR})
-  target_link_libraries(decm_viewer PUBLIC decm_engine PRIVATE decm_render decm_imgui_gl3 PkgConfig::GLFW3 Threads::Threads
+  target_link_libraries(decm_viewer PUBLIC decm_viewer_core PRIVATE decm_render decm_imgui_gl3 PkgConfig::GLFW3 Threads::Threads
                         ${IMGUI_LIBRARY} ${STB_LIBRARY})
   target_compile_definitions(decm PRIVATE DECM_WITH_VIEWER=1)
   target_link_libraries(decm PRIVATE decm_viewer)

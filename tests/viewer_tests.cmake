@@ -4,6 +4,11 @@ find_package(Threads REQUIRED)
 add_executable(decm_viewer_tests test_viewer_handoff.cpp)
 target_include_directories(decm_viewer_tests PRIVATE ${CMAKE_SOURCE_DIR})
 target_link_libraries(decm_viewer_tests PRIVATE Catch2::Catch2 Threads::Threads)
+if(TARGET decm_viewer_core)
+  # the engine thread with a real (small) World: pause, single step, inspect, reset, stop
+  target_sources(decm_viewer_tests PRIVATE test_viewer_engine.cpp)
+  target_link_libraries(decm_viewer_tests PRIVATE decm_viewer_core)
+endif()
 catch_discover_tests(decm_viewer_tests TEST_PREFIX "viewer: ")
 
 # The real viewer in a window under Xvfb: 200 compression steps, a screenshot of the

@@ -243,6 +243,7 @@ void EngineThread::main() {
       std::fprintf(stderr, "decm view: %s\n", status.error.c_str());
       paused_.store(true);
     }
+    if (!running && requested > 0) step_requests_.fetch_add(requested);  // the rest next time
     if (opt_.run_steps == 0 && world->phase() == Phase::Compressing && !status.target_reached) {
       status.target_reached = true;
       paused_.store(true);

@@ -1,0 +1,115 @@
+// The viewer's engine thread (app/viewer/engine_thread.h) with a real World: it runs to
+// --run-steps and pauses there, single-steps, answers an inspection, resets, keeps
+// stepping while nobody reads its snapshots, and stops promptly when destroyed.
+#include <catch2/catch.hpp>
+
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <thread>
+
+#include "app/viewer/engine_thread.h"
+#include "app/viewer/mode_caption.h"
+#include "engine/preset.h"
+
+using decm::Phase;
+using decm::app::EngineThread;
+using decm::app::Snapshot;
+using Clock = std::chrono::steady_clock;
+using namespace std::chrono_literals;
+
+namespace {
+decm::Config small_pack() {
+  // Table 1's material on a pack of 4 rows of 20 (78 discs): settles in well under a second.
+  return decm::load_preset(decm::resolve_preset("table1"), {"pack.rows=4", "pack.bottom_row=20"});
+}
+
+// Waits (up to 60 s) for a snapshot that satisfies pred; returns it or null.
+std::shared_ptr<const Snapshot> wait_for(const EngineThread& e, const std::function<bool(const Snapshot&)>& pred) {
+  const auto t0 = Clock::now();
+  while (Clock::now() - t0 < 60s) {
+    auto s = e.latest();
+    if (s && pred(*s)) return s;
+    std::this_thread::sleep_for(1ms);
+  }
+  return nullptr;
+}
+}  // namespace
+
+TEST_CASE("engine thread: runs to --run-steps, pauses, single-steps, inspects, resets") {
+  EngineThread::Options o;
+  o.threads = 1;
+  o.run_steps = 50;
+  EngineThread e(small_pack(), o);
+
+  auto s = wait_for(e, [](const Snapshot& x) { return x.status.target_reached; });
+  REQUIRE(s);
+  CHECK(s->status.step == 50);
+  CHECK(s->status.phase == Phase::Compressing);
+  CHECK(s->status.paused);
+  REQUIRE(s->frame);
+  CHECK(s->frame->size() == 78);
+  CHECK(s->frame->r.size() == 78);
+  CHECK(s->frame->uplift.size() == 78);  // the interval tracker ran on the engine thread
+  CHECK(s->history->size() >= 1);
+  CHECK(s->config->pack.rows == 4);
+  const auto run_id = s->status.run_id;
+
+  // paused: nothing moves until asked
+  std::this_thread::sleep_for(50ms);
+  CHECK(e.latest()->status.step == 50);
+  e.single_step(5);
+  s = wait_for(e, [](const Snapshot& x) { return x.status.step == 55; });
+  REQUIRE(s);
+  std::this_thread::sleep_for(30ms);
+  CHECK(e.latest()->status.step == 55);
+
+  // the inspector's contacts come from the engine thread
+  e.inspect(40);
+  s = wait_for(e, [](const Snapshot& x) { return x.inspection.id == 40; });
+  REQUIRE(s);
+  CHECK(!s->inspection.contacts.empty());
+
+  // the caption rule works on what the engine published
+  CHECK(!decm::app::classify_mode(*s->frame, s->metrics.toe_x_m).text.empty());
+
+  // reset: a new World (new run id), back to the start, still paused
+  e.reset();
+  s = wait_for(e, [&](const Snapshot& x) { return x.status.run_id != run_id && !x.status.building; });
+  REQUIRE(s);
+  CHECK(s->status.step == 0);
+  CHECK(!s->status.target_reached);
+}
+
+TEST_CASE("engine thread: keeps stepping while the UI reads nothing, stops promptly") {
+  EngineThread::Options o;
+  o.threads = 1;
+  auto e = std::make_unique<EngineThread>(small_pack(), o);
+  auto s = wait_for(*e, [](const Snapshot& x) { return x.status.phase == Phase::Compressing; });
+  REQUIRE(s);
+  const auto before = s->status.step;
+  std::this_thread::sleep_for(300ms);  // a stalled UI: no latest() calls
+  s = e->latest();
+  CHECK(s->status.step > before);
+  CHECK(s->status.steps_per_s > 0);
+  const auto t0 = Clock::now();
+  e.reset();  // joins the engine thread mid-run
+  CHECK(Clock::now() - t0 < 2s);
+}
+
+TEST_CASE("engine thread: a restart with an edited Config rebuilds the World with it") {
+  EngineThread::Options o;
+  o.threads = 1;
+  o.start_paused = true;
+  EngineThread e(small_pack(), o);
+  auto s = wait_for(e, [](const Snapshot& x) { return !x.status.building && x.frame; });
+  REQUIRE(s);
+  decm::Config c = *s->config;
+  c.material.mu = 0.8;
+  c.base.mu = 0.3;
+  e.restart(c);
+  s = wait_for(e, [](const Snapshot& x) { return !x.status.building && x.frame && x.config->material.mu == 0.8; });
+  REQUIRE(s);
+  CHECK(s->frame->mu_e == Approx(0.8));
+  CHECK(s->frame->mu_b == Approx(0.3));
+}
