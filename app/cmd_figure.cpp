@@ -198,38 +198,61 @@ double interpolate(const std::vector<double>& xs, const std::vector<double>& ys,
   return std::numeric_limits<double>::quiet_NaN();
 }
 
-int fig8(int argc, char** argv) {
-  Args a("figure fig8", "RUN_DIR... --out FILE.png [options]",
-         "Maximum height of any element against convergence, one line per run (Fig. 8).\n"
-         "Writes the PNG and a CSV beside it.");
-  a.option("out", "FILE.png", "the chart (the CSV gets the same name)", "fig8.png").option("size", "WxH", "chart size", "1200x800");
+// A column of metrics.csv against another, one line per run: Fig. 8 (maximum height
+// against convergence), Fig. 3 (bulk friction against strain in the shear box), or any.
+struct LineFigure {
+  const char* name;
+  const char* description;
+  const char* x, *y;              // default columns
+  double x_scale, y_scale;        // multipliers for display
+  const char* x_label, *y_label, *title;
+};
+
+int fig_lines(const LineFigure& d, int argc, char** argv) {
+  Args a(std::string("figure ") + d.name, "RUN_DIR... --out FILE.png [options]",
+         std::string(d.description) + "\nWrites the PNG and a CSV beside it.");
+  a.option("out", "FILE.png", "the chart (the CSV gets the same name)", std::string(d.name) + ".png")
+      .option("size", "WxH", "chart size", "1200x800")
+      .option("x", "COLUMN", "metrics.csv column along x", d.x)
+      .option("y", "COLUMN", "metrics.csv column along y", d.y)
+      .option("x-scale", "F", "multiply x by this for display", fmt_g(d.x_scale))
+      .option("y-scale", "F", "multiply y by this for display", fmt_g(d.y_scale))
+      .option("x-label", "TEXT", "x axis label", d.x_label)
+      .option("y-label", "TEXT", "y axis label", d.y_label)
+      .option("title", "TEXT", "chart title", d.title);
   std::vector<std::string> dirs;
   auto rest = split_dirs(argc, argv, dirs, {"--help"});
   if (!a.parse(int(rest.size()), rest.data())) return 0;
-  if (dirs.empty()) throw UsageError("decm figure fig8: give at least one run directory");
+  if (dirs.empty()) throw UsageError(std::string("decm figure ") + d.name + ": give at least one run directory");
   int w = 0, h = 0;
   parse_size(a.get("size"), w, h);
+  const std::string xc = a.get("x"), yc = a.get("y");
+  const double xs = a.get_double("x-scale"), ys = a.get_double("y-scale");
   std::vector<std::pair<RunInfo, Metrics>> runs;
-  for (const auto& d : dirs) runs.push_back({read_run_info(d), read_metrics(d + "/metrics.csv")});
-  std::stable_sort(runs.begin(), runs.end(), [](const auto& x, const auto& y) { return x.first.mu_b < y.first.mu_b; });
+  for (const auto& dir : dirs) runs.push_back({read_run_info(dir), read_metrics(dir + "/metrics.csv")});
+  std::stable_sort(runs.begin(), runs.end(), [](const auto& p, const auto& q) { return p.first.mu_b < q.first.mu_b; });
   Chart c;
-  c.x_label = "convergence [km]";
-  c.y_label = "maximum height [km]";
-  c.title = "Maximum height against convergence";
+  c.x_label = a.get("x-label");
+  c.y_label = a.get("y-label");
+  c.title = a.get("title");
   if (!std::isnan(runs[0].first.mu_e)) c.title += ",  \u03bc_{e} = " + fmt_g(runs[0].first.mu_e);
   std::ostringstream csv;
-  csv << "run,mu_e,mu_b,convergence_m,max_height_m\n";
+  csv << "run,mu_e,mu_b," << xc << ',' << yc << '\n';
   for (const auto& [info, m] : runs) {
-    const auto* cx = m.column("convergence_m");
-    const auto* hy = m.column("max_height_m");
-    if (!cx || !hy) throw std::runtime_error(info.dir + "/metrics.csv: needs columns convergence_m and max_height_m");
+    const auto* cx = m.column(xc);
+    const auto* cy = m.column(yc);
+    if (!cx || !cy) {
+      std::string have;
+      for (const auto& n : m.names) have += (have.empty() ? "" : ", ") + n;
+      throw std::runtime_error(info.dir + "/metrics.csv: needs columns " + xc + " and " + yc + " (it has " + have + ")");
+    }
     Series s;
-    s.label = mu_label(info, false);
+    s.label = runs.size() > 1 ? mu_label(info, false) : info.title;
     for (std::size_t k = 0; k < cx->size(); ++k) {
-      s.x.push_back((*cx)[k] / 1000);
-      s.y.push_back((*hy)[k] / 1000);
+      s.x.push_back((*cx)[k] * xs);
+      s.y.push_back((*cy)[k] * ys);
       csv << std::filesystem::path(info.dir).filename().string() << ',' << fmt_g(info.mu_e) << ',' << fmt_g(info.mu_b) << ','
-          << (*cx)[k] << ',' << (*hy)[k] << '\n';
+          << (*cx)[k] << ',' << (*cy)[k] << '\n';
     }
     c.series.push_back(std::move(s));
   }
@@ -312,6 +335,8 @@ void usage() {
       "  fig15              stages by initial height in two halves        RUN_DIR\n"
       "  stages             stages of one run, any --mode                 RUN_DIR\n"
       "  fig8               maximum height against convergence (PNG+CSV)  RUN_DIR...\n"
+      "  fig3               bulk friction against strain, shear box       RUN_DIR...\n"
+      "  plot               any two metrics.csv columns (--x, --y)        RUN_DIR...\n"
       "  fig11              ANS against μb at several convergences        RUN_DIR...\n");
 }
 
@@ -326,7 +351,17 @@ int cmd_figure(int argc, char** argv) {
     const std::string name = argv[0];
     --argc, ++argv;
     if (name == "fig4" || name == "fig12" || name == "fig13") return fig_final_stages(name, argc, argv);
-    if (name == "fig8") return fig8(argc, argv);
+    static const LineFigure kFig8{"fig8", "Maximum height of any element against convergence, one line per run (Fig. 8).",
+                                  "convergence_m", "max_height_m", 1e-3, 1e-3, "convergence [km]", "maximum height [km]",
+                                  "Maximum height against convergence"};
+    static const LineFigure kFig3{"fig3", "Bulk friction (shear over normal stress on the mid plane) against strain in the\n"
+                                  "shear box (Fig. 3).", "shear_strain", "bulk_friction", 1, 1, "strain",
+                                  "bulk coefficient of friction", "Bulk friction against strain"};
+    static const LineFigure kPlot{"plot", "Any two columns of metrics.csv, one line per run.", "convergence_m",
+                                  "surface_slope_deg", 1e-3, 1, "convergence [km]", "surface slope [\u00b0]", "Surface slope"};
+    if (name == "fig8") return fig_lines(kFig8, argc, argv);
+    if (name == "fig3") return fig_lines(kFig3, argc, argv);
+    if (name == "plot") return fig_lines(kPlot, argc, argv);
     if (name == "fig11") return fig11(argc, argv);
     struct Kind {
       const char* name;
