@@ -37,6 +37,8 @@ int cmd_view(int argc, char** argv) {
         .option("paused", "", "start paused")
         .option("no-vsync", "", "do not wait for the display's refresh")
         .option("max-fps", "N", "cap the UI frame rate (0: no cap, to measure it)", "60")
+        .option("movie", "FILE", "record the window to an MP4 from the start until it closes")
+        .option("quit-after", "S", "close the window after S seconds (for measurements)", "0")
         .option("final-snapshot", "FILE", "save the complete state here when the viewer closes (run 2: FILE-2)");
     if (!a.parse(argc, argv)) return 0;
 
@@ -53,6 +55,8 @@ int cmd_view(int argc, char** argv) {
     o.max_fps = a.get_double("max-fps");
     if (!(o.max_fps >= 0)) throw UsageError("decm view: --max-fps wants a number >= 0");
     o.final_snapshot = a.get("final-snapshot");
+    o.movie = a.get("movie");
+    o.quit_after_s = a.get_double("quit-after");
     const std::string size = a.get("size");
     if (std::sscanf(size.c_str(), "%dx%d", &o.width, &o.height) != 2 || o.width < 200 || o.height < 150 ||
         o.width > 16384 || o.height > 16384)

@@ -6,7 +6,7 @@ target_include_directories(decm_viewer_tests PRIVATE ${CMAKE_SOURCE_DIR})
 target_link_libraries(decm_viewer_tests PRIVATE Catch2::Catch2 Threads::Threads)
 if(TARGET decm_viewer_core)
   # the engine thread with a real (small) World: pause, single step, inspect, reset, stop
-  target_sources(decm_viewer_tests PRIVATE test_viewer_engine.cpp)
+  target_sources(decm_viewer_tests PRIVATE test_viewer_engine.cpp test_viewer_caption.cpp)
   target_link_libraries(decm_viewer_tests PRIVATE decm_viewer_core)
 endif()
 catch_discover_tests(decm_viewer_tests TEST_PREFIX "viewer: ")

@@ -1,12 +1,46 @@
 #include "app/viewer/mode_caption.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <vector>
 
 namespace decm::app {
 
-ModeCaption classify_mode(const Frame& f, double toe_x_m) {
+double wedge_toe_x(const Frame& f) {
+  const std::size_t n = f.size();
+  if (n == 0) return f.backstop_x_m;
+  double r = 0;
+  for (float ri : f.r) r = std::max(r, static_cast<double>(ri));
+  const double bin = 2 * r;
+  const double x_end = f.backstop_x_m;
+  const auto nbins = static_cast<std::size_t>(std::max(1.0, std::ceil(x_end / bin)));
+  std::vector<double> top(nbins, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double xi = f.x[i];
+    if (xi < 0 || xi >= x_end) continue;
+    auto& t = top[std::min(nbins - 1, static_cast<std::size_t>(xi / bin))];
+    t = std::max(t, static_cast<double>(f.y[i] + f.r[i]));
+  }
+  double peak = 0;
+  for (double t : top) peak = std::max(peak, t);
+  const double threshold = f.height0_m + std::max(2 * r, 0.1 * (peak - f.height0_m));
+  if (peak < threshold) return x_end;
+  // start at the highest bin within a few diameters of the backstop, walk left
+  int below = 0;
+  std::size_t toe = nbins;
+  for (std::size_t j = nbins; j-- > 0;) {
+    if (top[j] >= threshold) {
+      below = 0;
+      toe = j;
+    } else if (toe < nbins && ++below >= 3) {
+      break;
+    }
+  }
+  return toe < nbins ? static_cast<double>(toe) * bin : x_end;
+}
+
+ModeCaption classify_mode(const Frame& f, double position_hint) {
   ModeCaption m;
   if (f.settling) {
     m.kind = ModeCaption::Settling;
@@ -29,19 +63,23 @@ ModeCaption classify_mode(const Frame& f, double toe_x_m) {
     return m;
   }
   const double threshold = 0.5 * p98;
-  double sw = 0, sx = 0, toe = toe_x_m, xmin = 1e300;
+  const double toe = wedge_toe_x(f);
+  double sw = 0, sx = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    if (f.uplift[i] > 0.1 * p98) xmin = std::min(xmin, static_cast<double>(f.x[i]));
-    if (f.uplift[i] < threshold) continue;
+    if (f.uplift[i] < threshold || f.x[i] < toe) continue;
     sw += f.uplift[i];
     sx += f.uplift[i] * f.x[i];
   }
-  if (toe <= 0 || toe >= f.backstop_x_m) toe = xmin;
+  if (sw <= 0 || f.backstop_x_m - toe < 4 * r) {
+    m.text = "Compression starting: the wedge is forming at the backstop";
+    return m;
+  }
   m.uplift_x_m = sx / sw;
-  const double span = std::max(f.backstop_x_m - toe, 1.0);
+  const double span = f.backstop_x_m - toe;
   m.position = std::clamp((m.uplift_x_m - toe) / span, 0.0, 1.0);
+  if (position_hint >= 0) m.position = position_hint;
   // The wedge's interior rises a little everywhere; what tells the modes apart is whether
-  // the strongest uplift sits in the third next to the backstop.
+  // the strongest uplift sits in the third of the wedge next to the backstop.
   char buf[160];
   if (m.position > 2.0 / 3.0) {
     m.kind = ModeCaption::Underthrusting;

@@ -16,9 +16,17 @@ struct ModeCaption {
   std::string text;        // one line for the caption
 };
 
-// Classifies f from its uplift field (IntervalTracker must have filled it). toe_x_m is
-// the toe of the wedge (Metrics::toe_x_m); if it is not known (<= 0) the toe is taken as
-// the leftmost element lifted by more than a tenth of the largest uplift.
-ModeCaption classify_mode(const Frame& f, double toe_x_m);
+// The toe of the wedge: walking left from the backstop along the surface (the highest
+// element top in bins of one diameter), the first place where the surface stays below
+// h0 + max(2R, a tenth of the wedge's relief above h0) for three bins. A single disc
+// popped up far from the wedge does not move it (Metrics::toe_x_m, the leftmost rise
+// above h0, does). Returns the backstop position if there is no wedge yet.
+double wedge_toe_x(const Frame& f);
+
+// Classifies f from its uplift field (IntervalTracker must have filled it): where the
+// strongly uplifted elements are, between the toe (wedge_toe_x) and the backstop.
+// `position_hint` >= 0 replaces the measured position (the viewer passes a smoothed one
+// so that the caption does not flicker between frames).
+ModeCaption classify_mode(const Frame& f, double position_hint = -1);
 
 }  // namespace decm::app

@@ -118,6 +118,7 @@ struct RunView {
   ViewTarget target;
   int hover = -1, selected = -1;
   ModeCaption caption;
+  double caption_pos = -1, caption_t = 0;  // smoothed uplift position, when it was taken [s]
   Edits edits;
   std::string load_error;
   bool visible = false;  // its image was laid out this frame
@@ -182,6 +183,7 @@ class Viewer {
   void inspector();
   void help_overlay();
   void keys();
+  void key(int code, bool repeat);
   void draw_views();
   void take_screenshot(const std::string& path);
   double speed_of(const RunView& r) const;
@@ -207,6 +209,12 @@ class Viewer {
   Clock::time_point t_start_, t_fps_;
   long frames_at_fps_ = 0;
   float panel_w_ = 0;
+  int exit_code_ = 0;
+  struct KeyPress {
+    int key;
+    bool repeat;
+  };
+  std::vector<KeyPress> key_presses_;  // filled by the GLFW key callback (UI thread)
 };
 
 bool Viewer::open_window() {
@@ -291,6 +299,15 @@ int Viewer::run() {
   ImGui::CreateContext();
   ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini littering the working directory
   load_fonts(ui_scale_);
+  // Our shortcuts come from a queue of key presses: ImGui 1.86 keeps only the key state
+  // per frame, so a press and release inside one slow frame (software GL) would be lost.
+  // Installed before ImGui's callbacks, which chain to it.
+  glfwSetWindowUserPointer(window_, this);
+  glfwSetKeyCallback(window_, [](GLFWwindow* w, int key, int, int action, int mods) {
+    auto* self = static_cast<Viewer*>(glfwGetWindowUserPointer(w));
+    if (action != GLFW_RELEASE && !(mods & (GLFW_MOD_CONTROL | GLFW_MOD_ALT | GLFW_MOD_SUPER)))
+      self->key_presses_.push_back({key, action == GLFW_REPEAT});
+  });
   ImGui_ImplGlfw_InitForOpenGL(window_, true);
   ImGui_ImplOpenGL3_Init("#version 330");
   presets_ = list_presets();
@@ -314,9 +331,19 @@ int Viewer::run() {
   interval_m_ = static_cast<float>(opt_.configs[0].output.shift_interval_m);
 
   t_start_ = t_fps_ = Clock::now();
+  if (!opt_.movie.empty()) {
+    int fbw = 0, fbh = 0;
+    glfwGetFramebufferSize(window_, &fbw, &fbh);
+    if (!movie_.start(opt_.movie, fbw, fbh, 30)) {
+      std::fprintf(stderr, "decm view: %s\n", movie_.message().c_str());
+      exit_code_ = 1;
+    }
+    std::snprintf(movie_path_, sizeof movie_path_, "%s", opt_.movie.c_str());
+    record_message_ = movie_.message();
+  }
   bool shot_done = opt_.screenshot.empty();
   int frames_after_target = -1;
-  int exit_code = 0;
+  int exit_code = exit_code_;
   auto frame_t0 = Clock::now();
   while (!glfwWindowShouldClose(window_)) {
     glfwPollEvents();
@@ -334,11 +361,28 @@ int Viewer::run() {
         r.run_id = s->status.run_id;
         r.auto_fit = true;
         r.selected = r.hover = -1;
+        r.caption_pos = -1;
         r.engine->inspect(-1);
         if (s->config) r.edits = edits_from(*s->config, 0);
       }
+      const bool fresh = !r.snap || r.snap->seq != s->seq;
       r.snap = std::move(s);
-      if (r.snap->frame) r.caption = classify_mode(*r.snap->frame, r.snap->metrics.toe_x_m);
+      if (fresh && r.snap->frame) {
+        // the caption follows a smoothed position (time constant ~1 s of wall time) so
+        // that one noisy frame does not flip it
+        const ModeCaption raw = classify_mode(*r.snap->frame);
+        const bool placed = raw.kind == ModeCaption::Frontal || raw.kind == ModeCaption::Underthrusting;
+        const double now_s = std::chrono::duration<double>(Clock::now() - t_start_).count();
+        if (placed) {
+          const double a = r.caption_pos < 0 ? 1.0 : 1.0 - std::exp(-(now_s - r.caption_t) / 1.0);
+          r.caption_pos = r.caption_pos < 0 ? raw.position : r.caption_pos + a * (raw.position - r.caption_pos);
+          r.caption = classify_mode(*r.snap->frame, r.caption_pos);
+        } else {
+          r.caption_pos = -1;
+          r.caption = raw;
+        }
+        r.caption_t = now_s;
+      }
     }
 
     ImGui_ImplOpenGL3_NewFrame();
@@ -378,6 +422,8 @@ int Viewer::run() {
       }
       if (opt_.quit) glfwSetWindowShouldClose(window_, GLFW_TRUE);
     }
+    if (opt_.quit_after_s > 0 && std::chrono::duration<double>(Clock::now() - t_start_).count() >= opt_.quit_after_s)
+      glfwSetWindowShouldClose(window_, GLFW_TRUE);
     if (movie_.recording()) {
       if (fbw != movie_.width() + (fbw & 1) || fbh != movie_.height() + (fbh & 1)) {
         movie_.stop();
@@ -412,7 +458,7 @@ int Viewer::run() {
   std::fprintf(stderr, "\n");
 
   if (movie_.recording()) {
-    movie_.stop();
+    if (!movie_.stop()) exit_code = 1;
     std::fprintf(stderr, "decm view: %s\n", movie_.message().c_str());
   }
   // Engines first (they join their threads and write final snapshots), then GL objects
@@ -433,8 +479,14 @@ int Viewer::run() {
 
 void Viewer::keys() {
   const ImGuiIO& io = ImGui::GetIO();
-  if (io.WantTextInput) return;
-  auto pressed = [](int key) { return ImGui::IsKeyPressed(key, false); };
+  std::vector<KeyPress> presses;
+  presses.swap(key_presses_);
+  if (io.WantTextInput) return;  // typing into a field
+  for (const KeyPress& p : presses) key(p.key, p.repeat);
+}
+
+void Viewer::key(int code, bool repeat) {
+  auto pressed = [&](int k) { return code == k && (!repeat || k == GLFW_KEY_N); };
   if (pressed(GLFW_KEY_SPACE)) {
     paused_ = !paused_;
     for (auto& r : runs_) r.engine->set_paused(paused_);
@@ -609,6 +661,7 @@ void Viewer::draw_views() {
     render::DrawOptions o = draw_;
     o.ui_scale = ui_scale_ * ImGui::GetIO().DisplayFramebufferScale.x;
     o.highlight = r.selected >= 0 ? r.selected : r.hover;
+    if (r.snap->config) o.height_bands = std::max(1, r.snap->config->pack.rows);  // one band a layer
     const RunView::DrawKey key{r.snap->seq, r.view.cx_m, r.view.cy_m, r.view.m_per_px, static_cast<int>(o.mode),
                                static_cast<int>(o.cmap), o.highlight, r.target.w, r.target.h, o.ui_scale};
     if (key == r.drawn) continue;  // the target already shows this (software GL is not free)

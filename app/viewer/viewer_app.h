@@ -24,6 +24,8 @@ struct ViewerOptions {
   double max_fps = 60;                 // UI frame cap when vsync does not pace it (0: none)
   bool start_paused = false;
   std::string final_snapshot;          // World::save() at exit ("" none); run 2 gets "-2"
+  std::string movie;                   // record the window from the start ("" none)
+  double quit_after_s = 0;             // close after this much wall time (0: never) [s]
 };
 
 // Opens the window and runs until it is closed (or --quit). Returns the exit code.
