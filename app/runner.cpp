@@ -101,10 +101,20 @@ int run_experiment(const RunOptions& o) {
   }
   write_text_atomic((fs::path(o.out_dir) / "config.toml").string(), to_toml(cfg));
 
+  const double step_conv = world->speed_m_s() * world->dt_s();  // convergence per step [m]
+  const auto every = [&](double metres) {
+    return std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(metres / std::max(step_conv, 1e-300))));
+  };
+  const std::int64_t metrics_every = every(cfg.output.metrics_every_m);
+  const std::int64_t stage_every = every(cfg.output.stage_every_m);
+  // On resume keep what an uninterrupted run would have written by the snapshot's step:
+  // the rows at regular intervals (not the extra row written where --steps stopped).
   const bool was_compressing = world->phase() != Phase::Settling;
-  const std::int64_t keep = was_compressing ? world->step_count() : -1;
+  const std::int64_t at = was_compressing ? world->step_count() : -1;
+  const auto kept = [&](std::int64_t every_steps) { return at < 0 || at % every_steps == 0 ? at : at - 1; };
+  const std::int64_t keep = kept(stage_every);
   if (resumed)
-    truncate_metrics(metrics_path, keep);
+    truncate_metrics(metrics_path, kept(metrics_every));
   else
     write_text_atomic(metrics_path, metrics_header());
   std::FILE* metrics = std::fopen(metrics_path.c_str(), "ab");
@@ -119,12 +129,6 @@ int run_experiment(const RunOptions& o) {
   sh.height0_m = world->height0_m();
   std::unique_ptr<StageWriter> stages;
 
-  const double step_conv = world->speed_m_s() * world->dt_s();  // convergence per step [m]
-  const auto every = [&](double metres) {
-    return std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(metres / std::max(step_conv, 1e-300))));
-  };
-  const std::int64_t metrics_every = every(cfg.output.metrics_every_m);
-  const std::int64_t stage_every = every(cfg.output.stage_every_m);
   const std::int64_t total = world->total_steps();
   const std::int64_t stop_at = o.max_steps >= 0 ? std::min(total, o.max_steps) : total;
 

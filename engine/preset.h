@@ -13,12 +13,18 @@ namespace decm {
 
 struct ConfigError : std::runtime_error {
   ConfigError(std::string file_, int line_, std::string key_, const std::string& what)
-      : std::runtime_error(file_ + (line_ > 0 ? ":" + std::to_string(line_) : std::string()) +
-                           (key_.empty() ? std::string() : ": key '" + key_ + "'") + ": " + what),
-        file(std::move(file_)), line(line_), key(std::move(key_)) {}
+      : std::runtime_error(format(file_, line_, key_, what)), file(std::move(file_)), line(line_), key(std::move(key_)) {}
   std::string file;
   int line;
   std::string key;
+  // "file:line: key 'a.b': what"
+  static std::string format(const std::string& file, int line, const std::string& key, const std::string& what) {
+    std::string m = file;
+    if (line > 0) m.append(":").append(std::to_string(line));
+    if (!key.empty()) m.append(": key '").append(key).append("'");
+    m.append(": ").append(what);
+    return m;
+  }
 };
 
 // Finds a preset given as a path or as a name ("table1" -> presets/table1.toml), looking

@@ -100,7 +100,7 @@ void serialise(IO& io, S& s) {
   io.vec(s.pairs.x_ref); io.vec(s.pairs.y_ref);
   io.val(s.pairs.skin); io.val(s.pairs.builds);
   io.val(s.rng.s);
-  io.val(s.phase); io.val(s.time); io.val(s.step); io.val(s.settle_steps);
+  io.val(s.phase); io.val(s.time); io.val(s.step); io.val(s.settle_steps); io.val(s.settle_free_since);
   io.val(s.friction_J); io.val(s.damping_J); io.val(s.energy0_J);
   io.val(s.last_max_force_ratio); io.val(s.max_disp_since_build);
 }

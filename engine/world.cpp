@@ -291,7 +291,7 @@ void World::Impl::element_forces_and_update(bool check_settled) {
   const double h = dt;
   const double g = cfg.time.gravity_m_s2;
   const bool settling = phase == Phase::Settling;
-  const double gamma = settling ? settle_gamma : 0.0;
+  const double gamma = settling && settle_free_since < 0 ? settle_gamma : 0.0;
   const bool update_paper = !verlet;
   const std::int32_t* inc_start = pairs.inc_start.data();
   const std::int32_t* inc = pairs.inc.data();
@@ -467,8 +467,15 @@ Phase World::Impl::step_once() {
 
   if (settling) {
     ++settle_steps;
+    // Two stages: with the extra damping until the paper's criterion holds, then without
+    // it until the criterion holds again (the drag alone would hold part of the weight:
+    // a pack creeping down against it is not at rest).
+    const std::int64_t min_free = 5 * std::max<std::int64_t>(1, cfg.settle.check_every);
     if (check && last_max_force_ratio < cfg.settle.force_ratio) {
-      begin_compression();
+      if (settle_free_since < 0 && settle_gamma > 0)
+        settle_free_since = settle_steps;
+      else if (settle_steps - std::max<std::int64_t>(settle_free_since, 0) >= min_free || settle_gamma == 0)
+        begin_compression();
     } else if (settle_steps >= cfg.settle.max_steps) {
       char msg[256];
       std::snprintf(msg, sizeof msg,

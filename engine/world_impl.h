@@ -62,6 +62,7 @@ struct World::Impl {
   double time = 0;                     // compression time [s]
   std::int64_t step = 0, settle_steps = 0, total_steps = 0;
   double settle_gamma = 0;             // extra damping while settling [1/s]
+  std::int64_t settle_free_since = -1;  // step the extra damping was removed (-1: not yet)
   double top_stress = 0, top_y = 0;    // shear box [Pa], [m]
   double friction_J = 0, damping_J = 0;  // folded tallies of vanished pairs [J]
   double energy0_J = 0;                // mechanical energy at the start of compression [J]

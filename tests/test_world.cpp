@@ -87,7 +87,7 @@ TEST_CASE("a snapshot made with another configuration is refused", "[world][resu
 TEST_CASE("an unstable run stops with a message saying what, when and where", "[world][stability]") {
   Config c = small_wedge(4, 30);
   c.time.integrator = "verlet";
-  c.time.dt_over_period = 0.3;  // far above what a pack of contacts can take
+  c.time.dt_over_period = 0.3;  // past the limit (the World does not check; presets do)
   World w(c);
   try {
     for (int k = 0; k < 20000; ++k) w.step();

@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# `decm run --steps 0` settles, writes its metrics row and stops; outputs are complete;
+# an unstable run stops with exit code 3, a message, its last good snapshot, and no NaN.
+source "$(dirname "$0")/common.sh"
+"$DECM" run table1 "${SMALL[@]}" --steps 0 --out "$WORK/s0" --quiet || fail "settle only"
+[ "$(wc -l < "$WORK/s0/metrics.csv")" -eq 2 ] || fail "settle-only metrics.csv should have a header and one row"
+head -1 "$WORK/s0/metrics.csv" | grep -q "step,time_s,convergence_m,max_height_m,ans_m,surface_slope_deg" || fail "header"
+for k in elements steps convergence_m wall_s state_hash; do
+  [ -n "$(json_field "$WORK/s0/summary.json" $k)" ] || fail "summary.json lacks $k"
+done
+[ "$(json_field "$WORK/s0/summary.json" elements)" = 238 ] || fail "4 layers of 60 and 59 discs are 238 elements"
+[ -s "$WORK/s0/config.toml" ] && [ -s "$WORK/s0/snapshot.bin" ] && [ -s "$WORK/s0/stages.bin" ] || fail "missing outputs"
+"$DECM" run "$WORK/s0/config.toml" --steps 0 --out "$WORK/s0b" --quiet || fail "config.toml is itself a preset"
+echo "ok: settle only"
+out=$("$DECM" run table1 "${SMALL[@]}" --set time.integrator=verlet --set time.dt_over_period=0.12 --set settle.max_steps=20000 --out "$WORK/bad" 2>&1); code=$?
+[ $code -eq 3 ] || fail "unstable run: exit $code, expected 3: $out"
+echo "$out" | grep -q "unstable" || fail "no message: $out"
+grep -qi "nan" "$WORK/bad/metrics.csv" && fail "NaN in metrics.csv"
+[ "$(json_field "$WORK/bad/summary.json" status)" = unstable ] || fail "summary status"
+echo "ok: unstable -> exit 3: $(echo "$out" | grep unstable | head -1)"
+"$DECM" info table1 | grep -q "^elements *8993" || fail "info"
+"$DECM" bench table1 "${SMALL[@]}" --steps 200 --threads 1 --json | grep -q '"element_steps_per_s"' || fail "bench --json"
+echo "run outputs: all passed"
