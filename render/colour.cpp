@@ -114,6 +114,12 @@ Rgb height_band_colour(Colormap c, int band, int bands) {
   return grey(band % 2 == 0 ? 0.40 : 0.72);
 }
 
+int effective_bands(const DrawOptions& o, const ColourScale& s) {
+  const int bands = std::max(1, o.height_bands);
+  // never more bands than layers, or neighbouring layers would share a shade
+  return s.nlayers > 1 ? std::min(bands, s.nlayers) : bands;
+}
+
 ColourScale colour_scale(const Frame& f, const DrawOptions& o) {
   ColourScale s;
   const std::size_t n = f.size();
@@ -130,8 +136,8 @@ ColourScale colour_scale(const Frame& f, const DrawOptions& o) {
     case ColourMode::Shift: s.max = o.shift_saturation_m; break;
     case ColourMode::Uplift: s.max = o.uplift_saturation_m; break;
     case ColourMode::Velocity:
-      s.max = o.velocity_max > 0 ? o.velocity_max
-                                 : (s.has_field ? *std::max_element(v->begin(), v->end()) : 1.0);
+      // 99th percentile: one element thrown out of the wedge must not grey out the rest
+      s.max = o.velocity_max > 0 ? o.velocity_max : (s.has_field ? percentile(*v, 0.99) : 1.0);
       break;
     case ColourMode::Force:
       s.max = o.force_max > 0 ? o.force_max : (s.has_field ? percentile(*v, 0.99) : 1.0);
@@ -147,7 +153,7 @@ Rgb element_colour(const Frame& f, std::size_t i, const DrawOptions& o, const Co
   switch (o.mode) {
     case ColourMode::Height: {
       // Band by initial layer when the pack has layers, else by initial height.
-      const int bands = std::max(1, o.height_bands);
+      const int bands = effective_bands(o, s);
       int band = 0;
       if (f.layer.size() == f.size()) {
         band = static_cast<int>(static_cast<long long>(f.layer[i]) * bands / std::max(1, s.nlayers));

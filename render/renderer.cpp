@@ -512,7 +512,7 @@ void Renderer::draw_panel(const Frame& f, const View& v, const DrawOptions& o, i
       caption = std::string(mode_name(o.mode)) + ": not computed for this frame";
       rect(x0, y0, x1, y1, 0.6f, 0.6f, 0.6f);
     } else if (o.mode == ColourMode::Height) {
-      const int bands = std::max(1, o.height_bands);
+      const int bands = effective_bands(o, scale);
       for (int b = 0; b < bands; ++b) {
         const Rgb c = height_band_colour(o.cmap, b, bands);
         rect(x0 + bw * b / bands, y0, x0 + bw * (b + 1) / bands, y1, c.r, c.g, c.b);
@@ -556,7 +556,7 @@ void Renderer::draw_panel(const Frame& f, const View& v, const DrawOptions& o, i
           break;
         case ColourMode::Velocity:
           caption = "speed";
-          ticks = {{0, "0"}, {0.5, fmt_si(mx / 2, "m/s")}, {1, fmt_si(mx, "m/s")}};
+          ticks = {{0, "0"}, {0.5, fmt_si(mx / 2, "m/s")}, {1, "\u2265" + fmt_si(mx, "m/s")}};
           break;
         case ColourMode::Force:
           caption = "contact force on element";

@@ -50,10 +50,10 @@ View view_for_box(const WorldBox& b, int width_px, int height_px, float ui_scale
 struct DrawOptions {
   ColourMode mode = ColourMode::Height;
   Colormap cmap = Colormap::Greys;
-  int height_bands = 15;               // layer bands by initial height; 2 = Fig. 15 halves
+  int height_bands = 15;               // layer bands by initial height (at most one per layer); 2 = Fig. 15 halves
   double shift_saturation_m = 500;     // shift shading saturates here [m] (Fig. 5)
   double uplift_saturation_m = 500;    // |uplift| shading saturates here [m]
-  double velocity_max = 0;             // [m/s], 0 = auto (largest in the frame)
+  double velocity_max = 0;             // [m/s], 0 = auto (99th percentile in the frame)
   double force_max = 0;                // [N], 0 = auto (99th percentile in the frame)
   bool title = true, scale_bar = true, colour_bar = true, shortening_line = true;
   float ui_scale = 1;                  // text and bar size multiplier (HiDPI)
@@ -74,6 +74,7 @@ struct ColourScale {
 };
 ColourScale colour_scale(const Frame& f, const DrawOptions& o);
 Rgb element_colour(const Frame& f, std::size_t i, const DrawOptions& o, const ColourScale& s);
+int effective_bands(const DrawOptions& o, const ColourScale& s);  // height bands drawn
 Rgb element_colour(const Frame& f, std::size_t i, const DrawOptions& o);  // computes the scale
 // Colour of t in 0..1 on a map (greys: t = 0 light, 1 black).
 Rgb colormap_at(Colormap c, double t);

@@ -109,6 +109,12 @@ TEST_CASE("a known scene renders the disc colours at the disc centres, upright")
   const auto [bx, by] = pixel_of(v, 2000, 2000, w, h);
   require_colour(at(img, w, bx, by), {1, 1, 1});
   CHECK(render::height_band_colour(o.cmap, 0, 4).r < render::height_band_colour(o.cmap, 1, 4).r);
+  // never more bands than layers: with the default 15 bands, 4 layers still alternate
+  render::DrawOptions o15;
+  const auto s15 = render::colour_scale(f, o15);
+  CHECK(render::effective_bands(o15, s15) == 4);
+  for (std::size_t k = 1; k < f.size(); ++k)
+    CHECK(render::element_colour(f, k, o15, s15).r != render::element_colour(f, k - 1, o15, s15).r);
 
   // upright: a disc high up lands in the top half of the image, one low in the bottom half
   Frame g = scene(1);
