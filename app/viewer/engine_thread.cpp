@@ -16,7 +16,8 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
-constexpr double kPublishPeriod_s = 1.0 / 60.0;  // frames to the UI
+constexpr double kPublishPeriod_s = 1.0 / 60.0;  // frames to the UI, at most
+constexpr double kUnreadPeriod_s = 0.25;         // ... and this often if it does not take them
 constexpr double kMetricsPeriod_s = 0.1;         // status-line metrics
 constexpr double kPlotSamples = 1000;            // plot points over a full run
 constexpr std::size_t kMaxSamples = 4000;        // more are thinned
@@ -91,6 +92,15 @@ void EngineThread::main() {
   double compress_wall_s = 0;  // wall time spent in compression batches [s]
   std::int64_t compress_steps = 0;
   bool dirty = true;
+
+  // A frame costs the engine ~0.8 ms for Table 1 (copy + shift field): make one only
+  // when the UI took the last, so a slow UI (software GL) does not slow the engine too.
+  auto publish_due = [&] {
+    const double since = seconds(Clock::now() - last_publish);
+    return (since >= kPublishPeriod_s && taken_seq_.load(std::memory_order_relaxed) >= seq) ||
+           since >= kUnreadPeriod_s;
+  };
+  bool phase_changed = false;
 
   auto publish = [&](bool fresh_metrics) {
     auto s = std::make_shared<Snapshot>();
@@ -213,7 +223,7 @@ void EngineThread::main() {
         if (!running && requested <= 0) break;
         if (cap > 0 && static_cast<double>(cap_steps) >= cap * seconds(Clock::now() - cap_t0)) {
           std::this_thread::sleep_for(std::chrono::microseconds(500));
-          if (seconds(Clock::now() - last_publish) >= kPublishPeriod_s) break;
+          if (publish_due()) break;
           continue;
         }
         const Phase ph = world->step();
@@ -226,6 +236,7 @@ void EngineThread::main() {
             next_sample_m = 0;
           }
           last_phase = ph;
+          phase_changed = true;
           break;  // publish a phase change at once
         }
         if (ph == Phase::Done) break;
@@ -236,7 +247,7 @@ void EngineThread::main() {
           break;
         }
         if (ph == Phase::Compressing && world->convergence_m() >= next_sample_m) break;
-        if (seconds(Clock::now() - last_publish) >= kPublishPeriod_s) break;
+        if (publish_due()) break;
       }
     } catch (const std::exception& e) {
       status.error = std::string("the step failed: ") + e.what();
@@ -278,9 +289,10 @@ void EngineThread::main() {
       while (next_sample_m <= world->convergence_m())
         next_sample_m += history->size() < 100 ? sample_every_m / 20 : sample_every_m;
     }
-    if (seconds(Clock::now() - last_publish) >= kPublishPeriod_s || !running || paused_.load() ||
-        world->phase() != Phase::Compressing)
+    if (publish_due() || !running || paused_.load() || phase_changed || world->phase() == Phase::Done) {
       publish(fresh);
+      phase_changed = false;
+    }
     // the engine's own throughput, publishing included (what `decm bench` compares with)
     if (batch_compressing) {
       compress_wall_s += seconds(Clock::now() - batch_t0);

@@ -81,7 +81,13 @@ class EngineThread {
   EngineThread(const EngineThread&) = delete;
   EngineThread& operator=(const EngineThread&) = delete;
 
-  std::shared_ptr<const Snapshot> latest() const { return channel_.latest(); }
+  // The latest snapshot; also tells the engine that the UI has taken it (the engine makes
+  // a new frame only for a UI that is keeping up, or every 0.25 s otherwise).
+  std::shared_ptr<const Snapshot> latest() const {
+    auto s = channel_.latest();
+    if (s) taken_seq_.store(s->seq, std::memory_order_relaxed);
+    return s;
+  }
   std::uint64_t seq() const { return channel_.seq(); }
 
   // One-shot requests (atomics).
@@ -113,6 +119,7 @@ class EngineThread {
   std::atomic<int> step_requests_{0};
   std::atomic<double> max_steps_per_s_{0}, interval_m_{0};
   std::atomic<std::int32_t> inspect_id_{-1};
+  mutable std::atomic<std::uint64_t> taken_seq_{0};  // the last seq the UI took
   std::thread thread_;  // last: starts after everything above is constructed
 };
 

@@ -215,6 +215,8 @@ class Viewer {
     bool repeat;
   };
   std::vector<KeyPress> key_presses_;  // filled by the GLFW key callback (UI thread)
+  std::uint64_t input_events_ = 0, events_seen_ = 0;  // lazy redraw (UI thread)
+  int quiet_frames_ = 0;
 };
 
 bool Viewer::open_window() {
@@ -305,9 +307,17 @@ int Viewer::run() {
   glfwSetWindowUserPointer(window_, this);
   glfwSetKeyCallback(window_, [](GLFWwindow* w, int key, int, int action, int mods) {
     auto* self = static_cast<Viewer*>(glfwGetWindowUserPointer(w));
+    ++self->input_events_;
     if (action != GLFW_RELEASE && !(mods & (GLFW_MOD_CONTROL | GLFW_MOD_ALT | GLFW_MOD_SUPER)))
       self->key_presses_.push_back({key, action == GLFW_REPEAT});
   });
+  // Input counts for the lazy redraw (ImGui's callbacks chain to these).
+  glfwSetCursorPosCallback(window_, [](GLFWwindow* w, double, double) { ++static_cast<Viewer*>(glfwGetWindowUserPointer(w))->input_events_; });
+  glfwSetMouseButtonCallback(window_, [](GLFWwindow* w, int, int, int) { ++static_cast<Viewer*>(glfwGetWindowUserPointer(w))->input_events_; });
+  glfwSetScrollCallback(window_, [](GLFWwindow* w, double, double) { ++static_cast<Viewer*>(glfwGetWindowUserPointer(w))->input_events_; });
+  glfwSetCharCallback(window_, [](GLFWwindow* w, unsigned) { ++static_cast<Viewer*>(glfwGetWindowUserPointer(w))->input_events_; });
+  glfwSetWindowSizeCallback(window_, [](GLFWwindow* w, int, int) { ++static_cast<Viewer*>(glfwGetWindowUserPointer(w))->input_events_; });
+  glfwSetWindowFocusCallback(window_, [](GLFWwindow* w, int) { ++static_cast<Viewer*>(glfwGetWindowUserPointer(w))->input_events_; });
   ImGui_ImplGlfw_InitForOpenGL(window_, true);
   ImGui_ImplOpenGL3_Init("#version 330");
   presets_ = list_presets();
@@ -347,6 +357,7 @@ int Viewer::run() {
   auto frame_t0 = Clock::now();
   while (!glfwWindowShouldClose(window_)) {
     glfwPollEvents();
+    bool any_fresh = false;
     if (pending_scale_ > 0) {
       ui_scale_ = pending_scale_;
       pending_scale_ = 0;
@@ -383,7 +394,22 @@ int Viewer::run() {
         }
         r.caption_t = now_s;
       }
+      any_fresh = any_fresh || fresh;
     }
+    // Lazy redraw: with nothing new from the engines and no input for a few frames
+    // (ImGui settles hover and focus over two or three), sleep until an event or ~60 Hz
+    // instead of drawing the same picture again.
+    if (input_events_ != events_seen_) {
+      events_seen_ = input_events_;
+      quiet_frames_ = 0;
+    }
+    const bool busy = any_fresh || quiet_frames_ < 4 || movie_.recording() || frames_after_target >= 0 ||
+                      pending_scale_ > 0 || help_;
+    if (!busy) {
+      glfwWaitEventsTimeout(1.0 / 60.0);
+      continue;
+    }
+    ++quiet_frames_;
 
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
