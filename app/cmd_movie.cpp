@@ -20,7 +20,7 @@ int cmd_movie(int argc, char** argv) {
     declare_draw_options(a);
     a.option("out", "FILE.mp4", "the movie to write")
         .option("interval", "I", "shift/uplift interval: metres (1824, 1.8km) or steps (100000steps); default the run's output.shift_interval_m, else 1824")
-        .option("size", "WxH", "frame size in pixels, even (odd sizes are rounded up; Wx0: fit the model)", "1280x720")
+        .option("size", "WxH", "frame size in pixels, even (odd sizes are rounded up; Wx0: the height that fits the model)", "1280x0")
         .option("fps", "N", "video frames per second", "15")
         .option("wedge", "", "zoom to the wedge next to the backstop")
         .option("stages", "a:b:step", "stage indices, inclusive, negative from the end (default all)");

@@ -19,7 +19,7 @@ int cmd_render(int argc, char** argv) {
     declare_draw_options(a);
     a.option("out", "DIR", "where the PNGs go (made if missing)")
         .option("interval", "I", "shift/uplift interval: metres (1824, 1.8km) or steps (100000steps); default the run's output.shift_interval_m, else 1824")
-        .option("size", "WxH", "picture size in pixels (Wx0: height to fit the model)", "1920x1080")
+        .option("size", "WxH", "picture size in pixels (Wx0: the height that fits the model)", "1920x0")
         .option("wedge", "", "zoom to the wedge next to the backstop")
         .option("stages", "a:b:step", "stage indices, inclusive, negative from the end (default all)")
         .option("at", "KM,...", "stages nearest these convergences [km] instead of --stages")
