@@ -17,7 +17,7 @@ void format_value(char* buf, std::size_t size, double v) {
   else if (a >= 1e9) std::snprintf(buf, size, "%.3gG", v / 1e9);
   else if (a >= 1e6) std::snprintf(buf, size, "%.3gM", v / 1e6);
   else if (a >= 1e4) std::snprintf(buf, size, "%.3gk", v / 1e3);
-  else std::snprintf(buf, size, "%.3g", v);
+  else std::snprintf(buf, size, "%.4g", v);
 }
 }  // namespace
 

@@ -604,7 +604,7 @@ void Viewer::view_panel(RunView& r, int k, ImVec2 size) {
   r.visible = s && s->frame;
   if (r.visible) {
     r.target.resize(tw, th);  // a new texture has new size, so the key differs
-    if (r.auto_fit) r.view = render::fit_view(*s->frame, r.target.w, r.target.h, r.wedge_only);
+    if (r.auto_fit) r.view = render::fit_view(*s->frame, r.target.w, r.target.h, r.wedge_only, ui_scale_ * fb_scale.x);
     dl->AddImage(reinterpret_cast<ImTextureID>(static_cast<std::intptr_t>(r.target.tex)), img_pos,
                  ImVec2(img_pos.x + img_size.x, img_pos.y + img_size.y), ImVec2(0, 1), ImVec2(1, 0));
   } else {
