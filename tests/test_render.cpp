@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <string>
 
+#include <unistd.h>
+
 #include <stb/stb_image.h>
 
 #include "engine/stages.h"
@@ -153,7 +155,7 @@ TEST_CASE("disc edges are antialiased and discs are round") {
 }
 
 TEST_CASE("each colour mode on a hand-made stage file") {
-  const auto dir = std::filesystem::temp_directory_path() / "decm_render_test_stage";
+  const auto dir = std::filesystem::temp_directory_path() / ("decm_render_test_stage_" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
   const std::string path = (dir / "stages.bin").string();
   Frame f0 = scene();
@@ -282,7 +284,7 @@ TEST_CASE("a PNG has the size and the pixels drawn") {
   o.title = o.scale_bar = o.colour_bar = o.shortening_line = false;
   const auto v = plain_view(w, h);
   const auto img = fw.render(f, o, v);
-  const auto path = (std::filesystem::temp_directory_path() / "decm_render_test.png").string();
+  const auto path = (std::filesystem::temp_directory_path() / ("decm_render_test_" + std::to_string(getpid()) + ".png")).string();
   REQUIRE(render::write_png(path, w, h, img));
   int rw = 0, rh = 0, ch = 0;
   unsigned char* back = stbi_load(path.c_str(), &rw, &rh, &ch, 4);
@@ -300,7 +302,7 @@ TEST_CASE("an MP4 from the movie pipe has the frames written") {
     WARN("ffmpeg not installed: skipped");
     return;
   }
-  const auto path = (std::filesystem::temp_directory_path() / "decm_render_test.mp4").string();
+  const auto path = (std::filesystem::temp_directory_path() / ("decm_render_test_" + std::to_string(getpid()) + ".mp4")).string();
   render::FrameWriter fw(160, 90);
   {
     render::MoviePipe movie(path, 160, 90, 10);

@@ -8,6 +8,8 @@
 #include <fstream>
 #include <string>
 
+#include <unistd.h>
+
 #include <stb/stb_image.h>
 
 #include "app/figure_runs.h"
@@ -22,7 +24,7 @@ namespace {
 // A little lattice pack shortened by hand: stage k has k*200 m of convergence, the
 // elements near the backstop pushed up. mu_b given.
 fs::path make_run(const std::string& name, double mu_b, int nstages = 6) {
-  const fs::path dir = fs::temp_directory_path() / ("decm_render_cmd_" + name);
+  const fs::path dir = fs::temp_directory_path() / ("decm_render_cmd_" + name + "_" + std::to_string(getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   const double R = 38, L = 120 * 2 * R;
@@ -165,7 +167,7 @@ TEST_CASE("decm movie makes an MP4 with one frame per stage") {
 TEST_CASE("decm figure makes figs 4, 5, 8 and 11 with CSVs beside the charts") {
   const auto a = make_run("figa", 0.2), b = make_run("figb", 0.5), c = make_run("figc", 1.0);
   const std::string runs = a.string() + " " + b.string() + " " + c.string();
-  const auto out = fs::temp_directory_path() / "decm_render_cmd_figs";
+  const auto out = fs::temp_directory_path() / ("decm_render_cmd_figs_" + std::to_string(getpid()));
   fs::remove_all(out);
   CHECK(run_decm("figure fig4 " + runs + " --width 800 --out " + (out / "fig4.png").string()) == 0);
   const auto [w4, h4] = png_size(out / "fig4.png");
