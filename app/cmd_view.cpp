@@ -16,6 +16,7 @@ int cmd_view(int, char**) {
 }  // namespace decm::app
 #else
 #include "app/viewer/viewer_app.h"
+#include "render/renderer.h"
 
 namespace decm::app {
 
@@ -34,6 +35,9 @@ int cmd_view(int argc, char** argv) {
         .option("quit", "", "exit after --run-steps / --screenshot")
         .option("size", "WxH", "window size in screen pixels", "1280x800")
         .option("ui-scale", "S", "text and widget size (classroom: 1.5-2)", "1")
+        .option("mode", "M", "colour by: height, shift, uplift, velocity or force (keys 1-5)", "height")
+        .option("colormap", "NAME", "greys (the paper's) or viridis", "greys")
+        .option("wedge", "", "zoom to the wedge next to the backstop")
         .option("paused", "", "start paused")
         .option("no-vsync", "", "do not wait for the display's refresh")
         .option("max-fps", "N", "cap the UI frame rate (0: no cap, to measure it)", "60")
@@ -56,6 +60,11 @@ int cmd_view(int argc, char** argv) {
     if (!(o.max_fps >= 0)) throw UsageError("decm view: --max-fps wants a number >= 0");
     o.final_snapshot = a.get("final-snapshot");
     o.movie = a.get("movie");
+    if (!render::parse_mode(a.get("mode"), o.mode))
+      throw UsageError("decm view: --mode '" + a.get("mode") + "' is not one of height, shift, uplift, velocity, force");
+    if (!render::parse_colormap(a.get("colormap"), o.cmap))
+      throw UsageError("decm view: --colormap '" + a.get("colormap") + "' is not greys or viridis");
+    o.wedge_only = a.has("wedge");
     o.quit_after_s = a.get_double("quit-after");
     const std::string size = a.get("size");
     if (std::sscanf(size.c_str(), "%dx%d", &o.width, &o.height) != 2 || o.width < 200 || o.height < 150 ||

@@ -70,7 +70,8 @@ ModeCaption classify_mode(const Frame& f, double position_hint) {
     sw += f.uplift[i];
     sx += f.uplift[i] * f.x[i];
   }
-  if (sw <= 0 || f.backstop_x_m - toe < 4 * r) {
+  // a wedge shorter than about one and a half pack heights has no toe and interior yet
+  if (sw <= 0 || f.backstop_x_m - toe < std::max(4 * r, 1.5 * f.height0_m)) {
     m.text = "Compression starting: the wedge is forming at the backstop";
     return m;
   }

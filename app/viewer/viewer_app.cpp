@@ -338,6 +338,9 @@ int Viewer::run() {
     runs_[k].edits = edits_from(opt_.configs[k], 0);
   }
   paused_ = opt_.start_paused;
+  draw_.mode = opt_.mode;
+  draw_.cmap = opt_.cmap;
+  for (auto& r : runs_) r.wedge_only = opt_.wedge_only;
   interval_m_ = static_cast<float>(opt_.configs[0].output.shift_interval_m);
 
   t_start_ = t_fps_ = Clock::now();

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "engine/config.h"
+#include "render/renderer.h"
 
 namespace decm::app {
 
@@ -23,6 +24,9 @@ struct ViewerOptions {
   bool vsync = true;
   double max_fps = 60;                 // UI frame cap when vsync does not pace it (0: none)
   bool start_paused = false;
+  render::ColourMode mode = render::ColourMode::Height;  // keys 1-5 change it
+  render::Colormap cmap = render::Colormap::Greys;
+  bool wedge_only = false;             // fit to the wedge rather than the whole model
   std::string final_snapshot;          // World::save() at exit ("" none); run 2 gets "-2"
   std::string movie;                   // record the window from the start ("" none)
   double quit_after_s = 0;             // close after this much wall time (0: never) [s]
