@@ -173,7 +173,9 @@ int fig_stages(const std::string& name, const std::string& mode, const std::stri
     panels.push_back({std::move(f), lab});
   }
   const RunInfo info = read_run_info(a.pos(0));
-  std::string heading = info.title + "   " + mu_label(info, true) + "   shaded by " + render::mode_name(o.mode);
+  static const char* kShading[] = {"initial height", "neighbour shift", "uplift", "speed", "contact force"};
+  std::string heading = info.title + "   " + mu_label(info, true) + "   shaded by " + kShading[int(o.mode)];
+  if (o.mode == render::ColourMode::Height && o.height_bands == 2) heading += " (two halves)";
   if (o.mode == render::ColourMode::Shift || o.mode == render::ColourMode::Uplift)
     heading += " over the last " + (iv >= 1000 ? fmt_g(std::round(iv / 100) / 10) + " km" : fmt_g(std::round(iv)) + " m") +
                " of convergence";
