@@ -122,6 +122,7 @@ struct RunView {
   Edits edits;
   std::string load_error;
   bool visible = false;  // its image was laid out this frame
+  int img_x = 0, img_y = 0;  // where, top-left, in framebuffer pixels
   // what its target holds, so an unchanged picture is not drawn again
   struct DrawKey {
     std::uint64_t seq = 0;
@@ -428,6 +429,15 @@ int Viewer::run() {
     glViewport(0, 0, fbw, fbh);
     glClearColor(0.10f, 0.10f, 0.11f, 1);
     glClear(GL_COLOR_BUFFER_BIT);
+    for (const auto& r : runs_) {
+      if (!r.visible || !r.target.fbo) continue;
+      glBindFramebuffer(GL_READ_FRAMEBUFFER, r.target.fbo);
+      glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
+      const int y0 = fbh - r.img_y - r.target.h;  // GL's rows count from the bottom
+      glBlitFramebuffer(0, 0, r.target.w, r.target.h, r.img_x, y0, r.img_x + r.target.w, y0 + r.target.h,
+                        GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    }
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
 
     // --run-steps / --screenshot / --quit: wait until every run is at its target (or
@@ -551,8 +561,11 @@ void Viewer::frame_ui() {
   ImGui::SetNextWindowSize(ImVec2(views_w, vp->WorkSize.y));
   ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(0, 0));
   ImGui::PushStyleVar(ImGuiStyleVar_ItemSpacing, ImVec2(0, 0));
+  // No window background: the clear colour is the same, and with software GL (llvmpipe)
+  // every blended full-size layer costs several milliseconds.
   ImGui::Begin("views", nullptr,
                ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoBringToFrontOnFocus |
+                   ImGuiWindowFlags_NoBackground |
                    ImGuiWindowFlags_NoScrollWithMouse | ImGuiWindowFlags_NoSavedSettings);
   // Wedges are long and low (Table 1: 45.6 km by 1 km), so the views share the column
   // with the live plots below them rather than leave most of it empty.
@@ -608,8 +621,11 @@ void Viewer::view_panel(RunView& r, int k, ImVec2 size) {
   if (r.visible) {
     r.target.resize(tw, th);  // a new texture has new size, so the key differs
     if (r.auto_fit) r.view = render::fit_view(*s->frame, r.target.w, r.target.h, r.wedge_only, ui_scale_ * fb_scale.x);
-    dl->AddImage(reinterpret_cast<ImTextureID>(static_cast<std::intptr_t>(r.target.tex)), img_pos,
-                 ImVec2(img_pos.x + img_size.x, img_pos.y + img_size.y), ImVec2(0, 1), ImVec2(1, 0));
+    // The picture is copied into the window with glBlitFramebuffer before the UI is
+    // drawn (this window has no background): a textured, blended quad of the same size
+    // cost ~12 ms a frame under llvmpipe, the copy ~1 ms.
+    r.img_x = static_cast<int>(std::lround(img_pos.x * fb_scale.x));
+    r.img_y = static_cast<int>(std::lround(img_pos.y * fb_scale.y));
   } else {
     dl->AddRectFilled(img_pos, ImVec2(img_pos.x + img_size.x, img_pos.y + img_size.y), IM_COL32(60, 60, 60, 255));
   }
