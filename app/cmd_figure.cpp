@@ -142,7 +142,8 @@ int fig_stages(const std::string& name, const std::string& mode, const std::stri
   Args a("figure " + name, "RUN_DIR --at KM,... --out FILE.png [options]",
          "Stages of one run stacked and labelled by convergence (Figs 5, 6, 7, 9, 10, 14, 15, 17, 18).");
   a.positional("RUN_DIR", "a run directory");
-  declare_draw_options(a, mode);
+  // Fig. 7's 91 m interval moves elements far less than 500 m: saturate at 50 m there
+  declare_draw_options(a, mode, name == "fig7" ? "50" : "500");
   a.option("out", "FILE.png", "the figure", name + ".png")
       .option("width", "PX", "figure width", "1800")
       .option("interval", "I", interval.empty() ? "shift/uplift interval: metres (1824, 1.8km) or steps (100000steps); default the run's output.shift_interval_m, else 1824" : "shift/uplift interval: metres or steps", interval)

@@ -214,18 +214,29 @@ int fit_height(const render::WorldBox& b, int w, float ui_scale) {
 Frame stage_frame(const StageReader& r, std::size_t k, const render::DrawOptions& o, double interval_m) {
   Frame now = r.read(k);
   if (o.mode == render::ColourMode::Shift || o.mode == render::ColourMode::Uplift) {
-    const std::size_t j = r.nearest(now.convergence_m - interval_m);
-    const Frame then = r.read(std::min(j, k));
+    std::size_t j = std::min(r.nearest(now.convergence_m - interval_m), k);
+    if (j == k && k > 0) {
+      // stages further apart than the interval: take the previous one, and say so once
+      j = k - 1;
+      static bool warned = false;
+      if (!warned)
+        std::fprintf(stderr,
+                     "decm: stages are %.0f m of convergence apart, more than the %.0f m interval asked; using the "
+                     "previous stage (run with --set output.stage_every_m=%.0f or less for this interval)\n",
+                     now.convergence_m - r.convergence()[j], interval_m, interval_m);
+      warned = true;
+    }
+    const Frame then = r.read(j);
     fill_interval_fields(then, now);
   }
   return now;
 }
 
-void declare_draw_options(Args& a, const std::string& default_mode) {
+void declare_draw_options(Args& a, const std::string& default_mode, const std::string& default_saturation) {
   a.option("mode", "M", "colour by: height, shift, uplift, velocity or force", default_mode)
       .option("colormap", "NAME", "greys (the paper's) or viridis", "greys")
       .option("bands", "N", "initial-height bands (2 = the halves of Fig. 15)", "15")
-      .option("saturation", "M", "shift/uplift shading saturates at this many metres", "500")
+      .option("saturation", "M", "shift/uplift shading saturates at this many metres", default_saturation)
       .option("no-title", "", "leave out the title line")
       .option("no-bars", "", "leave out the scale bar and colour bar");
 }
