@@ -98,10 +98,6 @@ void NeighbourList::build(const std::vector<double>& x, const std::vector<double
   shear = std::move(nshear);
   friction_J = std::move(nfric);
   damping_J = std::move(ndamp);
-  fx.assign(np, 0.0);
-  fy.assign(np, 0.0);
-  ti.assign(np, 0.0);
-  tj.assign(np, 0.0);
 
   inc_start.assign(n + 1, 0);
   for (std::size_t p = 0; p < np; ++p) {
@@ -110,11 +106,18 @@ void NeighbourList::build(const std::vector<double>& x, const std::vector<double
   }
   for (std::size_t e = 1; e <= n; ++e) inc_start[e] += inc_start[e - 1];
   inc.assign(2 * np, 0);
+  slot_i.resize(np);
+  slot_j.resize(np);
   std::vector<std::int32_t> fill(inc_start.begin(), inc_start.end() - 1);
   for (std::size_t p = 0; p < np; ++p) {
-    inc[static_cast<std::size_t>(fill[static_cast<std::size_t>(i[p])]++)] = static_cast<std::int32_t>(2 * p);
-    inc[static_cast<std::size_t>(fill[static_cast<std::size_t>(j[p])]++)] = static_cast<std::int32_t>(2 * p + 1);
+    slot_i[p] = fill[static_cast<std::size_t>(i[p])]++;
+    slot_j[p] = fill[static_cast<std::size_t>(j[p])]++;
+    inc[static_cast<std::size_t>(slot_i[p])] = static_cast<std::int32_t>(2 * p);
+    inc[static_cast<std::size_t>(slot_j[p])] = static_cast<std::int32_t>(2 * p + 1);
   }
+  sfx.assign(2 * np, 0.0);
+  sfy.assign(2 * np, 0.0);
+  st.assign(2 * np, 0.0);
   x_ref = x;
   y_ref = y;
 }

@@ -14,8 +14,11 @@ struct NeighbourList {
   // hot: walked every step
   std::vector<std::int32_t> i, j;     // i < j
   std::vector<double> shear;          // elastic shear force of the contact [N]
-  std::vector<double> fx, fy;         // force on i from j this step [N] (on j: minus)
-  std::vector<double> ti, tj;         // torque on i and on j [N m]
+  // Each pair writes its force on i into slot slot_i[p] and on j into slot_j[p] of the
+  // per-element incidence ranges below, so an element sums a contiguous run of slots
+  // (in pair order: the same sum whatever the thread count) instead of gathering.
+  std::vector<std::int32_t> slot_i, slot_j;
+  std::vector<double> sfx, sfy, st;   // force [N] and torque [N m] on the slot's element
   // tallies, folded into totals at rebuilds and when metrics are taken [J]
   std::vector<double> friction_J, damping_J;
   // incidence (CSR): for element e, entries inc[start[e] .. start[e+1]) are
@@ -27,6 +30,8 @@ struct NeighbourList {
   std::int64_t builds = 0;
 
   std::size_t size() const { return i.size(); }
+  double fx(std::size_t p) const { return sfx[static_cast<std::size_t>(slot_i[p])]; }  // force on i [N]
+  double fy(std::size_t p) const { return sfy[static_cast<std::size_t>(slot_i[p])]; }
 
   // Rebuilds from positions; keeps history of surviving pairs. The tallies of vanished
   // pairs are added to *friction_J / *damping_J, and the elastic energy of a vanished

@@ -94,11 +94,12 @@ void serialise(IO& io, S& s) {
   }
   io.vec(s.elem_work_J); io.vec(s.elem_friction_J); io.vec(s.elem_damping_J);
   io.vec(s.pairs.i); io.vec(s.pairs.j); io.vec(s.pairs.shear);
-  io.vec(s.pairs.fx); io.vec(s.pairs.fy); io.vec(s.pairs.ti); io.vec(s.pairs.tj);
+  io.vec(s.pairs.slot_i); io.vec(s.pairs.slot_j); io.vec(s.pairs.sfx); io.vec(s.pairs.sfy); io.vec(s.pairs.st);
   io.vec(s.pairs.friction_J); io.vec(s.pairs.damping_J);
   io.vec(s.pairs.inc_start); io.vec(s.pairs.inc);
   io.vec(s.pairs.x_ref); io.vec(s.pairs.y_ref);
   io.val(s.pairs.skin); io.val(s.pairs.builds);
+  io.vec(s.wall_mask); io.vec(s.wall_pos_ref);
   io.val(s.rng.s);
   io.val(s.phase); io.val(s.time); io.val(s.step); io.val(s.settle_steps); io.val(s.settle_free_since);
   io.val(s.friction_J); io.val(s.damping_J); io.val(s.energy0_J);

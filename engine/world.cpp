@@ -169,8 +169,27 @@ void World::Impl::place_walls() {
 
 void World::Impl::rebuild() {
   pairs.build(x, y, r, skin, pair_law.ks, &friction_J, &damping_J);
+  // wall candidates: elements within a skin of a wall's plane (and so of its ends)
+  wall_mask.assign(n, 0);
+  wall_pos_ref.resize(walls.size());
+  for (std::size_t q = 0; q < walls.size(); ++q) {
+    const Wall& wa = walls[q];
+    wall_pos_ref[q] = wa.pos;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double across = wa.vertical ? x[k] : y[k];
+      if (wa.side * (across - wa.pos) < r[k] + skin) wall_mask[k] |= static_cast<std::uint8_t>(1u << q);
+    }
+  }
   max_disp_since_build = 0;
   ++profile.rebuilds;
+}
+
+bool World::Impl::needs_rebuild() const {
+  // an element or a wall has moved more than half the skin since the last build
+  if (max_disp_since_build > 0.25 * skin * skin) return true;
+  for (std::size_t q = 0; q < walls.size(); ++q)
+    if (std::abs(walls[q].pos - wall_pos_ref[q]) > 0.5 * skin) return true;
+  return false;
 }
 
 void World::Impl::begin_compression() {
@@ -197,18 +216,34 @@ void World::Impl::drift() {
   const double h = dt;
   double maxd2 = max_disp_since_build;
   const auto N = static_cast<std::int64_t>(n);
+  double* __restrict X = x.data();
+  double* __restrict Y = y.data();
+  double* __restrict TH = th.data();
+  double* __restrict VX = vx.data();
+  double* __restrict VY = vy.data();
+  double* __restrict W = w.data();
+  double* __restrict DX = dx.data();
+  double* __restrict DY = dy.data();
+  double* __restrict DTH = dth.data();
+  double* __restrict FX = fx.data();
+  double* __restrict FY = fy.data();
+  double* __restrict TQ = tq.data();
+  const double* __restrict INV_M = inv_m.data();
+  const double* __restrict INV_I = inv_i.data();
+  const double* __restrict XR = pairs.x_ref.data();
+  const double* __restrict YR = pairs.y_ref.data();
 #pragma omp parallel for schedule(static) reduction(max : maxd2)
   for (std::int64_t k = 0; k < N; ++k) {
-    vx[k] += 0.5 * h * fx[k] * inv_m[k];
-    vy[k] += 0.5 * h * fy[k] * inv_m[k];
-    w[k] += 0.5 * h * tq[k] * inv_i[k];
-    dx[k] = vx[k] * h;
-    dy[k] = vy[k] * h;
-    dth[k] = w[k] * h;
-    x[k] += dx[k];
-    y[k] += dy[k];
-    th[k] += dth[k];
-    const double ex = x[k] - pairs.x_ref[k], ey = y[k] - pairs.y_ref[k];
+    VX[k] += 0.5 * h * FX[k] * INV_M[k];
+    VY[k] += 0.5 * h * FY[k] * INV_M[k];
+    W[k] += 0.5 * h * TQ[k] * INV_I[k];
+    DX[k] = VX[k] * h;
+    DY[k] = VY[k] * h;
+    DTH[k] = W[k] * h;
+    X[k] += DX[k];
+    Y[k] += DY[k];
+    TH[k] += DTH[k];
+    const double ex = X[k] - XR[k], ey = Y[k] - YR[k];
     maxd2 = std::max(maxd2, ex * ex + ey * ey);
   }
   max_disp_since_build = maxd2;
@@ -219,48 +254,62 @@ void World::Impl::pair_forces() {
   const std::int32_t* pi = pairs.i.data();
   const std::int32_t* pj = pairs.j.data();
   double* shear = pairs.shear.data();
-  double* pfx = pairs.fx.data();
-  double* pfy = pairs.fy.data();
-  double* pti = pairs.ti.data();
-  double* ptj = pairs.tj.data();
+  const std::int32_t* si = pairs.slot_i.data();
+  const std::int32_t* sj = pairs.slot_j.data();
+  double* sfx = pairs.sfx.data();
+  double* sfy = pairs.sfy.data();
+  double* st = pairs.st.data();
   double* pfric = pairs.friction_J.data();
   double* pdamp = pairs.damping_J.data();
   const double h = dt;
   const ContactLaw law = pair_law;
   const double ks_inv = law.ks > 0 ? 1.0 / law.ks : 0.0;
   double max_ratio = 0;
+  double* __restrict X = x.data();
+  double* __restrict Y = y.data();
+  double* __restrict VX = vx.data();
+  double* __restrict VY = vy.data();
+  double* __restrict W = w.data();
+  double* __restrict DX = dx.data();
+  double* __restrict DY = dy.data();
+  double* __restrict DTH = dth.data();
+  const double* __restrict RAD = r.data();
 #pragma omp parallel for schedule(static) reduction(max : max_ratio)
   for (std::int64_t p = 0; p < P; ++p) {
     const auto a = static_cast<std::size_t>(pi[p]), b = static_cast<std::size_t>(pj[p]);
-    const double ex = x[b] - x[a], ey = y[b] - y[a];
+    const double ex = X[b] - X[a], ey = Y[b] - Y[a];
     const double d2 = ex * ex + ey * ey;
-    const double reach = r[a] + r[b];
+    const double reach = RAD[a] + RAD[b];
     if (d2 >= reach * reach) {
       // apart: no force; a shear spring that was loaded loses its energy to friction
       if (shear[p] != 0.0) {
         pfric[p] += 0.5 * shear[p] * shear[p] * ks_inv;
         shear[p] = 0.0;
       }
-      pfx[p] = pfy[p] = pti[p] = ptj[p] = 0.0;
+      sfx[si[p]] = sfy[si[p]] = st[si[p]] = 0.0;
+      sfx[sj[p]] = sfy[sj[p]] = st[sj[p]] = 0.0;
       continue;
     }
     const double d = std::sqrt(d2);
     const double nx = ex / d, ny = ey / d;  // from a to b
     const double tx = -ny, ty = nx;
     const double overlap = reach - d;
-    const double aa = r[a] - 0.5 * overlap, ab = r[b] - 0.5 * overlap;  // lever arms
-    const double rvx = vx[a] - vx[b], rvy = vy[a] - vy[b];
+    const double aa = RAD[a] - 0.5 * overlap, ab = RAD[b] - 0.5 * overlap;  // lever arms
+    const double rvx = VX[a] - VX[b], rvy = VY[a] - VY[b];
     const double vn = rvx * nx + rvy * ny;
-    const double vt = rvx * tx + rvy * ty + w[a] * aa + w[b] * ab;
-    const double slip = (dx[a] - dx[b]) * tx + (dy[a] - dy[b]) * ty + dth[a] * aa + dth[b] * ab;
+    const double vt = rvx * tx + rvy * ty + W[a] * aa + W[b] * ab;
+    const double slip = (DX[a] - DX[b]) * tx + (DY[a] - DY[b]) * ty + DTH[a] * aa + DTH[b] * ab;
     const ContactForce f = contact_force(law, overlap, vn, vt, slip, shear[p], h);
-    pfx[p] = -f.fn * nx + f.ft * tx;
-    pfy[p] = -f.fn * ny + f.ft * ty;
-    pti[p] = aa * f.ft;
-    ptj[p] = ab * f.ft;
+    const double fxa = -f.fn * nx + f.ft * tx, fya = -f.fn * ny + f.ft * ty;
+    sfx[si[p]] = fxa;
+    sfy[si[p]] = fya;
+    st[si[p]] = aa * f.ft;
+    sfx[sj[p]] = -fxa;
+    sfy[sj[p]] = -fya;
+    st[sj[p]] = ab * f.ft;
     pfric[p] += f.friction_J;
     pdamp[p] += f.damping_J;
-    max_ratio = std::max(max_ratio, overlap / std::min(r[a], r[b]));
+    max_ratio = std::max(max_ratio, overlap / std::min(RAD[a], RAD[b]));
   }
   if (!(max_ratio <= max_overlap_limit)) {
     // find the worst pair for the message (rare path, serial)
@@ -268,8 +317,8 @@ void World::Impl::pair_forces() {
     double wr = -1;
     for (std::size_t p = 0; p < pairs.size(); ++p) {
       const auto a = static_cast<std::size_t>(pi[p]), b = static_cast<std::size_t>(pj[p]);
-      const double ov = r[a] + r[b] - std::hypot(x[b] - x[a], y[b] - y[a]);
-      const double rr = ov / std::min(r[a], r[b]);
+      const double ov = RAD[a] + RAD[b] - std::hypot(X[b] - X[a], Y[b] - Y[a]);
+      const double rr = ov / std::min(RAD[a], RAD[b]);
       if (!(rr <= wr)) {
         wr = rr;
         worst = p;
@@ -281,7 +330,7 @@ void World::Impl::pair_forces() {
                   "overlap of elements %zu and %zu is %.3g of the radius (limit %.3g) at step %lld (t = %.4g s), "
                   "near x = %.1f m, y = %.1f m: the time step is too large for this stiffness or the backstop too fast",
                   a, b, wr, max_overlap_limit, static_cast<long long>(phase == Phase::Settling ? settle_steps : step),
-                  time, x[a], y[a]);
+                  time, X[a], Y[a]);
     throw Unstable(msg);
   }
 }
@@ -294,11 +343,10 @@ void World::Impl::element_forces_and_update(bool check_settled) {
   const double gamma = settling && settle_free_since < 0 ? settle_gamma : 0.0;
   const bool update_paper = !verlet;
   const std::int32_t* inc_start = pairs.inc_start.data();
-  const std::int32_t* inc = pairs.inc.data();
-  const double* pfx = pairs.fx.data();
-  const double* pfy = pairs.fy.data();
-  const double* pti = pairs.ti.data();
-  const double* ptj = pairs.tj.data();
+  const double* sfx = pairs.sfx.data();
+  const double* sfy = pairs.sfy.data();
+  const double* st = pairs.st.data();
+  const std::uint8_t* WMASK = wall_mask.data();
   const std::size_t nw = walls.size();
   const Wall* wl = walls.data();
   double* const* wshear = nullptr;
@@ -311,28 +359,52 @@ void World::Impl::element_forces_and_update(bool check_settled) {
   double maxv2 = 0, max_ratio = 0;
   std::int64_t bad = -1;
 
+  double* __restrict X = x.data();
+  double* __restrict Y = y.data();
+  double* __restrict TH = th.data();
+  double* __restrict VX = vx.data();
+  double* __restrict VY = vy.data();
+  double* __restrict W = w.data();
+  double* __restrict DX = dx.data();
+  double* __restrict DY = dy.data();
+  double* __restrict DTH = dth.data();
+  double* __restrict FX = fx.data();
+  double* __restrict FY = fy.data();
+  double* __restrict TQ = tq.data();
+  const double* __restrict RAD = r.data();
+  const double* __restrict INV_M = inv_m.data();
+  const double* __restrict INV_I = inv_i.data();
+  const double* __restrict MASS = mass.data();
+  double* __restrict E_FRIC = elem_friction_J.data();
+  double* __restrict E_DAMP = elem_damping_J.data();
+  double* __restrict E_WORK = elem_work_J.data();
+  double* __restrict SCRATCH = scratch.data();
+  const double* __restrict XR = pairs.x_ref.data();
+  const double* __restrict YR = pairs.y_ref.data();
 #pragma omp parallel for schedule(static) reduction(max : maxd2, maxv2, max_ratio)
   for (std::int64_t k = 0; k < N; ++k) {
     double Fx = 0, Fy = 0, T = 0;
     for (auto e = inc_start[k]; e < inc_start[k + 1]; ++e) {
-      const auto p = static_cast<std::size_t>(inc[e] >> 1);
-      if (inc[e] & 1) {  // k is the pair's j
-        Fx -= pfx[p];
-        Fy -= pfy[p];
-        T += ptj[p];
-      } else {
-        Fx += pfx[p];
-        Fy += pfy[p];
-        T += pti[p];
-      }
+      Fx += sfx[e];
+      Fy += sfy[e];
+      T += st[e];
     }
     // walls: each acts like a contact neighbour moving with the wall
-    for (std::size_t q = 0; q < nw; ++q) {
+    const unsigned wmask = WMASK[k];
+    for (std::size_t q = 0; wmask != 0 && q < nw; ++q) {
+      if (!((wmask >> q) & 1u)) continue;  // not near this wall: no contact, no history
       const Wall& wa = wl[q];
-      const double along = wa.vertical ? y[k] : x[k];
-      const double across = wa.vertical ? x[k] : y[k];
+      const double along = wa.vertical ? Y[k] : X[k];
+      const double across = wa.vertical ? X[k] : Y[k];
       const double dist_plane = wa.side * (across - wa.pos);
       double& s = wshear[q][k];
+      if (dist_plane >= RAD[k]) {  // clear of the plane, and so of its ends: most elements
+        if (s != 0.0) {
+          E_FRIC[k] += 0.5 * s * s * ks_inv_w;
+          s = 0.0;
+        }
+        continue;
+      }
       double nx, ny, dist;
       if (along >= wa.lo && along <= wa.hi) {
         dist = dist_plane;
@@ -345,73 +417,73 @@ void World::Impl::element_forces_and_update(bool check_settled) {
         }
         const double e = std::clamp(along, wa.lo, wa.hi);
         const double px = wa.vertical ? wa.pos : e, py = wa.vertical ? e : wa.pos;
-        const double ex = px - x[k], ey = py - y[k];
+        const double ex = px - X[k], ey = py - Y[k];
         dist = std::sqrt(ex * ex + ey * ey);
         if (dist <= 0) continue;
         nx = ex / dist;
         ny = ey / dist;
       }
-      if (dist >= r[k]) {
+      if (dist >= RAD[k]) {
         if (s != 0.0) {
-          elem_friction_J[k] += 0.5 * s * s * ks_inv_w;
+          E_FRIC[k] += 0.5 * s * s * ks_inv_w;
           s = 0.0;
         }
         continue;
       }
-      const double overlap = r[k] - dist;
+      const double overlap = RAD[k] - dist;
       const double tx = -ny, ty = nx;
       const double wvx = wa.vertical && !settling ? wa.speed : 0.0;
       const double wvy = !wa.vertical && !settling ? wa.speed : 0.0;
-      const double rvx = vx[k] - wvx, rvy = vy[k] - wvy;
+      const double rvx = VX[k] - wvx, rvy = VY[k] - wvy;
       const double vn = rvx * nx + rvy * ny;
-      const double vt = rvx * tx + rvy * ty + w[k] * dist;
-      const double slip = (dx[k] - wvx * h) * tx + (dy[k] - wvy * h) * ty + dth[k] * dist;
+      const double vt = rvx * tx + rvy * ty + W[k] * dist;
+      const double slip = (DX[k] - wvx * h) * tx + (DY[k] - wvy * h) * ty + DTH[k] * dist;
       const ContactForce f = contact_force(wa.law, overlap, vn, vt, slip, s, h);
       const double cfx = -f.fn * nx + f.ft * tx, cfy = -f.fn * ny + f.ft * ty;
       Fx += cfx;
       Fy += cfy;
       T += dist * f.ft;
-      elem_friction_J[k] += f.friction_J;
-      elem_damping_J[k] += f.damping_J;
-      elem_work_J[k] += (cfx * wvx + cfy * wvy) * h;
-      max_ratio = std::max(max_ratio, overlap / r[k]);
+      E_FRIC[k] += f.friction_J;
+      E_DAMP[k] += f.damping_J;
+      E_WORK[k] += (cfx * wvx + cfy * wvy) * h;
+      max_ratio = std::max(max_ratio, overlap / RAD[k]);
     }
     // shear box: constant stress on the elements that reach above the top plate
-    if (top_s > 0 && y[k] + r[k] > top_h) {
-      const double f_top = -top_s * 2.0 * r[k];
+    if (top_s > 0 && Y[k] + RAD[k] > top_h) {
+      const double f_top = -top_s * 2.0 * RAD[k];
       Fy += f_top;
-      elem_work_J[k] += f_top * vy[k] * h;
+      E_WORK[k] += f_top * VY[k] * h;
     }
-    Fy -= mass[k] * g;
-    if (check_settled) scratch[k] = std::hypot(Fx, Fy) / (mass[k] * g);
+    Fy -= MASS[k] * g;
+    if (check_settled) SCRATCH[k] = std::hypot(Fx, Fy) / (MASS[k] * g);
     // extra global damping while settling only (not part of the net force criterion)
-    const double Dx = -gamma * mass[k] * vx[k], Dy = -gamma * mass[k] * vy[k];
-    const double Dt = -gamma * w[k] / inv_i[k];
-    fx[k] = Fx + Dx;
-    fy[k] = Fy + Dy;
-    tq[k] = T + Dt;
-    const double ax = fx[k] * inv_m[k], ay = fy[k] * inv_m[k], al = tq[k] * inv_i[k];
+    const double Dx = -gamma * MASS[k] * VX[k], Dy = -gamma * MASS[k] * VY[k];
+    const double Dt = -gamma * W[k] / INV_I[k];
+    FX[k] = Fx + Dx;
+    FY[k] = Fy + Dy;
+    TQ[k] = T + Dt;
+    const double ax = FX[k] * INV_M[k], ay = FY[k] * INV_M[k], al = TQ[k] * INV_I[k];
     if (update_paper) {
       // the paper's A8-A13: Euler for velocity, trapezoid for position
-      const double nvx = vx[k] + ax * h, nvy = vy[k] + ay * h, nw_ = w[k] + al * h;
-      dx[k] = 0.5 * (vx[k] + nvx) * h;
-      dy[k] = 0.5 * (vy[k] + nvy) * h;
-      dth[k] = 0.5 * (w[k] + nw_) * h;
-      vx[k] = nvx;
-      vy[k] = nvy;
-      w[k] = nw_;
-      x[k] += dx[k];
-      y[k] += dy[k];
-      th[k] += dth[k];
-      const double ex = x[k] - pairs.x_ref[k], ey = y[k] - pairs.y_ref[k];
+      const double nvx = VX[k] + ax * h, nvy = VY[k] + ay * h, nw_ = W[k] + al * h;
+      DX[k] = 0.5 * (VX[k] + nvx) * h;
+      DY[k] = 0.5 * (VY[k] + nvy) * h;
+      DTH[k] = 0.5 * (W[k] + nw_) * h;
+      VX[k] = nvx;
+      VY[k] = nvy;
+      W[k] = nw_;
+      X[k] += DX[k];
+      Y[k] += DY[k];
+      TH[k] += DTH[k];
+      const double ex = X[k] - XR[k], ey = Y[k] - YR[k];
       maxd2 = std::max(maxd2, ex * ex + ey * ey);
     } else {
       // velocity Verlet: second half kick
-      vx[k] += 0.5 * h * ax;
-      vy[k] += 0.5 * h * ay;
-      w[k] += 0.5 * h * al;
+      VX[k] += 0.5 * h * ax;
+      VY[k] += 0.5 * h * ay;
+      W[k] += 0.5 * h * al;
     }
-    const double v2 = vx[k] * vx[k] + vy[k] * vy[k];
+    const double v2 = VX[k] * VX[k] + VY[k] * VY[k];
     if (!(v2 <= speed_limit * speed_limit)) {
 #pragma omp critical(decm_bad)
       if (bad < 0 || k < bad) bad = k;
@@ -425,15 +497,15 @@ void World::Impl::element_forces_and_update(bool check_settled) {
     std::snprintf(msg, sizeof msg,
                   "element %zu moves at %.4g m/s (limit %.4g m/s, %s) at step %lld (t = %.4g s), near x = %.1f m, "
                   "y = %.1f m: the kinetic energy ran away; the time step is too large or the damping too small",
-                  k, std::sqrt(vx[k] * vx[k] + vy[k] * vy[k]), speed_limit,
-                  std::isfinite(vx[k] + vy[k]) ? "finite" : "not a number",
-                  static_cast<long long>(phase == Phase::Settling ? settle_steps : step), time, x[k], y[k]);
+                  k, std::sqrt(VX[k] * VX[k] + VY[k] * VY[k]), speed_limit,
+                  std::isfinite(VX[k] + VY[k]) ? "finite" : "not a number",
+                  static_cast<long long>(phase == Phase::Settling ? settle_steps : step), time, X[k], Y[k]);
     throw Unstable(msg);
   }
   (void)max_ratio;
   if (check_settled) {
     double m = 0;
-    for (std::size_t k = 0; k < n; ++k) m = std::max(m, scratch[k]);
+    for (std::size_t k = 0; k < n; ++k) m = std::max(m, SCRATCH[k]);
     last_max_force_ratio = m;
   }
 }
@@ -451,7 +523,7 @@ Phase World::Impl::step_once() {
   profile.integrate_s += seconds_since(t0);
 
   t0 = Clock::now();
-  if (max_disp_since_build > 0.25 * skin * skin) rebuild();  // moved more than skin/2
+  if (needs_rebuild()) rebuild();
   profile.neighbour_s += seconds_since(t0);
 
   t0 = Clock::now();
@@ -596,7 +668,7 @@ std::shared_ptr<Frame> World::make_frame() const {
     f->speed[k] = static_cast<float>(std::hypot(s.vx[k], s.vy[k]));
   }
   for (std::size_t p = 0; p < s.pairs.size(); ++p) {
-    const auto fm = static_cast<float>(std::hypot(s.pairs.fx[p], s.pairs.fy[p]));
+    const auto fm = static_cast<float>(std::hypot(s.pairs.fx(p), s.pairs.fy(p)));
     f->force[static_cast<std::size_t>(s.pairs.i[p])] += fm;
     f->force[static_cast<std::size_t>(s.pairs.j[p])] += fm;
   }
@@ -611,7 +683,7 @@ std::vector<World::ContactInfo> World::contacts_of(std::size_t e) const {
     const auto p = static_cast<std::size_t>(s.pairs.inc[static_cast<std::size_t>(q)] >> 1);
     const bool is_j = s.pairs.inc[static_cast<std::size_t>(q)] & 1;
     const auto other = is_j ? s.pairs.i[p] : s.pairs.j[p];
-    const double fxp = s.pairs.fx[p], fyp = s.pairs.fy[p];
+    const double fxp = s.pairs.fx(p), fyp = s.pairs.fy(p);
     if (fxp == 0.0 && fyp == 0.0) continue;
     const auto a = static_cast<std::size_t>(s.pairs.i[p]), b = static_cast<std::size_t>(s.pairs.j[p]);
     const double ex = s.x[b] - s.x[a], ey = s.y[b] - s.y[a], d = std::hypot(ex, ey);

@@ -52,6 +52,10 @@ struct World::Impl {
   std::vector<double> elem_friction_J, elem_damping_J;  // wall-contact tallies [J]
   std::vector<double> scratch;         // per-element scratch (force ratios while settling)
   NeighbourList pairs;
+  // walls each element may touch before the next rebuild (bit q: wall q), and where the
+  // walls were at that rebuild [m]
+  std::vector<std::uint8_t> wall_mask;
+  std::vector<double> wall_pos_ref;
   ContactLaw pair_law{};
   Rng rng;
 
@@ -78,6 +82,7 @@ struct World::Impl {
   void place_walls();
   void begin_compression();
   void rebuild();
+  bool needs_rebuild() const;
   void drift();            // velocity Verlet: kick half, drift
   void pair_forces();
   void element_forces_and_update(bool check_settled);

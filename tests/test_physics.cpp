@@ -49,7 +49,7 @@ TEST_CASE("head-on impact of two discs: duration and restitution of the spring-d
     std::int64_t in_contact = 0;
     for (int k = 0; k < 4000; ++k) {
       w.step();
-      if (s.pairs.size() > 0 && s.pairs.fx[0] != 0.0) ++in_contact;
+      if (s.pairs.size() > 0 && s.pairs.fx(0) != 0.0) ++in_contact;
     }
     const double e = (s.vx[1] - s.vx[0]) / 2.0;
     const double c_pair = 2 * c.material.damping * std::sqrt(c.material.kn_N_m * m);
