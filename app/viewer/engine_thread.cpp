@@ -121,6 +121,7 @@ void EngineThread::main() {
       status.total_steps = world->total_steps();
       status.convergence_m = world->convergence_m();
       status.dt_s = world->dt_s();
+      status.speed_m_s = world->speed_m_s();
       const std::int32_t id = inspect_id_.load();
       if (id >= 0 && static_cast<std::size_t>(id) < world->size()) {
         s->inspection.id = id;

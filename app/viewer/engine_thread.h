@@ -41,6 +41,7 @@ struct EngineStatus {
   double mean_steps_per_s = 0;     // compression steps / wall time spent stepping them [1/s]
   double eta_s = -1;               // wall time to the end of compression, -1 unknown [s]
   double dt_s = 0;                 // time step [s]
+  double speed_m_s = 0;            // backstop speed [m/s]
   int threads = 0;                 // OpenMP threads stepping this World
   std::string error;               // a failed build or step, shown in the UI
   std::uint64_t run_id = 0;        // bumps on every reset/restart

@@ -101,7 +101,8 @@ struct ViewTarget {
 struct Edits {
   int preset = -1;         // index into the preset list, -1 = the current one
   float mu_e = 0.5f, mu_b = 0.5f;
-  float speed_m_s = 0;     // backstop speed [m/s]
+  float speed_m_s = 0;     // backstop speed [m/s]; 0 = the preset's own
+  bool speed_edited = false;  // only an edited speed replaces the preset's form (step_m, strain)
   float dt_over_period = 0;
   int integrator = 0;      // 0 paper, 1 verlet
 };
@@ -143,26 +144,31 @@ Edits edits_from(const Config& c, double speed_m_s) {
   return e;
 }
 
-// The Config a restart with these edits builds.
+// The Config a restart with these edits builds. The widgets hold floats: a field whose
+// float is unchanged keeps the Config's own double (0.01 as a float is 0.00999999978,
+// which would change dt and the step count).
 Config apply_edits(Config c, const Edits& e) {
+  auto edited = [](double original, float edit) { return static_cast<float>(original) != edit; };
   const double old_mu_b = c.base.mu;
-  c.material.mu = e.mu_e;
-  c.base.mu = e.mu_b;
-  // mu_b is the default of every wall: walls that followed it follow the edit
-  if (c.left.mu == old_mu_b) c.left.mu = e.mu_b;
-  if (c.backstop.mu == old_mu_b) c.backstop.mu = e.mu_b;
-  if (e.speed_m_s > 0) {
+  if (edited(c.material.mu, e.mu_e)) c.material.mu = e.mu_e;
+  if (edited(c.base.mu, e.mu_b)) {
+    c.base.mu = e.mu_b;
+    // mu_b is the default of every wall: walls that followed it follow the edit
+    if (c.left.mu == old_mu_b) c.left.mu = e.mu_b;
+    if (c.backstop.mu == old_mu_b) c.backstop.mu = e.mu_b;
+  }
+  if (e.speed_edited && e.speed_m_s > 0) {
     c.motion.speed_m_s = e.speed_m_s;
     c.motion.step_m = 0;
     c.motion.strain_per_step = 0;
   }
-  c.time.dt_over_period = e.dt_over_period;
+  if (edited(c.time.dt_over_period, e.dt_over_period)) c.time.dt_over_period = e.dt_over_period;
   c.time.integrator = e.integrator == 1 ? "verlet" : "paper";
   return c;
 }
 
 bool edits_differ(const Edits& a, const Edits& b) {
-  return a.preset >= 0 || a.mu_e != b.mu_e || a.mu_b != b.mu_b || std::fabs(a.speed_m_s - b.speed_m_s) > 1e-9f * b.speed_m_s ||
+  return a.preset >= 0 || a.mu_e != b.mu_e || a.mu_b != b.mu_b || (a.speed_edited && a.speed_m_s != b.speed_m_s) ||
          a.dt_over_period != b.dt_over_period || a.integrator != b.integrator;
 }
 
@@ -187,7 +193,6 @@ class Viewer {
   void key(int code, bool repeat);
   void draw_views();
   void take_screenshot(const std::string& path);
-  double speed_of(const RunView& r) const;
 
   ViewerOptions opt_;
   GLFWwindow* window_ = nullptr;
@@ -272,11 +277,6 @@ void Viewer::load_fonts(float scale) {
   ImGui::StyleColorsDark();
   style.WindowRounding = 0;
   style.ScaleAllSizes(scale);
-}
-
-double Viewer::speed_of(const RunView& r) const {
-  if (!r.snap || !r.snap->frame || r.snap->frame->time_s <= 0) return 0;
-  return r.snap->frame->convergence_m / r.snap->frame->time_s;
 }
 
 int Viewer::run() {
@@ -829,8 +829,8 @@ void Viewer::run_controls() {
 void Viewer::parameters(RunView& r, int k) {
   const Snapshot* s = r.snap.get();
   if (!s || !s->config) return;
-  Edits now = edits_from(*s->config, speed_of(r));
-  if (r.edits.speed_m_s <= 0) r.edits.speed_m_s = now.speed_m_s;
+  Edits now = edits_from(*s->config, s->status.speed_m_s);
+  if (!r.edits.speed_edited && r.edits.preset < 0) r.edits.speed_m_s = now.speed_m_s;
   const std::string current = s->config->name;
   const char* shown = r.edits.preset >= 0 && r.edits.preset < static_cast<int>(presets_.size())
                           ? presets_[static_cast<std::size_t>(r.edits.preset)].c_str()
@@ -855,11 +855,13 @@ void Viewer::parameters(RunView& r, int k) {
   }
   ImGui::SliderFloat("mu_e", &r.edits.mu_e, 0.0f, 10.0f, "%.2f", ImGuiSliderFlags_Logarithmic);
   ImGui::SliderFloat("mu_b", &r.edits.mu_b, 0.0f, 100.0f, "%.2f", ImGuiSliderFlags_Logarithmic);
-  ImGui::InputFloat("backstop m/s", &r.edits.speed_m_s, 0, 0, "%.4g");
+  if (ImGui::InputFloat("backstop m/s", &r.edits.speed_m_s, 0, 0, "%.4g")) r.edits.speed_edited = true;
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("0: the preset's own (step_m or strain_per_step)");
   ImGui::InputFloat("dt / period", &r.edits.dt_over_period, 0, 0, "%.4g");
   static const char* integrators[] = {"paper (A8-A13)", "velocity Verlet"};
   ImGui::Combo("integrator", &r.edits.integrator, integrators, 2);
-  if (s->status.dt_s > 0) ImGui::TextDisabled("dt now %.3g s; backstop now %.3g m/s", s->status.dt_s, now.speed_m_s);
+  if (s->status.dt_s > 0)
+    ImGui::TextDisabled("dt now %.3g s; backstop now %.4g m/s", s->status.dt_s, s->status.speed_m_s);
   const bool changed = edits_differ(r.edits, now);
   if (changed) ImGui::TextColored(ImVec4(1, 0.8f, 0.4f, 1), "edits take effect on restart");
   if (ImGui::Button("Restart with these")) {
@@ -867,9 +869,7 @@ void Viewer::parameters(RunView& r, int k) {
       Config base = *s->config;
       if (r.edits.preset >= 0)
         base = load_preset(resolve_preset(presets_[static_cast<std::size_t>(r.edits.preset)]), opt_.overrides);
-      Edits e = r.edits;
-      if (r.edits.preset >= 0 && e.speed_m_s == edits_from(base, 0).speed_m_s) e.speed_m_s = 0;  // keep its own form
-      r.engine->restart(apply_edits(base, e));
+      r.engine->restart(apply_edits(base, r.edits));
       r.edits.preset = -1;
       r.load_error.clear();
     } catch (const std::exception& e) {
