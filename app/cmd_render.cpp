@@ -51,7 +51,7 @@ int cmd_render(int argc, char** argv) {
       std::snprintf(name, sizeof name, "/%s_%04zu.png", render::mode_name(o.mode), k);
       const std::string path = out + name;
       const auto t0 = clock::now();
-      const auto rgba = writer.render(f, o, v);
+      const auto& rgba = writer.render(f, o, v);
       const auto t1 = clock::now();
       if (!render::write_png(path, w, h, rgba)) throw std::runtime_error(path + ": cannot write PNG");
       draw_ms += std::chrono::duration<double, std::milli>(t1 - t0).count();

@@ -19,9 +19,10 @@ class FrameWriter {
   FrameWriter(const FrameWriter&) = delete;
   FrameWriter& operator=(const FrameWriter&) = delete;
 
-  // Draws f (fit to the whole model or the wedge) and returns RGBA rows top first.
-  std::vector<unsigned char> render(const Frame& f, const DrawOptions& o, bool wedge_only);
-  std::vector<unsigned char> render(const Frame& f, const DrawOptions& o, const View& v);
+  // Draws f (fit to the whole model or the wedge) and returns RGBA rows top first; the
+  // buffer is the writer's own, valid until the next call (copy it to keep it).
+  const std::vector<unsigned char>& render(const Frame& f, const DrawOptions& o, bool wedge_only);
+  const std::vector<unsigned char>& render(const Frame& f, const DrawOptions& o, const View& v);
   // Draws f and writes it as PNG; throws std::runtime_error naming the file on failure.
   void write(const Frame& f, const DrawOptions& o, bool wedge_only, const std::string& png_path);
 
@@ -33,6 +34,7 @@ class FrameWriter {
  private:
   std::unique_ptr<OffscreenContext> ctx_;
   std::unique_ptr<Renderer> renderer_;
+  std::vector<unsigned char> pixels_;  // reused: a fresh 8 MB per 1080p frame costs page faults
 };
 
 }  // namespace decm::render

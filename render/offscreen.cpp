@@ -41,15 +41,20 @@ void OffscreenContext::make_current() {
 }
 
 std::vector<unsigned char> OffscreenContext::read_rgba_top_down() const {
+  std::vector<unsigned char> out;
+  read_rgba_top_down(out);
+  return out;
+}
+
+void OffscreenContext::read_rgba_top_down(std::vector<unsigned char>& out) const {
   using FinishFn = void (*)();
   static const auto finish = reinterpret_cast<FinishFn>(OSMesaGetProcAddress("glFinish"));
   if (finish) finish();
   // OSMesa's buffer is bottom-up (row 0 is the bottom of the picture): flip it.
-  std::vector<unsigned char> out(buffer_.size());
+  out.resize(buffer_.size());
   const std::size_t row = static_cast<std::size_t>(w_) * 4;
   for (int y = 0; y < h_; ++y)
     std::memcpy(out.data() + static_cast<std::size_t>(y) * row, buffer_.data() + static_cast<std::size_t>(h_ - 1 - y) * row, row);
-  return out;
 }
 
 bool write_png(const std::string& path, int w, int h, const std::vector<unsigned char>& rgba_top_down) {

@@ -159,6 +159,17 @@ struct TextVertex {
   float r, g, b, a;
 };
 
+// Uploads bytes into the bound GL_ARRAY_BUFFER, reallocating only when it must grow:
+// re-specifying the store every frame costs llvmpipe a fresh allocation and page faults
+// (a third of the frame time at 100,000 discs, measured with perf).
+void upload(std::size_t& capacity, const void* data, std::size_t bytes) {
+  if (bytes > capacity) {
+    capacity = std::max<std::size_t>(bytes, capacity + capacity / 2);
+    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(capacity), nullptr, GL_DYNAMIC_DRAW);
+  }
+  if (bytes) glBufferSubData(GL_ARRAY_BUFFER, 0, GLsizeiptr(bytes), data);
+}
+
 unsigned char to_u8(float v) { return static_cast<unsigned char>(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f)); }
 
 // "12.8", "0.5", "1,824" style numbers for labels.
@@ -194,6 +205,7 @@ struct Renderer::Impl {
   GLuint disc_vao = 0, corner_vbo = 0, instance_vbo = 0;
   GLuint solid_vao = 0, solid_vbo = 0;
   GLuint text_vao = 0, text_vbo = 0;
+  std::size_t instance_cap = 0, solid_cap = 0, text_cap = 0;  // bytes allocated in each buffer
   Font font;
   std::vector<DiscInstance> instances;
   std::vector<SolidVertex> solid;
@@ -234,7 +246,7 @@ struct Renderer::Impl {
       glUniform2f(loc(solid_prog, "u_fb"), float(fb_w), float(fb_h));
       glBindVertexArray(solid_vao);
       glBindBuffer(GL_ARRAY_BUFFER, solid_vbo);
-      glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(solid.size() * sizeof(SolidVertex)), solid.data(), GL_STREAM_DRAW);
+      upload(solid_cap, solid.data(), solid.size() * sizeof(SolidVertex));
       glDrawArrays(GL_TRIANGLES, 0, GLsizei(solid.size()));
       solid.clear();
     }
@@ -248,7 +260,7 @@ struct Renderer::Impl {
       for (auto& [tex, verts] : text) {
         if (verts.empty()) continue;
         glBindTexture(GL_TEXTURE_2D, tex);
-        glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(verts.size() * sizeof(TextVertex)), verts.data(), GL_STREAM_DRAW);
+        upload(text_cap, verts.data(), verts.size() * sizeof(TextVertex));
         glDrawArrays(GL_TRIANGLES, 0, GLsizei(verts.size()));
       }
       text.clear();
@@ -270,7 +282,7 @@ Renderer::Renderer(void* (*get_proc)(const char*)) : impl_(std::make_unique<Impl
 
   glGenVertexArrays(1, &m.disc_vao);
   glBindVertexArray(m.disc_vao);
-  const float corners[] = {-1, -1, 1, -1, 1, 1, -1, -1, 1, 1, -1, 1};
+  const float corners[] = {-1, -1, 1, -1, -1, 1, 1, 1};  // one triangle strip per disc
   glGenBuffers(1, &m.corner_vbo);
   glBindBuffer(GL_ARRAY_BUFFER, m.corner_vbo);
   glBufferData(GL_ARRAY_BUFFER, sizeof corners, corners, GL_STATIC_DRAW);
@@ -423,14 +435,14 @@ void Renderer::draw_panel(const Frame& f, const View& v, const DrawOptions& o, i
     set_disc_uniforms(1, 0);
     glBindVertexArray(m.disc_vao);
     glBindBuffer(GL_ARRAY_BUFFER, m.instance_vbo);
-    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(n * sizeof(DiscInstance)), m.instances.data(), GL_STREAM_DRAW);
-    glDrawArraysInstanced(GL_TRIANGLES, 0, 6, GLsizei(n));
+    upload(m.instance_cap, m.instances.data(), n * sizeof(DiscInstance));
+    glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(n));
     if (o.highlight >= 0 && std::size_t(o.highlight) < n) {
       const auto h = std::size_t(o.highlight);
       const DiscInstance ring{f.x[h], f.y[h], f.r[h], {230, 20, 20, 255}};
-      glBufferData(GL_ARRAY_BUFFER, sizeof ring, &ring, GL_STREAM_DRAW);
+      upload(m.instance_cap, &ring, sizeof ring);  // the discs are drawn already
       set_disc_uniforms(1.25f, 1);
-      glDrawArraysInstanced(GL_TRIANGLES, 0, 6, 1);
+      glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, 1);
     }
   }
 

@@ -132,6 +132,7 @@ class OffscreenContext {
   void* (*get_proc())(const char*);                   // OSMesaGetProcAddress, cast
   void make_current();
   std::vector<unsigned char> read_rgba_top_down() const;  // glFinish, then rows flipped
+  void read_rgba_top_down(std::vector<unsigned char>& out) const;  // the same into out (reused)
   int width() const { return w_; }
   int height() const { return h_; }
 
