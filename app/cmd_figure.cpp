@@ -330,17 +330,19 @@ void usage() {
   std::printf(
       "usage: decm figure NAME [options]   (decm figure NAME --help for its options)\n\n"
       "figures:\n"
-      "  fig4 fig12 fig13   final stages of several runs stacked by μb    RUN_DIR...\n"
-      "  fig5 fig14 fig18   stages of one run by neighbour shift (1.8 km) RUN_DIR\n"
-      "  fig6 fig10         stages of one run by uplift (1.8 km)          RUN_DIR\n"
-      "  fig7               stages by shift over 91 m                     RUN_DIR\n"
-      "  fig9 fig17         stages of one run by initial height           RUN_DIR\n"
-      "  fig15              stages by initial height in two halves        RUN_DIR\n"
-      "  stages             stages of one run, any --mode                 RUN_DIR\n"
-      "  fig8               maximum height against convergence (PNG+CSV)  RUN_DIR...\n"
-      "  fig3               bulk friction against strain, shear box       RUN_DIR...\n"
-      "  plot               any two metrics.csv columns (--x, --y)        RUN_DIR...\n"
-      "  fig11              ANS against μb at several convergences        RUN_DIR...\n");
+      "  fig4 fig12 fig13   final stages of several runs stacked by \u03bcb     RUN_DIR...\n"
+      "  fig5 fig14 fig18   stages of one run by neighbour shift           RUN_DIR\n"
+      "  fig6 fig10         stages of one run by uplift                    RUN_DIR\n"
+      "  fig7               stages by neighbour shift over 91 m            RUN_DIR\n"
+      "  fig9 fig17         stages of one run by initial height            RUN_DIR\n"
+      "  fig15              stages by initial height in two halves         RUN_DIR\n"
+      "  stages             stages of one run, any --mode                  RUN_DIR\n"
+      "  fig8               maximum height against convergence (PNG+CSV)   RUN_DIR...\n"
+      "  fig11              ANS against \u03bcb at several convergences         RUN_DIR...\n"
+      "  fig3               bulk friction against strain, shear box        RUN_DIR...\n"
+      "  plot               any two metrics.csv columns (--x, --y)         RUN_DIR...\n"
+      "\nShift and uplift are taken over the run's output.shift_interval_m (1.8 km for the\n"
+      "Table 1 presets) unless --interval says otherwise.\n");
 }
 
 }  // namespace
