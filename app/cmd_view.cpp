@@ -29,7 +29,7 @@ int cmd_view(int argc, char** argv) {
     a.positional("PRESET", "preset name or path (decm view table1)")
         .positional("PRESET2", "a second run shown with the first (e.g. a strong base against a weak one)", false)
         .option("set", "KEY=VALUE", "override a preset key (repeatable), applied to both runs")
-        .option("threads", "N", "OpenMP threads per run (default: the cores shared between the runs)", "0")
+        .option("threads", "N", "OpenMP threads per run (0: the cores less one for the UI, shared between the runs)", "0")
         .option("run-steps", "N", "pause after N compression steps (after settling)", "-1")
         .option("screenshot", "FILE", "write a PNG of the whole window once the run steps are done")
         .option("quit", "", "exit after --run-steps / --screenshot")
