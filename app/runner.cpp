@@ -21,7 +21,8 @@ namespace fs = std::filesystem;
 std::string metrics_header() {
   return "step,time_s,convergence_m,max_height_m,ans_m,surface_slope_deg,toe_x_m,kinetic_energy_J,"
          "potential_energy_J,elastic_energy_J,backstop_work_J,friction_dissipation_J,damping_dissipation_J,"
-         "energy_residual_J,base_force_N,weight_N,backstop_force_N,max_overlap_ratio,contacts_per_element\n";
+         "energy_residual_J,base_force_N,weight_N,backstop_force_N,max_overlap_ratio,contacts_per_element,"
+         "shear_strain,mid_shear_stress_Pa,mid_normal_stress_Pa,bulk_friction\n";
 }
 
 namespace {
@@ -29,11 +30,13 @@ namespace {
 std::string metrics_row(const Metrics& m) {
   char b[1024];
   std::snprintf(b, sizeof b,
-                "%lld,%.6f,%.4f,%.4f,%.5f,%.4f,%.2f,%.9e,%.12e,%.9e,%.9e,%.9e,%.9e,%.6e,%.9e,%.9e,%.9e,%.6e,%.4f\n",
+                "%lld,%.6f,%.4f,%.4f,%.5f,%.4f,%.2f,%.9e,%.12e,%.9e,%.9e,%.9e,%.9e,%.6e,%.9e,%.9e,%.9e,%.6e,%.4f,"
+                "%.6f,%.6e,%.6e,%.5f\n",
                 static_cast<long long>(m.step), m.time_s, m.convergence_m, m.max_height_m, m.ans_m,
                 m.surface_slope_deg, m.toe_x_m, m.kinetic_energy_J, m.potential_energy_J, m.elastic_energy_J,
                 m.backstop_work_J, m.friction_dissipation_J, m.damping_dissipation_J, m.energy_residual_J,
-                m.base_force_N, m.weight_N, m.backstop_force_N, m.max_overlap_ratio, m.contacts_per_element);
+                m.base_force_N, m.weight_N, m.backstop_force_N, m.max_overlap_ratio, m.contacts_per_element,
+                m.shear_strain, m.mid_shear_stress_Pa, m.mid_normal_stress_Pa, m.bulk_friction);
   return b;
 }
 

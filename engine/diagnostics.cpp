@@ -114,6 +114,25 @@ Metrics World::Impl::metrics() const {
   m.max_force_ratio = last_max_force_ratio;
   m.ans_m = phase == Phase::Settling ? 0.0 : average_neighbour_shift(initial_pairs, x, y);
 
+  if (cfg.shear_box.enabled) {
+    // forces that the elements below the cut exert on those above it, per metre of box
+    double ym = cfg.shear_box.split_height * height0;
+    for (const auto& wa : walls)
+      if (wa.kind == WallDraw::UpperWall) ym = wa.lo;  // the cut as placed
+    double sx = 0, sy = 0;
+    for (std::size_t p = 0; p < pairs.size(); ++p) {
+      const auto a = static_cast<std::size_t>(pairs.i[p]), b = static_cast<std::size_t>(pairs.j[p]);
+      if ((y[a] > ym) == (y[b] > ym)) continue;
+      const double sgn = y[a] > ym ? 1.0 : -1.0;  // the force on the upper one
+      sx += sgn * pairs.fx(p);
+      sy += sgn * pairs.fy(p);
+    }
+    m.shear_strain = speed * time / length0;
+    m.mid_shear_stress_Pa = std::abs(sx) / length0;
+    m.mid_normal_stress_Pa = sy / length0;
+    m.bulk_friction = m.mid_normal_stress_Pa > 0 ? m.mid_shear_stress_Pa / m.mid_normal_stress_Pa : 0.0;
+  }
+
   // surface profile: highest element top in columns 2R wide between the walls
   const double R = cfg.pack.radius_m;
   double xb = length0;

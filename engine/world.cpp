@@ -139,7 +139,12 @@ void World::Impl::place_walls() {
   }
   if (cfg.backstop.enabled) {
     if (cfg.shear_box.enabled) {
-      const double split = cfg.shear_box.split_height * height0;
+      // Cut the right wall at the top of a row, not through one: an element straddling
+      // the cut would be jammed between the moving wall's lower end and the full lower
+      // box and crushed (a real shear box leaves a gap between its two frames).
+      const double R = cfg.pack.radius_m, dy_row = R * std::sqrt(3.0);
+      const double row = std::round((cfg.shear_box.split_height * height0 - 2.0 * R) / dy_row);
+      const double split = 2.0 * R + std::max(0.0, row) * dy_row;
       Wall lower;
       lower.kind = WallDraw::Fixed;
       lower.vertical = true;

@@ -37,6 +37,9 @@ struct Metrics {
   double contacts_per_element = 0;
   double max_force_ratio = 0;    // max |net force| / weight of that element
   double toe_x_m = 0;            // leftmost point where the surface rises above h0 [m]
+  // shear box only: stresses on the mid plane (the right wall's cut), as in Fig. 3
+  double shear_strain = 0;       // upper wall displacement / box length
+  double mid_shear_stress_Pa = 0, mid_normal_stress_Pa = 0, bulk_friction = 0;
 };
 
 // Time spent in each phase of step() [s], accumulated since construction or reset.
