@@ -45,7 +45,7 @@ TEST_CASE("the reference preset is Table 1", "[preset]") {
   CHECK(c.motion.shortening == 0.5);
 }
 
-TEST_CASE("--set overrides any key and is checked like the file", "[preset]") {
+TEST_CASE("overrides (--set) reach any key and are checked like the file", "[preset]") {
   const std::string t1 = resolve_preset("table1");
   const Config c = load_preset(t1, {"base.mu=0.3", "time.integrator=verlet", "pack.rows=5"});
   CHECK(c.base.mu == 0.3);
