@@ -62,7 +62,42 @@ std::vector<char*> split_dirs(int argc, char** argv, std::vector<std::string>& d
 struct Panel {
   Frame frame;
   std::string label;
+  std::vector<std::size_t> arrows;  // elements to mark with an arrow from above (Fig. 17)
 };
+
+// The elements at the steps of a stepped pack (Fig. 17): where the initial top surface
+// changes by more than a radius from one column to the next, the top element of the
+// taller side. They move with the material, so the arrows close up towards the backstop.
+std::vector<std::size_t> step_elements(const Frame& f) {
+  std::vector<std::size_t> out;
+  if (f.size() == 0 || f.x0.size() != f.size()) return out;
+  const double r = f.r[0], bin = 2 * r;
+  double xmax = 0;
+  for (float x : f.x0) xmax = std::max(xmax, double(x));
+  const auto nb = std::size_t(xmax / bin) + 1;
+  std::vector<long long> top(nb, -1);  // element with the highest y0 per column
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    const auto k = std::size_t(std::max(0.0, f.x0[i] / bin));
+    if (k < nb && (top[k] < 0 || f.y0[i] > f.y0[std::size_t(top[k])])) top[k] = static_cast<long long>(i);
+  }
+  // median of five columns: a single column short of its top element (a vacancy, or the
+  // alternate row ending) is not a step, and a true step edge stays where it is
+  std::vector<double> h(nb, 0);
+  for (std::size_t k = 0; k < nb; ++k) {
+    std::vector<double> w;
+    for (std::size_t j = k >= 2 ? k - 2 : 0; j <= std::min(nb - 1, k + 2); ++j)
+      if (top[j] >= 0) w.push_back(f.y0[std::size_t(top[j])]);
+    if (w.empty()) continue;
+    std::nth_element(w.begin(), w.begin() + std::ptrdiff_t(w.size() / 2), w.end());
+    h[k] = w[w.size() / 2];
+  }
+  for (std::size_t k = 1; k < nb; ++k) {
+    if (std::fabs(h[k] - h[k - 1]) <= r) continue;
+    const std::size_t tall = h[k] > h[k - 1] ? k : k - 1;  // the column on the taller side
+    if (top[tall] >= 0) out.push_back(std::size_t(top[tall]));
+  }
+  return out;
+}
 
 void write_stack(const std::vector<Panel>& panels, const std::string& heading, const render::DrawOptions& base,
                  bool wedge, int width, const std::string& out) {
@@ -93,6 +128,20 @@ void write_stack(const std::vector<Panel>& panels, const std::string& heading, c
     v.cy_m = box.y0 + (panel_h - gap - 0.5 * ph) * mpp;
     r.draw_panel(panels[k].frame, v, o, px, py, pw, ph, width, height, false);
     r.begin_overlay(width, height);
+    const Frame& pf = panels[k].frame;
+    for (std::size_t e : panels[k].arrows) {
+      // a downward arrow onto the surface above element e
+      double top = pf.y[e] + pf.r[e];
+      for (std::size_t i = 0; i < pf.size(); ++i)
+        if (std::fabs(pf.x[i] - pf.x[e]) < 2 * pf.r[i]) top = std::max(top, double(pf.y[i] + pf.r[i]));
+      const double ax = px + 0.5 * pw + (pf.x[e] - v.cx_m) / mpp;
+      const double ay = py + 0.5 * ph - (top - v.cy_m) / mpp - 3 * ui;
+      if (ax < px + 6 * ui || ax > px + pw - 6 * ui) continue;  // outside this panel's view
+      const float ink = 0.8f;
+      r.line(ax, ay - 22 * ui, ax, ay - 4 * ui, 2 * ui, ink, 0.1f, 0.1f);
+      r.line(ax, ay, ax - 5 * ui, ay - 8 * ui, 2 * ui, ink, 0.1f, 0.1f);
+      r.line(ax, ay, ax + 5 * ui, ay - 8 * ui, 2 * ui, ink, 0.1f, 0.1f);
+    }
     r.text(pad, py + 0.5 * panel_h + 6 * ui, panels[k].label, 16 * ui, 0.05f, 0.05f, 0.05f);
     r.end_overlay();
   }
@@ -126,7 +175,7 @@ int fig_final_stages(const std::string& name, int argc, char** argv) {
     auto st = open_stages(d);
     const std::size_t k = a.has("at") ? st->nearest(a.get_double("at") * 1000) : st->count() - 1;
     const RunInfo info = read_run_info(d);
-    runs.push_back({info, Panel{stage_frame(*st, k, o, interval_option(a, *st, d)), mu_label(info, false)}});
+    runs.push_back({info, Panel{stage_frame(*st, k, o, interval_option(a, *st, d)), mu_label(info, false), {}}});
   }
   std::stable_sort(runs.begin(), runs.end(), [](const auto& x, const auto& y) { return x.first.mu_b < y.first.mu_b; });
   std::vector<Panel> panels;
@@ -148,7 +197,8 @@ int fig_stages(const std::string& name, const std::string& mode, const std::stri
       .option("width", "PX", "figure width", "1800")
       .option("interval", "I", interval.empty() ? "shift/uplift interval: metres (1824, 1.8km) or steps (100000steps); default the run's output.shift_interval_m, else 1824" : "shift/uplift interval: metres or steps", interval)
       .option("at", "KM,...", "convergences of the stages [km] (default five evenly spaced)")
-      .option("whole", "", "show the whole model instead of the wedge");
+      .option("whole", "", "show the whole model instead of the wedge")
+      .option("arrows", "", "mark the steps of a stepped pack with arrows (on for fig17)");
   // the figure kind's defaults for bands
   std::vector<char*> args(argv, argv + argc);
   std::string bands_opt = "--bands=" + bands;
@@ -167,11 +217,13 @@ int fig_stages(const std::string& name, const std::string& mode, const std::stri
   const double iv = interval_option(a, *st, a.pos(0));
   static const char* kRoman[] = {"i", "ii", "iii", "iv", "v", "vi", "vii", "viii", "ix", "x"};
   std::vector<Panel> panels;
+  const bool arrows = a.has("arrows") || name == "fig17";
   for (std::size_t q = 0; q < ks.size(); ++q) {
     Frame f = stage_frame(*st, ks[q], o, iv);
     char lab[96];
     std::snprintf(lab, sizeof lab, "%s   %.1f km", q < 10 ? kRoman[q] : "", f.convergence_m / 1000);
-    panels.push_back({std::move(f), lab});
+    auto marks = arrows ? step_elements(f) : std::vector<std::size_t>{};
+    panels.push_back({std::move(f), lab, std::move(marks)});
   }
   const RunInfo info = read_run_info(a.pos(0));
   static const char* kShading[] = {"initial height", "neighbour shift", "uplift", "speed", "contact force"};
@@ -374,11 +426,11 @@ int cmd_figure(int argc, char** argv) {
       const char* interval;
       const char* bands;
     };
-    static const Kind kKinds[] = {{"fig5", "shift", "", "15"},  {"fig14", "shift", "", "15"},
-                                  {"fig18", "shift", "", "15"}, {"fig6", "uplift", "", "15"},
-                                  {"fig10", "uplift", "", "15"}, {"fig7", "shift", "91", "15"},
-                                  {"fig9", "height", "", "15"}, {"fig17", "height", "", "15"},
-                                  {"fig15", "height", "", "2"}, {"stages", "height", "", "15"}};
+    static const Kind kKinds[] = {{"fig5", "shift", "", "0"},  {"fig14", "shift", "", "0"},
+                                  {"fig18", "shift", "", "0"}, {"fig6", "uplift", "", "0"},
+                                  {"fig10", "uplift", "", "0"}, {"fig7", "shift", "91", "0"},
+                                  {"fig9", "height", "", "0"}, {"fig17", "height", "", "0"},
+                                  {"fig15", "height", "", "2"}, {"stages", "height", "", "0"}};
     for (const auto& k : kKinds)
       if (name == k.name) return fig_stages(name, k.mode, k.interval, k.bands, argc, argv);
     std::fprintf(stderr, "decm figure: unknown figure '%s'\n\n", name.c_str());

@@ -235,7 +235,7 @@ Frame stage_frame(const StageReader& r, std::size_t k, const render::DrawOptions
 void declare_draw_options(Args& a, const std::string& default_mode, const std::string& default_saturation) {
   a.option("mode", "M", "colour by: height, shift, uplift, velocity or force", default_mode)
       .option("colormap", "NAME", "greys (the paper's) or viridis", "greys")
-      .option("bands", "N", "initial-height bands (2 = the halves of Fig. 15)", "15")
+      .option("bands", "N", "initial-height bands (0 = one per layer, 2 = the halves of Fig. 15)", "0")
       .option("saturation", "M", "shift/uplift shading saturates at this many metres", default_saturation)
       .option("no-title", "", "leave out the title line")
       .option("no-bars", "", "leave out the scale bar and colour bar");
@@ -248,7 +248,7 @@ render::DrawOptions draw_options(const Args& a) {
   if (!render::parse_colormap(a.get("colormap"), o.cmap))
     throw UsageError("--colormap: '" + a.get("colormap") + "' is not greys or viridis");
   o.height_bands = static_cast<int>(a.get_int("bands"));
-  if (o.height_bands < 1 || o.height_bands > 1000) throw UsageError("--bands must be 1..1000");
+  if (o.height_bands < 0 || o.height_bands > 1000) throw UsageError("--bands must be 0..1000");
   o.shift_saturation_m = o.uplift_saturation_m = a.get_double("saturation");
   if (!(o.shift_saturation_m > 0)) throw UsageError("--saturation must be positive");
   o.title = !a.has("no-title");

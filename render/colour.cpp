@@ -115,9 +115,10 @@ Rgb height_band_colour(Colormap c, int band, int bands) {
 }
 
 int effective_bands(const DrawOptions& o, const ColourScale& s) {
-  const int bands = std::max(1, o.height_bands);
-  // never more bands than layers, or neighbouring layers would share a shade
-  return s.nlayers > 1 ? std::min(bands, s.nlayers) : bands;
+  // 0 (or less): one band per layer; never more bands than layers, or neighbouring
+  // layers would share a shade
+  if (o.height_bands <= 0) return std::max(1, s.nlayers);
+  return s.nlayers > 1 ? std::min(o.height_bands, s.nlayers) : o.height_bands;
 }
 
 ColourScale colour_scale(const Frame& f, const DrawOptions& o) {

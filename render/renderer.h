@@ -50,7 +50,8 @@ View view_for_box(const WorldBox& b, int width_px, int height_px, float ui_scale
 struct DrawOptions {
   ColourMode mode = ColourMode::Height;
   Colormap cmap = Colormap::Greys;
-  int height_bands = 15;               // layer bands by initial height (at most one per layer); 2 = Fig. 15 halves
+  int height_bands = 15;               // layer bands by initial height (at most one per layer, 0 = one per
+                                       // layer); 2 = Fig. 15 halves
   double shift_saturation_m = 500;     // shift shading saturates here [m] (Fig. 5)
   double uplift_saturation_m = 500;    // |uplift| shading saturates here [m]
   double velocity_max = 0;             // [m/s], 0 = auto (99th percentile in the frame)
