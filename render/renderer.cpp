@@ -475,10 +475,14 @@ void Renderer::draw_panel(const Frame& f, const View& v, const DrawOptions& o, i
       backstop_top = std::max<double>(w.y0, w.y1);
       backstop_x = 0.5 * (w.x0 + w.x1);
     }
-    line(X(w.x0), Y(w.y0), X(w.x1), Y(w.y1), width, c, c, c);
+    // walls stop at the top of the model area, below the title
+    const double y_top = v.cy_m + (0.5 * ph - (o.title ? layout::kTitleBand * ui : 0.0)) * v.m_per_px;
+    line(X(w.x0), Y(std::min<double>(w.y0, y_top)), X(w.x1), Y(std::min<double>(w.y1, y_top)), width, c, c, c);
   }
+  bool shear_box = false;
+  for (const auto& w : walls) shear_box |= w.kind == WallDraw::UpperWall || w.kind == WallDraw::TopPlate;
   // shortening line (Figs 4, 12, 13): from the backstop to where it started
-  if (o.shortening_line && f.convergence_m > 0) {
+  if (o.shortening_line && f.convergence_m > 0 && !shear_box) {
     const double yl = 0.5 * (f.height0_m > 0 ? f.height0_m : backstop_top);
     const double x0 = X(backstop_x), x1 = X(backstop_x + f.convergence_m);
     line(x0, Y(yl), x1, Y(yl), 2.5f * ui, 0.1f, 0.1f, 0.1f);
