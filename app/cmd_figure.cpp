@@ -57,8 +57,7 @@ std::vector<char*> split_dirs(int argc, char** argv, std::vector<std::string>& d
   return rest;
 }
 
-// A stack of model panels sharing one scale, a label left of each, one heading on top and
-// the scale and colour bars under the last.
+// One panel of a stacked figure: a frame, its label, the elements to mark. Plain value.
 struct Panel {
   Frame frame;
   std::string label;
@@ -99,6 +98,8 @@ std::vector<std::size_t> step_elements(const Frame& f) {
   return out;
 }
 
+// Writes a stack of model panels sharing one scale, a label left of each, one heading on
+// top and the scale and colour bars under the last, as one PNG.
 void write_stack(const std::vector<Panel>& panels, const std::string& heading, const render::DrawOptions& base,
                  bool wedge, int width, const std::string& out) {
   const float ui = std::max(1.0f, float(width) / 1600.0f);
@@ -255,6 +256,7 @@ double interpolate(const std::vector<double>& xs, const std::vector<double>& ys,
 
 // A column of metrics.csv against another, one line per run: Fig. 8 (maximum height
 // against convergence), Fig. 3 (bulk friction against strain in the shear box), or any.
+// The defaults of one line-chart figure kind (constant data).
 struct LineFigure {
   const char* name;
   const char* description;
@@ -420,6 +422,7 @@ int cmd_figure(int argc, char** argv) {
     if (name == "fig3") return fig_lines(kFig3, argc, argv);
     if (name == "plot") return fig_lines(kPlot, argc, argv);
     if (name == "fig11") return fig11(argc, argv);
+    // A stage-figure kind and its default mode, interval and bands (constant data).
     struct Kind {
       const char* name;
       const char* mode;

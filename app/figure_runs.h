@@ -13,7 +13,7 @@
 
 namespace decm::app {
 
-// Who a run is: its directory, title and frictions (NaN when unknown).
+// Who a run is: its directory, title and frictions (NaN when unknown). Plain value.
 struct RunInfo {
   std::string dir, title;
   double mu_e, mu_b;
@@ -22,7 +22,7 @@ struct RunInfo {
 // From config.toml (material.mu, base.mu), else the stage header, else summary.json.
 RunInfo read_run_info(const std::string& dir);
 
-// metrics.csv as columns of numbers, by header name.
+// metrics.csv as columns of numbers, by header name. Plain value, owned by the caller.
 struct Metrics {
   std::vector<std::string> names;
   std::vector<std::vector<double>> columns;

@@ -9,12 +9,14 @@
 
 namespace decm::app {
 
+// One line of a chart (plain value, any thread).
 struct Series {
   std::string label;
   std::vector<double> x, y;  // NaN points break the line
   bool markers = false;
 };
 
+// A chart to draw: titles and series (plain value, any thread).
 struct Chart {
   std::string title, x_label, y_label;
   std::vector<Series> series;

@@ -145,15 +145,18 @@ GLuint link(const char* vs, const char* fs) {
   return p;
 }
 
+// Per-disc instance data as uploaded (16 bytes); built by draw() on the GL thread.
 struct DiscInstance {
   float x, y, r;
   unsigned char rgba[4];
 };
+// A vertex of the antialiased solid geometry (lines, rects) in pixels; the GL thread.
 struct SolidVertex {
   float x, y;
   float r, g, b, a;
   float d, hw;
 };
+// A vertex of a glyph quad in pixels with its atlas uv; the GL thread.
 struct TextVertex {
   float x, y, s, t;
   float r, g, b, a;
@@ -200,6 +203,7 @@ std::string fmt_si(double v, const char* unit) {
 
 }  // namespace
 
+// The renderer's GL objects and per-frame scratch; owned by Renderer, its GL thread only.
 struct Renderer::Impl {
   GLuint disc_prog = 0, solid_prog = 0, text_prog = 0;
   GLuint disc_vao = 0, corner_vbo = 0, instance_vbo = 0;

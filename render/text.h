@@ -12,6 +12,7 @@
 
 namespace decm::render {
 
+// One laid-out glyph: screen rectangle and atlas uv (plain value).
 struct GlyphQuad {
   float x0, y0, x1, y1;  // px, top-left origin
   float s0, t0, s1, t1;  // atlas uv
@@ -19,6 +20,7 @@ struct GlyphQuad {
 
 class Font {
  public:
+  // The font baked at one pixel size, with its GL texture once uploaded; Font owns it.
   struct Atlas {
     int size_px = 0, w = 0, h = 0;
     std::vector<unsigned char> pixels;  // w x h coverage
