@@ -4,6 +4,9 @@
 // the current context — a GLFW window (the viewer) or an OSMesa buffer (headless).
 // GL entry points are loaded through the context's GetProcAddress, never by linking
 // libGL, so the same library serves both (see STYLE.md, "Known pitfalls").
+// glad's function pointers are process-wide: each Renderer loads them from its context,
+// so one process should draw through one kind of context (a GLFW window or OSMesa), not
+// both. With Mesa, every OSMesa context resolves to the same entry points.
 #include <cstdint>
 #include <memory>
 #include <string>
