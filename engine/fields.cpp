@@ -1,5 +1,6 @@
 #include "engine/fields.h"
 
+#include "engine/cell_grid.h"
 #include "engine/frame.h"
 
 #include <algorithm>
@@ -10,58 +11,14 @@ namespace decm {
 
 std::vector<NeighbourPair> find_neighbours(std::span<const float> x, std::span<const float> y,
                                            std::span<const float> r, double factor) {
-  const std::size_t n = x.size();
   std::vector<NeighbourPair> out;
-  if (n == 0) return out;
-  float rmax = 0, xmin = x[0], xmax = x[0], ymin = y[0], ymax = y[0];
-  for (std::size_t k = 0; k < n; ++k) {
-    rmax = std::max(rmax, r[k]);
-    xmin = std::min(xmin, x[k]);
-    xmax = std::max(xmax, x[k]);
-    ymin = std::min(ymin, y[k]);
-    ymax = std::max(ymax, y[k]);
-  }
-  const double cell = std::max(1e-9, factor * 2.0 * rmax);
-  const auto nx = static_cast<std::int64_t>((xmax - xmin) / cell) + 1;
-  const auto ny = static_cast<std::int64_t>((ymax - ymin) / cell) + 1;
-  // counting sort of elements into cells (CSR), then scan the 3x3 block around each
-  std::vector<std::int32_t> start(static_cast<std::size_t>(nx * ny) + 1, 0), order(n);
-  std::vector<std::int64_t> cell_of(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    const auto cx = static_cast<std::int64_t>((x[k] - xmin) / cell);
-    const auto cy = static_cast<std::int64_t>((y[k] - ymin) / cell);
-    cell_of[k] = cy * nx + cx;
-    ++start[static_cast<std::size_t>(cell_of[k]) + 1];
-  }
-  for (std::size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
-  {
-    std::vector<std::int32_t> fill(start.begin(), start.end() - 1);
-    for (std::size_t k = 0; k < n; ++k) order[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell_of[k])]++)] = static_cast<std::int32_t>(k);
-  }
-  std::vector<NeighbourPair> mine;
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::int64_t cx = cell_of[i] % nx, cy = cell_of[i] / nx;
-    mine.clear();
-    for (std::int64_t dy = -1; dy <= 1; ++dy) {
-      for (std::int64_t dx = -1; dx <= 1; ++dx) {
-        const std::int64_t ox = cx + dx, oy = cy + dy;
-        if (ox < 0 || oy < 0 || ox >= nx || oy >= ny) continue;
-        const auto c = static_cast<std::size_t>(oy * nx + ox);
-        for (auto s = start[c]; s < start[c + 1]; ++s) {
-          const auto j = order[static_cast<std::size_t>(s)];
-          if (j <= static_cast<std::int32_t>(i)) continue;
-          const double ddx = double(x[static_cast<std::size_t>(j)]) - x[i];
-          const double ddy = double(y[static_cast<std::size_t>(j)]) - y[i];
-          const double reach = factor * (double(r[i]) + r[static_cast<std::size_t>(j)]);
-          const double d2 = ddx * ddx + ddy * ddy;
-          if (d2 < reach * reach)
-            mine.push_back({static_cast<std::int32_t>(i), j, static_cast<float>(std::sqrt(d2))});
-        }
-      }
-    }
-    std::sort(mine.begin(), mine.end(), [](const auto& a, const auto& b) { return a.j < b.j; });
-    out.insert(out.end(), mine.begin(), mine.end());
-  }
+  float rmax = 0;
+  for (float v : r) rmax = std::max(rmax, v);
+  for_each_close_pair(
+      x, y, factor * 2.0 * rmax, [&](std::size_t a, std::size_t b) { return factor * (double(r[a]) + r[b]); },
+      [&](std::size_t a, std::size_t b, double d2) {
+        out.push_back({static_cast<std::int32_t>(a), static_cast<std::int32_t>(b), static_cast<float>(std::sqrt(d2))});
+      });
   return out;
 }
 

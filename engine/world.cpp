@@ -19,6 +19,32 @@
 #include "engine/preset.h"
 #include "engine/world_impl.h"
 
+// The element arrays as restrict pointers for the step loops, declared by one macro so
+// that every loop uses the same names and the compiler knows that they do not alias.
+#define DECM_ELEMENT_POINTERS \
+  [[maybe_unused]] double* __restrict X = x.data(); \
+  [[maybe_unused]] double* __restrict Y = y.data(); \
+  [[maybe_unused]] double* __restrict TH = th.data(); \
+  [[maybe_unused]] double* __restrict VX = vx.data(); \
+  [[maybe_unused]] double* __restrict VY = vy.data(); \
+  [[maybe_unused]] double* __restrict W = w.data(); \
+  [[maybe_unused]] double* __restrict DX = dx.data(); \
+  [[maybe_unused]] double* __restrict DY = dy.data(); \
+  [[maybe_unused]] double* __restrict DTH = dth.data(); \
+  [[maybe_unused]] double* __restrict FX = fx.data(); \
+  [[maybe_unused]] double* __restrict FY = fy.data(); \
+  [[maybe_unused]] double* __restrict TQ = tq.data(); \
+  [[maybe_unused]] const double* __restrict RAD = r.data(); \
+  [[maybe_unused]] const double* __restrict INV_M = inv_m.data(); \
+  [[maybe_unused]] const double* __restrict INV_I = inv_i.data(); \
+  [[maybe_unused]] const double* __restrict MASS = mass.data(); \
+  [[maybe_unused]] double* __restrict E_FRIC = elem_friction_J.data(); \
+  [[maybe_unused]] double* __restrict E_DAMP = elem_damping_J.data(); \
+  [[maybe_unused]] double* __restrict E_WORK = elem_work_J.data(); \
+  [[maybe_unused]] double* __restrict SCRATCH = scratch.data(); \
+  [[maybe_unused]] const double* __restrict XR = pairs.x_ref.data(); \
+  [[maybe_unused]] const double* __restrict YR = pairs.y_ref.data()
+
 namespace decm {
 
 namespace {
@@ -221,22 +247,7 @@ void World::Impl::drift() {
   const double h = dt;
   double maxd2 = max_disp_since_build;
   const auto N = static_cast<std::int64_t>(n);
-  double* __restrict X = x.data();
-  double* __restrict Y = y.data();
-  double* __restrict TH = th.data();
-  double* __restrict VX = vx.data();
-  double* __restrict VY = vy.data();
-  double* __restrict W = w.data();
-  double* __restrict DX = dx.data();
-  double* __restrict DY = dy.data();
-  double* __restrict DTH = dth.data();
-  double* __restrict FX = fx.data();
-  double* __restrict FY = fy.data();
-  double* __restrict TQ = tq.data();
-  const double* __restrict INV_M = inv_m.data();
-  const double* __restrict INV_I = inv_i.data();
-  const double* __restrict XR = pairs.x_ref.data();
-  const double* __restrict YR = pairs.y_ref.data();
+  DECM_ELEMENT_POINTERS;
 #pragma omp parallel for schedule(static) reduction(max : maxd2)
   for (std::int64_t k = 0; k < N; ++k) {
     VX[k] += 0.5 * h * FX[k] * INV_M[k];
@@ -270,15 +281,7 @@ void World::Impl::pair_forces() {
   const ContactLaw law = pair_law;
   const double ks_inv = law.ks > 0 ? 1.0 / law.ks : 0.0;
   double max_ratio = 0;
-  double* __restrict X = x.data();
-  double* __restrict Y = y.data();
-  double* __restrict VX = vx.data();
-  double* __restrict VY = vy.data();
-  double* __restrict W = w.data();
-  double* __restrict DX = dx.data();
-  double* __restrict DY = dy.data();
-  double* __restrict DTH = dth.data();
-  const double* __restrict RAD = r.data();
+  DECM_ELEMENT_POINTERS;
 #pragma omp parallel for schedule(static) reduction(max : max_ratio)
   for (std::int64_t p = 0; p < P; ++p) {
     const auto a = static_cast<std::size_t>(pi[p]), b = static_cast<std::size_t>(pj[p]);
@@ -364,28 +367,7 @@ void World::Impl::element_forces_and_update(bool check_settled) {
   double maxv2 = 0, max_ratio = 0;
   std::int64_t bad = -1;
 
-  double* __restrict X = x.data();
-  double* __restrict Y = y.data();
-  double* __restrict TH = th.data();
-  double* __restrict VX = vx.data();
-  double* __restrict VY = vy.data();
-  double* __restrict W = w.data();
-  double* __restrict DX = dx.data();
-  double* __restrict DY = dy.data();
-  double* __restrict DTH = dth.data();
-  double* __restrict FX = fx.data();
-  double* __restrict FY = fy.data();
-  double* __restrict TQ = tq.data();
-  const double* __restrict RAD = r.data();
-  const double* __restrict INV_M = inv_m.data();
-  const double* __restrict INV_I = inv_i.data();
-  const double* __restrict MASS = mass.data();
-  double* __restrict E_FRIC = elem_friction_J.data();
-  double* __restrict E_DAMP = elem_damping_J.data();
-  double* __restrict E_WORK = elem_work_J.data();
-  double* __restrict SCRATCH = scratch.data();
-  const double* __restrict XR = pairs.x_ref.data();
-  const double* __restrict YR = pairs.y_ref.data();
+  DECM_ELEMENT_POINTERS;
 #pragma omp parallel for schedule(static) reduction(max : maxd2, maxv2, max_ratio)
   for (std::int64_t k = 0; k < N; ++k) {
     double Fx = 0, Fy = 0, T = 0;

@@ -1,0 +1,67 @@
+#pragma once
+// The pair search shared by the neighbour list (contacts) and the fields (the paper's
+// neighbours within 1.5 (ri + rj)): a uniform grid of cells at least as large as the
+// largest reach, elements bucketed by a counting sort, each element's 3x3 block of
+// cells scanned. O(N) for a pack of bounded density. Pure function; any thread.
+#include <algorithm>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace decm {
+
+// Calls pair(i, j, d2) for every i < j whose centres are closer than reach(i, j)
+// (squared distance d2), ordered by i and then by j. `cell` must be >= every reach.
+template <class T, class Reach, class Pair>
+void for_each_close_pair(std::span<const T> x, std::span<const T> y, double cell, Reach&& reach, Pair&& pair) {
+  const std::size_t n = x.size();
+  if (n == 0) return;
+  double xmin = x[0], xmax = x[0], ymin = y[0], ymax = y[0];
+  for (std::size_t k = 0; k < n; ++k) {
+    xmin = std::min<double>(xmin, x[k]);
+    xmax = std::max<double>(xmax, x[k]);
+    ymin = std::min<double>(ymin, y[k]);
+    ymax = std::max<double>(ymax, y[k]);
+  }
+  cell = std::max(cell, 1e-9);
+  const auto nx = static_cast<std::int64_t>((xmax - xmin) / cell) + 1;
+  const auto ny = static_cast<std::int64_t>((ymax - ymin) / cell) + 1;
+  std::vector<std::int32_t> start(static_cast<std::size_t>(nx * ny) + 1, 0), order(n);
+  std::vector<std::int64_t> cell_of(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto cx = std::clamp<std::int64_t>(static_cast<std::int64_t>((x[k] - xmin) / cell), 0, nx - 1);
+    const auto cy = std::clamp<std::int64_t>(static_cast<std::int64_t>((y[k] - ymin) / cell), 0, ny - 1);
+    cell_of[k] = cy * nx + cx;
+    ++start[static_cast<std::size_t>(cell_of[k]) + 1];
+  }
+  for (std::size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
+  {
+    std::vector<std::int32_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t k = 0; k < n; ++k)
+      order[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell_of[k])]++)] = static_cast<std::int32_t>(k);
+  }
+  struct Near {
+    std::int32_t j;
+    double d2;
+  };
+  std::vector<Near> mine;
+  for (std::size_t a = 0; a < n; ++a) {
+    const std::int64_t cx = cell_of[a] % nx, cy = cell_of[a] / nx;
+    mine.clear();
+    for (std::int64_t oy = std::max<std::int64_t>(cy - 1, 0); oy <= std::min(cy + 1, ny - 1); ++oy)
+      for (std::int64_t ox = std::max<std::int64_t>(cx - 1, 0); ox <= std::min(cx + 1, nx - 1); ++ox) {
+        const auto c = static_cast<std::size_t>(oy * nx + ox);
+        for (auto s = start[c]; s < start[c + 1]; ++s) {
+          const auto b = static_cast<std::size_t>(order[static_cast<std::size_t>(s)]);
+          if (b <= a) continue;
+          const double dx = double(x[b]) - double(x[a]), dy = double(y[b]) - double(y[a]);
+          const double d2 = dx * dx + dy * dy, re = reach(a, b);
+          if (d2 < re * re) mine.push_back({static_cast<std::int32_t>(b), d2});
+        }
+      }
+    std::sort(mine.begin(), mine.end(), [](const Near& p, const Near& q) { return p.j < q.j; });
+    for (const auto& m : mine) pair(a, static_cast<std::size_t>(m.j), m.d2);
+  }
+}
+
+}  // namespace decm
