@@ -111,3 +111,14 @@ TEST_CASE("energy budget of a short compression closes", "[world][energy]") {
   REQUIRE(m.backstop_work_J > 0);
   CHECK(std::abs(m.energy_residual_J) < 0.02 * m.backstop_work_J);
 }
+
+TEST_CASE("max height and the surface count only elements that touch something", "[world][metrics]") {
+  Config c = bare_config();
+  c.base.enabled = true;
+  c.time.gravity_m_s2 = 9.8;
+  // a row resting on the base, a second row on it, and one element in flight far above
+  Pack p = pack_of({{38, 37.99, 38}, {114, 37.99, 38}, {76, 37.99 + 38 * std::sqrt(3.0) - 0.01, 38}, {76, 5000, 38}});
+  World w(c, p);
+  const Metrics m = w.metrics();
+  CHECK(m.max_height_m == Approx(37.99 + 38 * std::sqrt(3.0) - 0.01 + 38).epsilon(1e-9));
+}
