@@ -165,7 +165,10 @@ Rgb element_colour(const Frame& f, std::size_t i, const DrawOptions& o, const Co
     }
     case ColourMode::Shift: {
       const double v = f.shift[i];
-      if (v < 0 && o.cmap == Colormap::Greys) return grey(kGreyNegative);
+      // Light grey marks the paper's "highly compressed" elements: the elastic shortening
+      // of a loaded foreland (centimetres to a metre) stays the background grey.
+      if (v < -0.01 * s.max && o.cmap == Colormap::Greys) return grey(kGreyNegative);
+      if (v < 0) return colormap_at(o.cmap, 0.0);
       return colormap_at(o.cmap, v / s.max);
     }
     case ColourMode::Uplift: {

@@ -218,6 +218,8 @@ TEST_CASE("each colour mode on a hand-made stage file") {
   Frame s = now;
   s.shift = {-10, 0, 250, 600};
   CHECK(render::element_colour(s, 0, o).r == Approx(render::kNegativeShiftGrey));
+  s.shift[0] = -2;  // elastic compaction, under 1 % of the saturation: background grey
+  CHECK(render::element_colour(s, 0, o).r == Approx(render::element_colour(s, 1, o).r));
   CHECK(render::element_colour(s, 1, o).r > render::element_colour(s, 2, o).r);
   CHECK(render::element_colour(s, 3, o).r == Approx(0).margin(1e-6));  // saturated: black
   // a field that was not computed is drawn, not crashed on
