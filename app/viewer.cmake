@@ -46,6 +46,7 @@ if(DECM_VIEWER_ENABLED)
     ${CMAKE_CURRENT_LIST_DIR}/viewer/plots.cpp
     ${CMAKE_CURRENT_LIST_DIR}/viewer/recorder.cpp
     ${CMAKE_CURRENT_LIST_DIR}/viewer/viewer_app.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/viewer/viewer_panels.cpp
   )
   target_include_directories(decm_viewer PUBLIC ${CMAKE_SOURCE_DIR} PRIVATE ${IMGUI_INCLUDE_DIR})
   target_link_libraries(decm_viewer PUBLIC decm_viewer_core PRIVATE decm_render decm_imgui_gl3 PkgConfig::GLFW3 Threads::Threads
