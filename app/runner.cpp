@@ -123,14 +123,10 @@ int run_experiment(const RunOptions& o) {
   std::FILE* metrics = std::fopen(metrics_path.c_str(), "ab");
   if (!metrics) throw std::runtime_error(metrics_path + ": cannot open");
 
-  StageHeader sh;
-  sh.title = cfg.name;
-  sh.preset = preset_path;
-  sh.mu_e = cfg.material.mu;
-  sh.mu_b = cfg.base.mu;
-  sh.length0_m = world->length0_m();
-  sh.height0_m = world->height0_m();
   std::unique_ptr<StageWriter> stages;
+  auto open_stages = [&](bool append) {
+    stages = std::make_unique<StageWriter>(stages_path, StageHeader::of(*world->make_frame(), preset_path), append, keep);
+  };
 
   const std::int64_t total = world->total_steps();
   const std::int64_t stop_at = o.max_steps >= 0 ? std::min(total, o.max_steps) : total;
@@ -175,13 +171,7 @@ int run_experiment(const RunOptions& o) {
     std::fputs(metrics_row(m).c_str(), metrics);
     if (stage_too) {
       auto f = world->make_frame();
-      if (!stages) {
-        sh.r = f->r;
-        sh.x0 = f->x0;
-        sh.y0 = f->y0;
-        sh.layer = f->layer;
-        stages = std::make_unique<StageWriter>(stages_path, sh, resumed, keep);
-      }
+      if (!stages) open_stages(resumed);
       stages->append(*f);
       if (o.on_stage) o.on_stage(*f);
     }
@@ -212,12 +202,7 @@ int run_experiment(const RunOptions& o) {
         checkpoint();
       }
     } else if (!stages && fs::exists(stages_path)) {
-      auto f = world->make_frame();
-      sh.r = f->r;
-      sh.x0 = f->x0;
-      sh.y0 = f->y0;
-      sh.layer = f->layer;
-      stages = std::make_unique<StageWriter>(stages_path, sh, true, keep);
+      open_stages(true);
     }
 
     // compression

@@ -232,6 +232,21 @@ std::size_t StageReader::nearest(double c) const {
   return best;
 }
 
+StageHeader StageHeader::of(const Frame& f, const std::string& preset) {
+  StageHeader h;
+  h.title = f.title;
+  h.preset = preset;
+  h.mu_e = f.mu_e;
+  h.mu_b = f.mu_b;
+  h.length0_m = f.length0_m;
+  h.height0_m = f.height0_m;
+  h.r = f.r;
+  h.x0 = f.x0;
+  h.y0 = f.y0;
+  h.layer = f.layer;
+  return h;
+}
+
 void fill_interval_fields(const Frame& then, Frame& now, double neighbour_factor) {
   const auto pairs = find_neighbours(then.x, then.y, then.r, neighbour_factor);
   now.shift = neighbour_shift(pairs, now.x, now.y, now.size());

@@ -28,6 +28,9 @@ struct StageHeader {
   std::vector<float> r, x0, y0;
   std::vector<std::int32_t> layer;
   std::size_t size() const { return r.size(); }
+  // The header of a run whose frames look like f (title, frictions, sizes, the static
+  // per-element fields); `preset` names the file it came from.
+  static StageHeader of(const Frame& f, const std::string& preset = "");
 };
 
 // Appends stage records. Owned by the thread that runs the engine.

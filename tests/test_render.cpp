@@ -159,16 +159,10 @@ TEST_CASE("each colour mode on a hand-made stage file") {
   std::filesystem::create_directories(dir);
   const std::string path = (dir / "stages.bin").string();
   Frame f0 = scene();
-  StageHeader hd;
+  StageHeader hd = StageHeader::of(f0);
   hd.title = "hand";
   hd.mu_e = 0.5;
   hd.mu_b = 0.3;
-  hd.length0_m = f0.length0_m;
-  hd.height0_m = f0.height0_m;
-  hd.r = f0.r;
-  hd.x0 = f0.x0;
-  hd.y0 = f0.y0;
-  hd.layer = f0.layer;
   {
     StageWriter sw(path, hd, false, 0);
     f0.speed = {0, 1, 2, 4};

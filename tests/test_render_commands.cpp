@@ -38,16 +38,10 @@ fs::path make_run(const std::string& name, double mu_b, int nstages = 6) {
       f.layer.push_back(row);
       f.r.push_back(float(R));
     }
-  StageHeader h;
+  StageHeader h = StageHeader::of(f);
   h.title = name;
   h.mu_e = 0.5;
   h.mu_b = mu_b;
-  h.length0_m = f.length0_m;
-  h.height0_m = f.height0_m;
-  h.r = f.r;
-  h.x0 = f.x0;
-  h.y0 = f.y0;
-  h.layer = f.layer;
   std::ofstream metrics(dir / "metrics.csv");
   metrics << "step,time_s,convergence_m,max_height_m,ans_m,surface_slope_deg,kinetic_energy_J\n";
   {
