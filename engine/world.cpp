@@ -53,6 +53,16 @@ double seconds_since(Clock::time_point t0) { return std::chrono::duration<double
 constexpr double kInf = std::numeric_limits<double>::infinity();
 }  // namespace
 
+// Dashpots: a fraction of the critical value 2 sqrt(k m) of an element of radius R; for
+// a pair of equal elements and for a wall it is the same dashpot (as in the paper).
+static ContactLaw law_for(const Config& c, double mu, double cohesion) {
+  const double R = c.pack.radius_m;
+  const double m = c.pack.density_kg_m2 * std::numbers::pi * R * R;
+  const double kn = c.material.kn_N_m, ks = c.material.ks_N_m;
+  return {kn, ks, 2.0 * c.material.damping * std::sqrt(kn * m), 2.0 * c.material.damping * std::sqrt(ks * m), mu,
+          cohesion};
+}
+
 void World::Impl::init(const Config& c) { init(c, make_pack(c)); }
 
 void World::Impl::init(const Config& c, Pack pk) {
@@ -95,14 +105,11 @@ void World::Impl::init(const Config& c, Pack pk) {
 
   const double R = c.pack.radius_m;
   const double m = c.pack.density_kg_m2 * std::numbers::pi * R * R;  // element of radius R
-  const double kn = c.material.kn_N_m, ks = c.material.ks_N_m;
+  const double kn = c.material.kn_N_m;
   // dt is a fraction of the period of a one-element oscillator, 2 pi sqrt(m/k)
   dt = c.time.dt_over_period * 2.0 * std::numbers::pi * std::sqrt(m / kn);
   verlet = c.time.integrator == "verlet";
-  // Dashpots: a fraction of the critical value 2 sqrt(k m) of an element of mass m;
-  // for a pair of equal elements this is the same dashpot (as in the paper).
-  pair_law = {kn, ks, 2.0 * c.material.damping * std::sqrt(kn * m), 2.0 * c.material.damping * std::sqrt(ks * m),
-              c.material.mu, c.material.cohesion_N};
+  pair_law = law_for(c, c.material.mu, c.material.cohesion_N);
   skin = 0.25 * R;
   settle_gamma = c.settle.damping * std::sqrt(kn / m);
   // runaway: faster than an elastic wave crosses two elements, or 50 x the free fall
@@ -138,31 +145,17 @@ void World::Impl::init(const Config& c, Pack pk) {
 
 void World::Impl::place_walls() {
   walls.clear();
-  const auto law_of = [&](const WallConfig& wc) {
-    const double R = cfg.pack.radius_m;
-    const double m = cfg.pack.density_kg_m2 * std::numbers::pi * R * R;
-    const double kn = cfg.material.kn_N_m, ks = cfg.material.ks_N_m;
-    return ContactLaw{kn, ks, 2.0 * cfg.material.damping * std::sqrt(kn * m),
-                      2.0 * cfg.material.damping * std::sqrt(ks * m), wc.mu, wc.cohesion_N};
+  const auto wall = [&](WallDraw::Kind kind, bool vertical, double pos, int side, const WallConfig& wc) {
+    Wall wa;
+    wa.kind = kind;
+    wa.vertical = vertical;
+    wa.pos = wa.pos0 = pos;
+    wa.side = side;
+    wa.law = law_for(cfg, wc.mu, wc.cohesion_N);
+    return wa;
   };
-  if (cfg.base.enabled) {
-    Wall b;
-    b.kind = WallDraw::Base;
-    b.vertical = false;
-    b.pos = b.pos0 = 0.0;
-    b.side = +1;
-    b.law = law_of(cfg.base);
-    walls.push_back(b);
-  }
-  if (cfg.left.enabled) {
-    Wall l;
-    l.kind = WallDraw::Left;
-    l.vertical = true;
-    l.pos = l.pos0 = 0.0;
-    l.side = +1;
-    l.law = law_of(cfg.left);
-    walls.push_back(l);
-  }
+  if (cfg.base.enabled) walls.push_back(wall(WallDraw::Base, false, 0.0, +1, cfg.base));
+  if (cfg.left.enabled) walls.push_back(wall(WallDraw::Left, true, 0.0, +1, cfg.left));
   if (cfg.backstop.enabled) {
     if (cfg.shear_box.enabled) {
       // Cut the right wall at the top of a row, not through one: an element straddling
@@ -171,13 +164,8 @@ void World::Impl::place_walls() {
       const double R = cfg.pack.radius_m, dy_row = R * std::sqrt(3.0);
       const double row = std::round((cfg.shear_box.split_height * height0 - 2.0 * R) / dy_row);
       const double split = 2.0 * R + std::max(0.0, row) * dy_row;
-      Wall lower;
-      lower.kind = WallDraw::Fixed;
-      lower.vertical = true;
-      lower.pos = lower.pos0 = length0;
-      lower.side = -1;
+      Wall lower = wall(WallDraw::Fixed, true, length0, -1, cfg.backstop);
       lower.hi = split;
-      lower.law = law_of(cfg.backstop);
       walls.push_back(lower);
       Wall upper = lower;
       upper.kind = WallDraw::UpperWall;
@@ -186,13 +174,8 @@ void World::Impl::place_walls() {
       upper.speed = -speed;
       walls.push_back(upper);
     } else {
-      Wall bs;
-      bs.kind = WallDraw::Backstop;
-      bs.vertical = true;
-      bs.pos = bs.pos0 = length0;
-      bs.side = -1;
+      Wall bs = wall(WallDraw::Backstop, true, length0, -1, cfg.backstop);
       bs.speed = -speed;
-      bs.law = law_of(cfg.backstop);
       walls.push_back(bs);
     }
   }
