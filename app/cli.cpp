@@ -43,7 +43,8 @@ bool Args::parse(int argc, char** argv) {
         inline_value = true;
       }
       const Opt* o = find(name);
-      if (!o) throw UsageError("decm " + command_ + ": unknown option --" + name + " (see decm " + command_ + " --help)");
+      if (!o)
+        throw UsageError("decm " + command_ + ": unknown option --" + name + " (see decm " + command_ + " --help)");
       if (o->value.empty()) {
         if (inline_value) throw UsageError("decm " + command_ + ": --" + name + " takes no value");
         values_[name].push_back("1");
@@ -88,7 +89,8 @@ long long Args::get_int(const std::string& name) const {
   const std::string v = get(name);
   char* end = nullptr;
   const long long r = std::strtoll(v.c_str(), &end, 10);
-  if (v.empty() || *end != '\0') throw UsageError("decm " + command_ + ": --" + name + " needs a whole number, got '" + v + "'");
+  if (v.empty() || *end != '\0')
+    throw UsageError("decm " + command_ + ": --" + name + " needs a whole number, got '" + v + "'");
   return r;
 }
 
@@ -96,7 +98,8 @@ double Args::get_double(const std::string& name) const {
   const std::string v = get(name);
   char* end = nullptr;
   const double r = std::strtod(v.c_str(), &end);
-  if (v.empty() || *end != '\0') throw UsageError("decm " + command_ + ": --" + name + " needs a number, got '" + v + "'");
+  if (v.empty() || *end != '\0')
+    throw UsageError("decm " + command_ + ": --" + name + " needs a number, got '" + v + "'");
   return r;
 }
 

@@ -1,6 +1,7 @@
 // decm bench: engine throughput during compression, in element-steps per second. The
 // pack is settled once; every thread count then starts from the same settled state.
 #include <omp.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
@@ -8,7 +9,6 @@
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 
 #include "app/cli.h"
 #include "app/commands.h"
@@ -40,8 +40,7 @@ std::vector<int> parse_threads(const std::string& s) {
 
 int cmd_bench(int argc, char** argv) {
   return guarded("bench", [&] {
-    Args a("bench", "PRESET [options]",
-           "Measures the engine alone (no output) on a settled pack during compression.");
+    Args a("bench", "PRESET [options]", "Measures the engine alone (no output) on a settled pack during compression.");
     a.positional("PRESET", "a preset file or name")
         .option("set", "KEY=VALUE", "override a preset key (repeatable)")
         .option("steps", "N", "compression steps timed per thread count", "2000")
@@ -59,15 +58,15 @@ int cmd_bench(int argc, char** argv) {
     World w(c);
     while (w.phase() == Phase::Settling) w.step();
     const double settle_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const std::string snap = (std::filesystem::temp_directory_path() /
-                              ("decm-bench-" + std::to_string(::getpid()) + ".bin")).string();
+    const std::string snap =
+        (std::filesystem::temp_directory_path() / ("decm-bench-" + std::to_string(::getpid()) + ".bin")).string();
     w.save(snap);
     if (!json)
-      std::printf("%s: %zu elements, settled in %lld steps (%.1f s); timing %lld steps after %lld warm-up\n"
-                  "machine: %s, %d cores\n",
-                  c.name.c_str(), w.size(), static_cast<long long>(w.settle_steps()), settle_s,
-                  static_cast<long long>(steps), static_cast<long long>(warm), cpu_model().c_str(),
-                  omp_get_num_procs());
+      std::printf(
+          "%s: %zu elements, settled in %lld steps (%.1f s); timing %lld steps after %lld warm-up\n"
+          "machine: %s, %d cores\n",
+          c.name.c_str(), w.size(), static_cast<long long>(w.settle_steps()), settle_s, static_cast<long long>(steps),
+          static_cast<long long>(warm), cpu_model().c_str(), omp_get_num_procs());
     double base_rate = 0;
     for (int t : threads) {
       omp_set_num_threads(t);
@@ -81,21 +80,23 @@ int cmd_bench(int argc, char** argv) {
       const double rate = double(done) * double(b.size()) / el;
       if (base_rate == 0) base_rate = rate;
       if (json) {
-        std::printf("{\"preset\":\"%s\",\"elements\":%zu,\"threads\":%d,\"steps\":%lld,\"wall_s\":%.6f,"
-                    "\"steps_per_s\":%.2f,\"element_steps_per_s\":%.1f,\"neighbour_s\":%.6f,\"pairs_s\":%.6f,"
-                    "\"elements_walls_s\":%.6f,\"integrate_s\":%.6f,\"rebuilds\":%lld,\"integrator\":\"%s\","
-                    "\"dt_s\":%.6g,\"machine\":\"%s\"}\n",
-                    c.name.c_str(), b.size(), t, static_cast<long long>(done), el, double(done) / el, rate,
-                    p.neighbour_s - p0.neighbour_s, p.pairs_s - p0.pairs_s, p.gather_walls_s - p0.gather_walls_s,
-                    p.integrate_s - p0.integrate_s, static_cast<long long>(p.rebuilds - p0.rebuilds),
-                    c.time.integrator.c_str(), b.dt_s(), cpu_model().c_str());
+        std::printf(
+            "{\"preset\":\"%s\",\"elements\":%zu,\"threads\":%d,\"steps\":%lld,\"wall_s\":%.6f,"
+            "\"steps_per_s\":%.2f,\"element_steps_per_s\":%.1f,\"neighbour_s\":%.6f,\"pairs_s\":%.6f,"
+            "\"elements_walls_s\":%.6f,\"integrate_s\":%.6f,\"rebuilds\":%lld,\"integrator\":\"%s\","
+            "\"dt_s\":%.6g,\"machine\":\"%s\"}\n",
+            c.name.c_str(), b.size(), t, static_cast<long long>(done), el, double(done) / el, rate,
+            p.neighbour_s - p0.neighbour_s, p.pairs_s - p0.pairs_s, p.gather_walls_s - p0.gather_walls_s,
+            p.integrate_s - p0.integrate_s, static_cast<long long>(p.rebuilds - p0.rebuilds), c.time.integrator.c_str(),
+            b.dt_s(), cpu_model().c_str());
       } else {
         const double tot = el > 0 ? el : 1;
-        std::printf("threads %d: %8.1f steps/s  %7.2f M element-steps/s  (x%.2f)  phases: neighbours %.0f%%, "
-                    "pairs %.0f%%, elements+walls %.0f%%, integrate %.0f%%; %lld rebuilds\n",
-                    t, double(done) / el, rate / 1e6, rate / base_rate, 100 * (p.neighbour_s - p0.neighbour_s) / tot,
-                    100 * (p.pairs_s - p0.pairs_s) / tot, 100 * (p.gather_walls_s - p0.gather_walls_s) / tot,
-                    100 * (p.integrate_s - p0.integrate_s) / tot, static_cast<long long>(p.rebuilds - p0.rebuilds));
+        std::printf(
+            "threads %d: %8.1f steps/s  %7.2f M element-steps/s  (x%.2f)  phases: neighbours %.0f%%, "
+            "pairs %.0f%%, elements+walls %.0f%%, integrate %.0f%%; %lld rebuilds\n",
+            t, double(done) / el, rate / 1e6, rate / base_rate, 100 * (p.neighbour_s - p0.neighbour_s) / tot,
+            100 * (p.pairs_s - p0.pairs_s) / tot, 100 * (p.gather_walls_s - p0.gather_walls_s) / tot,
+            100 * (p.integrate_s - p0.integrate_s) / tot, static_cast<long long>(p.rebuilds - p0.rebuilds));
       }
       std::fflush(stdout);
     }

@@ -37,7 +37,8 @@ int cmd_info(int argc, char** argv) {
     const auto t0 = std::chrono::steady_clock::now();
     const std::int64_t probe = std::max<std::int64_t>(20, 2000000 / static_cast<std::int64_t>(w.size() + 1));
     w.run(probe);
-    const double per_step = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / double(probe);
+    const double per_step =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / double(probe);
     const double m = w.element_mass_kg();
     const double period = 2.0 * std::numbers::pi * std::sqrt(m / c.material.kn_N_m);
     const double heating = 4.0 * c.material.damping * std::sqrt(m / c.material.kn_N_m);
@@ -52,9 +53,10 @@ int cmd_info(int argc, char** argv) {
     std::printf("time step         %.6g s = %.6g of the oscillator period, %.4g of the stability limit (%.4g s)\n",
                 w.dt_s(), w.dt_s() / period, w.dt_s() / w.stability_limit_s(), w.stability_limit_s());
     if (c.time.integrator == "paper")
-      std::printf("                  paper scheme: stable against numerical heating while dt < 4 zeta sqrt(m/k) = %.4g s"
-                  " (%.3g of it)\n",
-                  heating, heating > 0 ? w.dt_s() / heating : INFINITY);
+      std::printf(
+          "                  paper scheme: stable against numerical heating while dt < 4 zeta sqrt(m/k) = %.4g s"
+          " (%.3g of it)\n",
+          heating, heating > 0 ? w.dt_s() / heating : INFINITY);
     std::printf("integrator        %s\n", c.time.integrator.c_str());
     std::printf("backstop          %.6g m/s, %.6g m per step, delta epsilon %.4g per step\n", w.speed_m_s(),
                 w.speed_m_s() * w.dt_s(), w.speed_m_s() * w.dt_s() / w.length0_m());

@@ -5,13 +5,12 @@
 #include <memory>
 #include <sstream>
 
-#include "engine/fields.h"
-#include "engine/preset.h"
-#include "render/headless.h"
-
 #include "app/cli.h"
 #include "app/commands.h"
 #include "app/runner.h"
+#include "engine/fields.h"
+#include "engine/preset.h"
+#include "render/headless.h"
 
 namespace decm::app {
 
@@ -32,7 +31,8 @@ int cmd_run(int argc, char** argv) {
         .option("threads", "N", "engine threads (default: all cores)")
         .option("steps", "N", "stop after N compression steps (0: settle only)")
         .option("resume", "", "continue from DIR/snapshot.bin")
-        .option("frames", "MODES[@WxH]", "also write a PNG per stage into DIR/frames, e.g. shift or height,uplift@1280x720")
+        .option("frames", "MODES[@WxH]",
+                "also write a PNG per stage into DIR/frames, e.g. shift or height,uplift@1280x720")
         .option("frames-wedge", "", "zoom the --frames pictures to the wedge")
         .option("quiet", "", "no progress output");
     if (!a.parse(argc, argv)) return 0;

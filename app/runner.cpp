@@ -32,11 +32,11 @@ std::string metrics_row(const Metrics& m) {
   std::snprintf(b, sizeof b,
                 "%lld,%.6f,%.4f,%.4f,%.5f,%.4f,%.2f,%.9e,%.12e,%.9e,%.9e,%.9e,%.9e,%.6e,%.9e,%.9e,%.9e,%.6e,%.4f,"
                 "%.6f,%.6e,%.6e,%.5f\n",
-                static_cast<long long>(m.step), m.time_s, m.convergence_m, m.max_height_m, m.ans_m,
-                m.surface_slope_deg, m.toe_x_m, m.kinetic_energy_J, m.potential_energy_J, m.elastic_energy_J,
-                m.backstop_work_J, m.friction_dissipation_J, m.damping_dissipation_J, m.energy_residual_J,
-                m.base_force_N, m.weight_N, m.backstop_force_N, m.max_overlap_ratio, m.contacts_per_element,
-                m.shear_strain, m.mid_shear_stress_Pa, m.mid_normal_stress_Pa, m.bulk_friction);
+                static_cast<long long>(m.step), m.time_s, m.convergence_m, m.max_height_m, m.ans_m, m.surface_slope_deg,
+                m.toe_x_m, m.kinetic_energy_J, m.potential_energy_J, m.elastic_energy_J, m.backstop_work_J,
+                m.friction_dissipation_J, m.damping_dissipation_J, m.energy_residual_J, m.base_force_N, m.weight_N,
+                m.backstop_force_N, m.max_overlap_ratio, m.contacts_per_element, m.shear_strain, m.mid_shear_stress_Pa,
+                m.mid_normal_stress_Pa, m.bulk_friction);
   return b;
 }
 
@@ -95,9 +95,10 @@ int run_experiment(const RunOptions& o) {
     world = std::make_unique<World>(World::load(snap, cfg));
     resumed = true;
     if (!o.quiet)
-      std::fprintf(stderr, "decm run: resuming %s from step %lld (%s)\n", cfg.name.c_str(),
-                   static_cast<long long>(world->phase() == Phase::Settling ? world->settle_steps() : world->step_count()),
-                   world->phase() == Phase::Settling ? "settling" : "compressing");
+      std::fprintf(
+          stderr, "decm run: resuming %s from step %lld (%s)\n", cfg.name.c_str(),
+          static_cast<long long>(world->phase() == Phase::Settling ? world->settle_steps() : world->step_count()),
+          world->phase() == Phase::Settling ? "settling" : "compressing");
   } else {
     if (o.resume && !o.quiet) std::fprintf(stderr, "decm run: no snapshot in %s, starting afresh\n", o.out_dir.c_str());
     world = std::make_unique<World>(cfg);
@@ -125,7 +126,8 @@ int run_experiment(const RunOptions& o) {
 
   std::unique_ptr<StageWriter> stages;
   auto open_stages = [&](bool append) {
-    stages = std::make_unique<StageWriter>(stages_path, StageHeader::of(*world->make_frame(), preset_path), append, keep);
+    stages =
+        std::make_unique<StageWriter>(stages_path, StageHeader::of(*world->make_frame(), preset_path), append, keep);
   };
 
   const std::int64_t total = world->total_steps();
@@ -210,8 +212,8 @@ int run_experiment(const RunOptions& o) {
     while (world->phase() == Phase::Compressing && world->step_count() < stop_at && !(o.stop && o.stop->load())) {
       const std::int64_t s = world->step_count();
       // run to the next event: a metrics row, a stage, the stop, or a progress tick
-      std::int64_t next = std::min({(s / metrics_every + 1) * metrics_every, (s / stage_every + 1) * stage_every,
-                                    stop_at, s + 2000});
+      std::int64_t next =
+          std::min({(s / metrics_every + 1) * metrics_every, (s / stage_every + 1) * stage_every, stop_at, s + 2000});
       world->run(next - s);
       const std::int64_t now = world->step_count();
       const bool at_metrics = now % metrics_every == 0 || world->phase() == Phase::Done || now == stop_at;

@@ -15,13 +15,13 @@ struct Frame;
 namespace decm::app {
 
 struct RunOptions {
-  std::string preset;                    // path or name
-  std::vector<std::string> overrides;    // --set key=value
+  std::string preset;                  // path or name
+  std::vector<std::string> overrides;  // --set key=value
   std::string out_dir;
-  std::int64_t max_steps = -1;           // stop after this many compression steps (-1: all)
+  std::int64_t max_steps = -1;  // stop after this many compression steps (-1: all)
   bool resume = false;
   bool quiet = false;
-  int threads = 0;                       // 0: all cores
+  int threads = 0;  // 0: all cores
   // called with every stage frame (e.g. to write PNGs); may be empty
   std::function<void(const Frame&)> on_stage;
   const std::atomic<bool>* stop = nullptr;  // checkpoint and return when set

@@ -9,60 +9,60 @@
 namespace decm {
 
 struct PackConfig {
-  double radius_m = 38.0;            // disc radius R [m]
-  double density_kg_m2 = 2500.0;     // areal density rho [kg/m^2]; mass = rho pi R^2
-  int rows = 15;                     // layers of the triangular lattice
-  int bottom_row = 600;              // discs in the bottom row; rows alternate n, n-1
-  std::vector<int> layer_steps;      // Fig. 17: rows per equal-width segment, left to right
-  double length_m = 0;               // length between left wall and backstop (0: 2 R bottom_row)
-  double perturbation = 0.0;         // random displacement of each disc, fraction of R
-  double radius_spread = 0.0;        // random relative radius variation (0: one size)
-  std::uint64_t seed = 1;            // for perturbation and radius spread
+  double radius_m = 38.0;         // disc radius R [m]
+  double density_kg_m2 = 2500.0;  // areal density rho [kg/m^2]; mass = rho pi R^2
+  int rows = 15;                  // layers of the triangular lattice
+  int bottom_row = 600;           // discs in the bottom row; rows alternate n, n-1
+  std::vector<int> layer_steps;   // Fig. 17: rows per equal-width segment, left to right
+  double length_m = 0;            // length between left wall and backstop (0: 2 R bottom_row)
+  double perturbation = 0.0;      // random displacement of each disc, fraction of R
+  double radius_spread = 0.0;     // random relative radius variation (0: one size)
+  std::uint64_t seed = 1;         // for perturbation and radius spread
 };
 
 struct MaterialConfig {
-  double kn_N_m = 1e10;              // normal stiffness [N/m]
-  double ks_N_m = 1e10;              // shear stiffness [N/m]
-  double mu = 0.5;                   // inter-element friction mu_e
-  double cohesion_N = 0.0;           // inter-element cohesion c [N]
-  double damping = 0.01;             // contact dashpots, fraction of critical 2 sqrt(k m)
+  double kn_N_m = 1e10;     // normal stiffness [N/m]
+  double ks_N_m = 1e10;     // shear stiffness [N/m]
+  double mu = 0.5;          // inter-element friction mu_e
+  double cohesion_N = 0.0;  // inter-element cohesion c [N]
+  double damping = 0.01;    // contact dashpots, fraction of critical 2 sqrt(k m)
 };
 
 // One rigid wall. A wall acts like a contact neighbour moving with the wall's velocity.
 struct WallConfig {
   bool enabled = true;
-  double mu = 0.5;                   // element-wall friction
+  double mu = 0.5;  // element-wall friction
   double cohesion_N = 0.0;
 };
 
 struct BackstopConfig {
   // exactly one of these is set in a preset; resolved into speed_m_s by the World
-  double strain_per_step = 0.0;      // delta epsilon per step, relative to L0
-  double step_m = 0.0;               // displacement per step [m]
-  double speed_m_s = 0.0;            // [m/s]
-  double shortening = 0.5;           // total shortening, fraction of L0
+  double strain_per_step = 0.0;  // delta epsilon per step, relative to L0
+  double step_m = 0.0;           // displacement per step [m]
+  double speed_m_s = 0.0;        // [m/s]
+  double shortening = 0.5;       // total shortening, fraction of L0
 };
 
 // The shear box of Fig. 1b: a constant stress on the elements at the top, and a right
 // wall whose upper part moves left. When enabled the backstop is replaced by it.
 struct ShearBoxConfig {
   bool enabled = false;
-  double top_stress_Pa = 1e6;        // on elements reaching above the top plate
-  double split_height = 0.5;         // where the right wall is cut, fraction of pack height
-  double strain = 0.2;               // total displacement of the upper wall / length
+  double top_stress_Pa = 1e6;  // on elements reaching above the top plate
+  double split_height = 0.5;   // where the right wall is cut, fraction of pack height
+  double strain = 0.2;         // total displacement of the upper wall / length
 };
 
 struct TimeConfig {
   double dt_over_period = 0.01 / 6.283185307179586;  // dt / (2 pi sqrt(m/k))
-  std::string integrator = "paper";  // "paper" (A8-A13) or "verlet"
+  std::string integrator = "paper";                  // "paper" (A8-A13) or "verlet"
   double gravity_m_s2 = 9.80;
 };
 
 struct SettleConfig {
-  bool enabled = true;               // false: compression starts from the packed state
-  double force_ratio = 0.01;         // settled when max |net force| < this * weight
-  double damping = 0.15;             // extra global damping while settling, fraction of
-                                     // sqrt(k/m) [-]; removed for compression
+  bool enabled = true;        // false: compression starts from the packed state
+  double force_ratio = 0.01;  // settled when max |net force| < this * weight
+  double damping = 0.15;      // extra global damping while settling, fraction of
+                              // sqrt(k/m) [-]; removed for compression
   std::int64_t max_steps = 400000;
   std::int64_t check_every = 200;
 };
@@ -75,8 +75,8 @@ struct OutputConfig {
 };
 
 struct Config {
-  std::string name;                  // preset name (file stem)
-  std::string source;                // the preset file it came from
+  std::string name;    // preset name (file stem)
+  std::string source;  // the preset file it came from
   std::string description;
   PackConfig pack;
   MaterialConfig material;

@@ -28,10 +28,10 @@ namespace decm {
 
 // Constants of one kind of contact. Any thread (read-only).
 struct ContactLaw {
-  double kn, ks;      // stiffness [N/m]
-  double cn, cs;      // dashpots [N s/m]
-  double mu;          // friction coefficient
-  double cohesion;    // [N]
+  double kn, ks;    // stiffness [N/m]
+  double cn, cs;    // dashpots [N s/m]
+  double mu;        // friction coefficient
+  double cohesion;  // [N]
 };
 
 // What one evaluation gives. Plain values, stack only.
@@ -46,8 +46,8 @@ struct ContactForce {
 // overlap > 0 [m]; vn, vt from the velocities used for damping [m/s]; slip_t = tangential
 // slip of the surfaces over the step [m] (vt dt for velocity Verlet); s = elastic shear
 // force, updated in place [N]; dt [s].
-inline ContactForce contact_force(const ContactLaw& law, double overlap, double vn, double vt, double slip_t,
-                                  double& s, double dt) {
+inline ContactForce contact_force(const ContactLaw& law, double overlap, double vn, double vt, double slip_t, double& s,
+                                  double dt) {
   ContactForce r;
   const double fn_el = law.kn * overlap;
   double fn = fn_el + law.cn * vn;

@@ -1,16 +1,16 @@
 #include "engine/fields.h"
 
-#include "engine/cell_grid.h"
-#include "engine/frame.h"
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
+#include "engine/cell_grid.h"
+#include "engine/frame.h"
+
 namespace decm {
 
-std::vector<NeighbourPair> find_neighbours(std::span<const float> x, std::span<const float> y,
-                                           std::span<const float> r, double factor) {
+std::vector<NeighbourPair> find_neighbours(std::span<const float> x, std::span<const float> y, std::span<const float> r,
+                                           double factor) {
   std::vector<NeighbourPair> out;
   float rmax = 0;
   for (float v : r) rmax = std::max(rmax, v);

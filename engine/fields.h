@@ -15,8 +15,8 @@ struct NeighbourPair {
 };
 
 // All neighbour pairs, O(N) with a cell grid. Sorted by (i, j).
-std::vector<NeighbourPair> find_neighbours(std::span<const float> x, std::span<const float> y,
-                                           std::span<const float> r, double factor = 1.5);
+std::vector<NeighbourPair> find_neighbours(std::span<const float> x, std::span<const float> y, std::span<const float> r,
+                                           double factor = 1.5);
 
 // Recent neighbour shift: for each element, the largest change of separation,
 // (d_now - d_then), over the pairs that were neighbours "then" (pairs carry d0). Signed:

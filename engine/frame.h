@@ -19,30 +19,30 @@ struct WallDraw {
 // Per-element fields that renderers colour by. A field that was not computed is empty.
 struct Frame {
   // what and when
-  std::string title;            // experiment name, e.g. "table1"
-  double mu_e = 0, mu_b = 0;    // inter-element and base friction
-  std::int64_t step = 0;        // compression steps done (0 while settling)
-  double time_s = 0;            // simulated time since compression started [s]
-  double convergence_m = 0;     // backstop displacement so far [m]
-  double length0_m = 0;         // initial length between left wall and backstop [m]
-  double height0_m = 0;         // initial pack height [m]
-  double backstop_x_m = 0;      // current backstop position [m]
-  bool settling = false;        // true while the pack relaxes before compression
+  std::string title;          // experiment name, e.g. "table1"
+  double mu_e = 0, mu_b = 0;  // inter-element and base friction
+  std::int64_t step = 0;      // compression steps done (0 while settling)
+  double time_s = 0;          // simulated time since compression started [s]
+  double convergence_m = 0;   // backstop displacement so far [m]
+  double length0_m = 0;       // initial length between left wall and backstop [m]
+  double height0_m = 0;       // initial pack height [m]
+  double backstop_x_m = 0;    // current backstop position [m]
+  bool settling = false;      // true while the pack relaxes before compression
   std::vector<WallDraw> walls;
 
   // elements (structure of arrays, all of size n)
-  std::vector<float> x, y;      // centre [m]
-  std::vector<float> r;         // radius [m]
-  std::vector<float> theta;     // rotation [rad]
-  std::vector<float> x0, y0;    // position at the start of compression [m]
+  std::vector<float> x, y;          // centre [m]
+  std::vector<float> r;             // radius [m]
+  std::vector<float> theta;         // rotation [rad]
+  std::vector<float> x0, y0;        // position at the start of compression [m]
   std::vector<std::int32_t> layer;  // initial layer (row) index, 0 at the base
 
   // colour fields
-  double interval_m = 0;        // convergence over which shift and uplift are taken [m]
-  std::vector<float> shift;     // recent neighbour shift over the interval [m]
-  std::vector<float> uplift;    // vertical displacement over the interval [m]
-  std::vector<float> speed;     // |v| [m/s]
-  std::vector<float> force;     // sum of |contact force| on the element [N]
+  double interval_m = 0;      // convergence over which shift and uplift are taken [m]
+  std::vector<float> shift;   // recent neighbour shift over the interval [m]
+  std::vector<float> uplift;  // vertical displacement over the interval [m]
+  std::vector<float> speed;   // |v| [m/s]
+  std::vector<float> force;   // sum of |contact force| on the element [N]
 
   std::size_t size() const { return x.size(); }
 };

@@ -1,9 +1,9 @@
 #include "engine/neighbour_list.h"
 
-#include "engine/cell_grid.h"
-
 #include <algorithm>
 #include <cmath>
+
+#include "engine/cell_grid.h"
 
 namespace decm {
 

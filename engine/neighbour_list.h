@@ -12,13 +12,13 @@ namespace decm {
 
 struct NeighbourList {
   // hot: walked every step
-  std::vector<std::int32_t> i, j;     // i < j
-  std::vector<double> shear;          // elastic shear force of the contact [N]
+  std::vector<std::int32_t> i, j;  // i < j
+  std::vector<double> shear;       // elastic shear force of the contact [N]
   // Each pair writes its force on i into slot slot_i[p] and on j into slot_j[p] of the
   // per-element incidence ranges below, so an element sums a contiguous run of slots
   // (in pair order: the same sum whatever the thread count) instead of gathering.
   std::vector<std::int32_t> slot_i, slot_j;
-  std::vector<double> sfx, sfy, st;   // force [N] and torque [N m] on the slot's element
+  std::vector<double> sfx, sfy, st;  // force [N] and torque [N m] on the slot's element
   // tallies, folded into totals at rebuilds and when metrics are taken [J]
   std::vector<double> friction_J, damping_J;
   // incidence (CSR): for element e, entries inc[start[e] .. start[e+1]) are
@@ -26,7 +26,7 @@ struct NeighbourList {
   std::vector<std::int32_t> inc_start, inc;
   // positions at the last build [m]
   std::vector<double> x_ref, y_ref;
-  double skin = 0;                    // [m]
+  double skin = 0;  // [m]
   std::int64_t builds = 0;
 
   std::size_t size() const { return i.size(); }

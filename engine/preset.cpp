@@ -40,9 +40,11 @@ const std::vector<Key>& schema() {
   static const std::vector<Key> keys = {
       {"description", [](Config& c) -> Ref { return &c.description; }, -kInf, kInf, false, "what the experiment is"},
       {"pack.radius_m", [](Config& c) -> Ref { return &c.pack.radius_m; }, 0, kInf, true, "disc radius R [m]"},
-      {"pack.density_kg_m2", [](Config& c) -> Ref { return &c.pack.density_kg_m2; }, 0, kInf, true, "areal density [kg/m^2]"},
+      {"pack.density_kg_m2", [](Config& c) -> Ref { return &c.pack.density_kg_m2; }, 0, kInf, true,
+       "areal density [kg/m^2]"},
       {"pack.rows", [](Config& c) -> Ref { return &c.pack.rows; }, 1, 100000, false, "layers"},
-      {"pack.bottom_row", [](Config& c) -> Ref { return &c.pack.bottom_row; }, 2, 1e8, false, "discs in the bottom row"},
+      {"pack.bottom_row", [](Config& c) -> Ref { return &c.pack.bottom_row; }, 2, 1e8, false,
+       "discs in the bottom row"},
       {"pack.layer_steps", [](Config& c) -> Ref { return &c.pack.layer_steps; }, 1, 100000, false,
        "rows per equal-width segment, left to right (Fig. 17)"},
       {"pack.length_m", [](Config& c) -> Ref { return &c.pack.length_m; }, 0, kInf, false,
@@ -69,7 +71,8 @@ const std::vector<Key>& schema() {
       {"backstop.cohesion_N", [](Config& c) -> Ref { return &c.backstop.cohesion_N; }, 0, kInf, false, "[N]"},
       {"backstop.strain_per_step", [](Config& c) -> Ref { return &c.motion.strain_per_step; }, 0, 1e-2, false,
        "delta epsilon per step (of L0)"},
-      {"backstop.step_m", [](Config& c) -> Ref { return &c.motion.step_m; }, 0, kInf, false, "displacement per step [m]"},
+      {"backstop.step_m", [](Config& c) -> Ref { return &c.motion.step_m; }, 0, kInf, false,
+       "displacement per step [m]"},
       {"backstop.speed_m_s", [](Config& c) -> Ref { return &c.motion.speed_m_s; }, 0, kInf, false, "speed [m/s]"},
       {"backstop.shortening", [](Config& c) -> Ref { return &c.motion.shortening; }, 0, 0.95, false,
        "total shortening, fraction of L0"},
@@ -123,7 +126,8 @@ Where where_of(const toml::node& n, const std::string& fallback) {
   return w;
 }
 
-[[noreturn]] void fail(const toml::node& n, const std::string& fallback, const std::string& key, const std::string& msg) {
+[[noreturn]] void fail(const toml::node& n, const std::string& fallback, const std::string& key,
+                       const std::string& msg) {
   const Where w = where_of(n, fallback);
   throw ConfigError(w.file, w.line, key, msg);
 }
@@ -258,9 +262,9 @@ void check_config(const Config& c, const std::vector<Layer>& layers, const std::
   const double dt = c.time.dt_over_period * 2.0 * std::numbers::pi * std::sqrt(m / c.material.kn_N_m);
   const double limit = 2.0 * std::sqrt(m / std::max(2.0 * c.material.kn_N_m, 6.0 * c.material.ks_N_m));
   if (dt > limit)
-    fail_key("time.dt_over_period", "time step " + fmt(dt) + " s is above the stability limit " + fmt(limit) +
-                                        " s of one contact (dt_over_period <= " +
-                                        fmt(c.time.dt_over_period * limit / dt) + ")");
+    fail_key("time.dt_over_period",
+             "time step " + fmt(dt) + " s is above the stability limit " + fmt(limit) +
+                 " s of one contact (dt_over_period <= " + fmt(c.time.dt_over_period * limit / dt) + ")");
   if (!c.pack.layer_steps.empty() && c.pack.layer_steps.size() > static_cast<std::size_t>(c.pack.bottom_row))
     fail_key("pack.layer_steps", "more segments than discs in the bottom row");
   const double lattice = 2.0 * R * c.pack.bottom_row;
@@ -279,7 +283,8 @@ Config load_preset(const std::string& path, const std::vector<std::string>& over
   for (const auto& o : overrides) {
     const auto eq = o.find('=');
     const std::string where = "--set " + o;
-    if (eq == std::string::npos || eq == 0) throw ConfigError(where, 0, "", "expected key=value, e.g. --set base.mu=0.3");
+    if (eq == std::string::npos || eq == 0)
+      throw ConfigError(where, 0, "", "expected key=value, e.g. --set base.mu=0.3");
     const std::string key = o.substr(0, eq), value = o.substr(eq + 1);
     if (!find_key(key)) throw ConfigError(where, 0, key, "unknown key");
     toml::table one;

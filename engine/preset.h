@@ -13,7 +13,10 @@ namespace decm {
 
 struct ConfigError : std::runtime_error {
   ConfigError(std::string file_, int line_, std::string key_, const std::string& what)
-      : std::runtime_error(format(file_, line_, key_, what)), file(std::move(file_)), line(line_), key(std::move(key_)) {}
+      : std::runtime_error(format(file_, line_, key_, what)),
+        file(std::move(file_)),
+        line(line_),
+        key(std::move(key_)) {}
   std::string file;
   int line;
   std::string key;

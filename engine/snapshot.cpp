@@ -6,6 +6,8 @@
 // Layout (little-endian): "DECMSNP1", u32 version, u64 payload bytes, u64 xxh3 of the
 // payload, payload. The payload is the config text, then every scalar and array of
 // World::Impl in the order of serialise() below.
+#include <fcntl.h>
+#include <unistd.h>
 #include <xxhash.h>
 
 #include <cstdio>
@@ -13,9 +15,6 @@
 #include <stdexcept>
 #include <string>
 #include <type_traits>
-
-#include <fcntl.h>
-#include <unistd.h>
 
 #include "engine/preset.h"
 #include "engine/world_impl.h"
@@ -77,12 +76,25 @@ struct In {
 template <class IO, class S>
 void serialise(IO& io, S& s) {
   io.val(s.n);
-  io.vec(s.x); io.vec(s.y); io.vec(s.th);
-  io.vec(s.vx); io.vec(s.vy); io.vec(s.w);
-  io.vec(s.dx); io.vec(s.dy); io.vec(s.dth);
-  io.vec(s.fx); io.vec(s.fy); io.vec(s.tq);
-  io.vec(s.r); io.vec(s.inv_m); io.vec(s.inv_i); io.vec(s.mass);
-  io.vec(s.x0); io.vec(s.y0); io.vec(s.layer);
+  io.vec(s.x);
+  io.vec(s.y);
+  io.vec(s.th);
+  io.vec(s.vx);
+  io.vec(s.vy);
+  io.vec(s.w);
+  io.vec(s.dx);
+  io.vec(s.dy);
+  io.vec(s.dth);
+  io.vec(s.fx);
+  io.vec(s.fy);
+  io.vec(s.tq);
+  io.vec(s.r);
+  io.vec(s.inv_m);
+  io.vec(s.inv_i);
+  io.vec(s.mass);
+  io.vec(s.x0);
+  io.vec(s.y0);
+  io.vec(s.layer);
   io.vec(s.initial_pairs);
   std::uint64_t nw = s.walls.size();
   io.val(nw);
@@ -92,18 +104,38 @@ void serialise(IO& io, S& s) {
     io.val(s.walls[q]);
     io.vec(s.wall_shear[q]);
   }
-  io.vec(s.elem_work_J); io.vec(s.elem_friction_J); io.vec(s.elem_damping_J);
-  io.vec(s.pairs.i); io.vec(s.pairs.j); io.vec(s.pairs.shear);
-  io.vec(s.pairs.slot_i); io.vec(s.pairs.slot_j); io.vec(s.pairs.sfx); io.vec(s.pairs.sfy); io.vec(s.pairs.st);
-  io.vec(s.pairs.friction_J); io.vec(s.pairs.damping_J);
-  io.vec(s.pairs.inc_start); io.vec(s.pairs.inc);
-  io.vec(s.pairs.x_ref); io.vec(s.pairs.y_ref);
-  io.val(s.pairs.skin); io.val(s.pairs.builds);
-  io.vec(s.wall_mask); io.vec(s.wall_pos_ref);
+  io.vec(s.elem_work_J);
+  io.vec(s.elem_friction_J);
+  io.vec(s.elem_damping_J);
+  io.vec(s.pairs.i);
+  io.vec(s.pairs.j);
+  io.vec(s.pairs.shear);
+  io.vec(s.pairs.slot_i);
+  io.vec(s.pairs.slot_j);
+  io.vec(s.pairs.sfx);
+  io.vec(s.pairs.sfy);
+  io.vec(s.pairs.st);
+  io.vec(s.pairs.friction_J);
+  io.vec(s.pairs.damping_J);
+  io.vec(s.pairs.inc_start);
+  io.vec(s.pairs.inc);
+  io.vec(s.pairs.x_ref);
+  io.vec(s.pairs.y_ref);
+  io.val(s.pairs.skin);
+  io.val(s.pairs.builds);
+  io.vec(s.wall_mask);
+  io.vec(s.wall_pos_ref);
   io.val(s.rng.s);
-  io.val(s.phase); io.val(s.time); io.val(s.step); io.val(s.settle_steps); io.val(s.settle_free_since);
-  io.val(s.friction_J); io.val(s.damping_J); io.val(s.energy0_J);
-  io.val(s.last_max_force_ratio); io.val(s.max_disp_since_build);
+  io.val(s.phase);
+  io.val(s.time);
+  io.val(s.step);
+  io.val(s.settle_steps);
+  io.val(s.settle_free_since);
+  io.val(s.friction_J);
+  io.val(s.damping_J);
+  io.val(s.energy0_J);
+  io.val(s.last_max_force_ratio);
+  io.val(s.max_disp_since_build);
 }
 
 // The configuration as it bears on the state: the TOML without its comment line (which
@@ -166,7 +198,8 @@ World World::load(const std::string& path, const Config& c) {
   std::string cfg_text;
   in.str(cfg_text);
   if (cfg_text != fingerprint(c))
-    throw std::runtime_error(path + ": snapshot was made with a different configuration; resume with the same "
+    throw std::runtime_error(path +
+                             ": snapshot was made with a different configuration; resume with the same "
                              "preset and --set options (see config.toml in the run directory)");
   // Build the World from the config (walls, laws, dt ...), then put the saved state in.
   World wd(c);

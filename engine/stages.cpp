@@ -1,10 +1,10 @@
 #include "engine/stages.h"
 
+#include <unistd.h>
+
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
-
-#include <unistd.h>
 
 #include "engine/fields.h"
 
@@ -65,8 +65,7 @@ bool get_vec(std::FILE* f, std::vector<T>& v, std::size_t n) {
 }
 }  // namespace
 
-StageWriter::StageWriter(const std::string& path, const StageHeader& h, bool resume,
-                         std::int64_t keep_up_to_step)
+StageWriter::StageWriter(const std::string& path, const StageHeader& h, bool resume, std::int64_t keep_up_to_step)
     : path_(path), n_(h.size()) {
   if (resume) {
     // keep the complete records up to the snapshot's step, drop the rest
@@ -160,8 +159,8 @@ StageReader::StageReader(const std::string& path) : path_(path) {
   if (!f) throw std::runtime_error(path + ": cannot open stage file");
   char m[8];
   std::uint32_t ver = 0, n = 0, mb = 0;
-  if (std::fread(m, 1, 8, f) != 8 || std::memcmp(m, kMagic, 8) != 0 || !get(f, ver) || ver != kVersion ||
-      !get(f, n) || !get(f, mb)) {
+  if (std::fread(m, 1, 8, f) != 8 || std::memcmp(m, kMagic, 8) != 0 || !get(f, ver) || ver != kVersion || !get(f, n) ||
+      !get(f, mb)) {
     std::fclose(f);
     throw std::runtime_error(path + ": not a DECM stage file (version 1)");
   }
@@ -206,10 +205,9 @@ Frame StageReader::read(std::size_t k) const {
   const std::size_t n = header_.size();
   std::uint32_t nw = 0;
   WallDraw walls[kMaxWalls];
-  bool ok = get(f, fr.step) && get(f, fr.time_s) && get(f, fr.convergence_m) && get(f, fr.backstop_x_m) &&
-            get(f, nw) && std::fread(walls, sizeof(WallDraw), kMaxWalls, f) == kMaxWalls &&
-            get_vec(f, fr.x, n) && get_vec(f, fr.y, n) && get_vec(f, fr.theta, n) && get_vec(f, fr.speed, n) &&
-            get_vec(f, fr.force, n);
+  bool ok = get(f, fr.step) && get(f, fr.time_s) && get(f, fr.convergence_m) && get(f, fr.backstop_x_m) && get(f, nw) &&
+            std::fread(walls, sizeof(WallDraw), kMaxWalls, f) == kMaxWalls && get_vec(f, fr.x, n) &&
+            get_vec(f, fr.y, n) && get_vec(f, fr.theta, n) && get_vec(f, fr.speed, n) && get_vec(f, fr.force, n);
   std::fclose(f);
   if (!ok) throw std::runtime_error(path_ + ": stage " + std::to_string(k) + " is cut short");
   fr.walls.assign(walls, walls + std::min<std::size_t>(nw, kMaxWalls));

@@ -21,28 +21,28 @@
 
 // The element arrays as restrict pointers for the step loops, declared by one macro so
 // that every loop uses the same names and the compiler knows that they do not alias.
-#define DECM_ELEMENT_POINTERS \
-  [[maybe_unused]] double* __restrict X = x.data(); \
-  [[maybe_unused]] double* __restrict Y = y.data(); \
-  [[maybe_unused]] double* __restrict TH = th.data(); \
-  [[maybe_unused]] double* __restrict VX = vx.data(); \
-  [[maybe_unused]] double* __restrict VY = vy.data(); \
-  [[maybe_unused]] double* __restrict W = w.data(); \
-  [[maybe_unused]] double* __restrict DX = dx.data(); \
-  [[maybe_unused]] double* __restrict DY = dy.data(); \
-  [[maybe_unused]] double* __restrict DTH = dth.data(); \
-  [[maybe_unused]] double* __restrict FX = fx.data(); \
-  [[maybe_unused]] double* __restrict FY = fy.data(); \
-  [[maybe_unused]] double* __restrict TQ = tq.data(); \
-  [[maybe_unused]] const double* __restrict RAD = r.data(); \
-  [[maybe_unused]] const double* __restrict INV_M = inv_m.data(); \
-  [[maybe_unused]] const double* __restrict INV_I = inv_i.data(); \
-  [[maybe_unused]] const double* __restrict MASS = mass.data(); \
+#define DECM_ELEMENT_POINTERS                                          \
+  [[maybe_unused]] double* __restrict X = x.data();                    \
+  [[maybe_unused]] double* __restrict Y = y.data();                    \
+  [[maybe_unused]] double* __restrict TH = th.data();                  \
+  [[maybe_unused]] double* __restrict VX = vx.data();                  \
+  [[maybe_unused]] double* __restrict VY = vy.data();                  \
+  [[maybe_unused]] double* __restrict W = w.data();                    \
+  [[maybe_unused]] double* __restrict DX = dx.data();                  \
+  [[maybe_unused]] double* __restrict DY = dy.data();                  \
+  [[maybe_unused]] double* __restrict DTH = dth.data();                \
+  [[maybe_unused]] double* __restrict FX = fx.data();                  \
+  [[maybe_unused]] double* __restrict FY = fy.data();                  \
+  [[maybe_unused]] double* __restrict TQ = tq.data();                  \
+  [[maybe_unused]] const double* __restrict RAD = r.data();            \
+  [[maybe_unused]] const double* __restrict INV_M = inv_m.data();      \
+  [[maybe_unused]] const double* __restrict INV_I = inv_i.data();      \
+  [[maybe_unused]] const double* __restrict MASS = mass.data();        \
   [[maybe_unused]] double* __restrict E_FRIC = elem_friction_J.data(); \
-  [[maybe_unused]] double* __restrict E_DAMP = elem_damping_J.data(); \
-  [[maybe_unused]] double* __restrict E_WORK = elem_work_J.data(); \
-  [[maybe_unused]] double* __restrict SCRATCH = scratch.data(); \
-  [[maybe_unused]] const double* __restrict XR = pairs.x_ref.data(); \
+  [[maybe_unused]] double* __restrict E_DAMP = elem_damping_J.data();  \
+  [[maybe_unused]] double* __restrict E_WORK = elem_work_J.data();     \
+  [[maybe_unused]] double* __restrict SCRATCH = scratch.data();        \
+  [[maybe_unused]] const double* __restrict XR = pairs.x_ref.data();   \
   [[maybe_unused]] const double* __restrict YR = pairs.y_ref.data()
 
 namespace decm {
@@ -59,8 +59,8 @@ static ContactLaw law_for(const Config& c, double mu, double cohesion) {
   const double R = c.pack.radius_m;
   const double m = c.pack.density_kg_m2 * std::numbers::pi * R * R;
   const double kn = c.material.kn_N_m, ks = c.material.ks_N_m;
-  return {kn, ks, 2.0 * c.material.damping * std::sqrt(kn * m), 2.0 * c.material.damping * std::sqrt(ks * m), mu,
-          cohesion};
+  return {kn, ks,      2.0 * c.material.damping * std::sqrt(kn * m), 2.0 * c.material.damping * std::sqrt(ks * m),
+          mu, cohesion};
 }
 
 void World::Impl::init(const Config& c) { init(c, make_pack(c)); }
@@ -114,7 +114,8 @@ void World::Impl::init(const Config& c, Pack pk) {
   settle_gamma = c.settle.damping * std::sqrt(kn / m);
   // runaway: faster than an elastic wave crosses two elements, or 50 x the free fall
   // from the pack's height, or 50 x the backstop
-  speed_limit = std::max(2.0 * R * std::sqrt(kn / m), 50.0 * std::sqrt(2.0 * c.time.gravity_m_s2 * std::max(height0, R)));
+  speed_limit =
+      std::max(2.0 * R * std::sqrt(kn / m), 50.0 * std::sqrt(2.0 * c.time.gravity_m_s2 * std::max(height0, R)));
 
   // backstop speed
   if (c.motion.speed_m_s > 0)
@@ -664,7 +665,8 @@ std::vector<World::ContactInfo> World::contacts_of(std::size_t e) const {
     const Wall& wa = s.walls[q];
     const double across = wa.vertical ? s.x[e] : s.y[e];
     const double dist = wa.side * (across - wa.pos);
-    if (dist < s.r[e]) out.push_back({-1 - static_cast<std::int32_t>(q), wa.law.kn * (s.r[e] - dist), s.wall_shear[q][e]});
+    if (dist < s.r[e])
+      out.push_back({-1 - static_cast<std::int32_t>(q), wa.law.kn * (s.r[e] - dist), s.wall_shear[q][e]});
   }
   return out;
 }

@@ -35,10 +35,10 @@ struct Metrics {
   double base_force_N = 0, weight_N = 0, backstop_force_N = 0;
   double max_overlap_ratio = 0;  // largest overlap / smaller radius
   double contacts_per_element = 0;
-  double max_force_ratio = 0;    // max |net force| / weight of that element
-  double toe_x_m = 0;            // leftmost point where the surface rises above h0 [m]
+  double max_force_ratio = 0;  // max |net force| / weight of that element
+  double toe_x_m = 0;          // leftmost point where the surface rises above h0 [m]
   // shear box only: stresses on the mid plane (the right wall's cut), as in Fig. 3
-  double shear_strain = 0;       // upper wall displacement / box length
+  double shear_strain = 0;  // upper wall displacement / box length
   double mid_shear_stress_Pa = 0, mid_normal_stress_Pa = 0, bulk_friction = 0;
 };
 
@@ -88,11 +88,14 @@ class World {
   const std::vector<double>& y() const;
   const std::vector<double>& radius() const;
   // contacts of element i: (other element or -1-wall index, normal force, shear force)
-  struct ContactInfo { std::int32_t other; double fn_N, fs_N; };
+  struct ContactInfo {
+    std::int32_t other;
+    double fn_N, fs_N;
+  };
   std::vector<ContactInfo> contacts_of(std::size_t i) const;
 
   // Complete state, for checkpoints: bitwise resume.
-  void save(const std::string& path) const;  // atomic (write, fsync, rename)
+  void save(const std::string& path) const;                     // atomic (write, fsync, rename)
   static World load(const std::string& path, const Config& c);  // throws std::runtime_error
   std::uint64_t state_hash() const;
 

@@ -22,10 +22,10 @@ namespace decm {
 // base has elements above it, the left wall to its right), -1 the other (backstop).
 struct Wall {
   WallDraw::Kind kind = WallDraw::Fixed;
-  bool vertical = false;       // plane x = pos (true) or y = pos (false)
-  double pos = 0;              // current plane coordinate [m]
-  double pos0 = 0;             // at the start of compression [m]
-  double speed = 0;            // velocity along the plane's normal axis once compressing [m/s]
+  bool vertical = false;  // plane x = pos (true) or y = pos (false)
+  double pos = 0;         // current plane coordinate [m]
+  double pos0 = 0;        // at the start of compression [m]
+  double speed = 0;       // velocity along the plane's normal axis once compressing [m/s]
   int side = +1;
   double lo = -std::numeric_limits<double>::infinity();  // extent along the wall [m]
   double hi = std::numeric_limits<double>::infinity();
@@ -36,21 +36,21 @@ struct World::Impl {
   Config cfg;
   std::size_t n = 0;
   // elements, structure of arrays (hot)
-  std::vector<double> x, y, th;        // [m], [rad]
-  std::vector<double> vx, vy, w;       // velocity used for damping [m/s], [rad/s]
-  std::vector<double> dx, dy, dth;     // displacement over the last step [m] (paper scheme)
-  std::vector<double> fx, fy, tq;      // total force [N] and torque [N m] of the last evaluation
+  std::vector<double> x, y, th;     // [m], [rad]
+  std::vector<double> vx, vy, w;    // velocity used for damping [m/s], [rad/s]
+  std::vector<double> dx, dy, dth;  // displacement over the last step [m] (paper scheme)
+  std::vector<double> fx, fy, tq;   // total force [N] and torque [N m] of the last evaluation
   std::vector<double> r, inv_m, inv_i, mass;
   // elements (cold)
-  std::vector<double> x0, y0;          // at the start of compression [m]
+  std::vector<double> x0, y0;  // at the start of compression [m]
   std::vector<std::int32_t> layer;
   std::vector<NeighbourPair> initial_pairs;  // neighbours at the start of compression (ANS)
   // walls and their per-element contact history and tallies
   std::vector<Wall> walls;
-  std::vector<std::vector<double>> wall_shear;   // [wall][element] elastic shear force [N]
-  std::vector<double> elem_work_J;     // work done on the element by moving walls / top stress [J]
+  std::vector<std::vector<double>> wall_shear;          // [wall][element] elastic shear force [N]
+  std::vector<double> elem_work_J;                      // work done on the element by moving walls / top stress [J]
   std::vector<double> elem_friction_J, elem_damping_J;  // wall-contact tallies [J]
-  std::vector<double> scratch;         // per-element scratch (force ratios while settling)
+  std::vector<double> scratch;                          // per-element scratch (force ratios while settling)
   NeighbourList pairs;
   // walls each element may touch before the next rebuild (bit q: wall q), and where the
   // walls were at that rebuild [m]
@@ -63,15 +63,15 @@ struct World::Impl {
   Phase phase = Phase::Settling;
   bool verlet = false;
   double dt = 0, speed = 0, length0 = 0, height0 = 0, skin = 0;
-  double time = 0;                     // compression time [s]
+  double time = 0;  // compression time [s]
   std::int64_t step = 0, settle_steps = 0, total_steps = 0;
-  double settle_gamma = 0;             // extra damping while settling [1/s]
-  std::int64_t settle_free_since = -1;  // step the extra damping was removed (-1: not yet)
-  double top_stress = 0, top_y = 0;    // shear box [Pa], [m]
+  double settle_gamma = 0;               // extra damping while settling [1/s]
+  std::int64_t settle_free_since = -1;   // step the extra damping was removed (-1: not yet)
+  double top_stress = 0, top_y = 0;      // shear box [Pa], [m]
   double friction_J = 0, damping_J = 0;  // folded tallies of vanished pairs [J]
-  double energy0_J = 0;                // mechanical energy at the start of compression [J]
-  double max_overlap_limit = 0.5;      // of the smaller radius
-  double speed_limit = 0;              // runaway above this [m/s]
+  double energy0_J = 0;                  // mechanical energy at the start of compression [J]
+  double max_overlap_limit = 0.5;        // of the smaller radius
+  double speed_limit = 0;                // runaway above this [m/s]
   double last_max_force_ratio = 0;
   double max_disp_since_build = 0;
   StepProfile profile;
@@ -83,14 +83,14 @@ struct World::Impl {
   void begin_compression();
   void rebuild();
   bool needs_rebuild() const;
-  void drift();            // velocity Verlet: kick half, drift
+  void drift();  // velocity Verlet: kick half, drift
   void pair_forces();
   void element_forces_and_update(bool check_settled);
   Phase step_once();
 
   // diagnostics (diagnostics.cpp)
   Metrics metrics() const;
-  double mechanical_energy() const;    // kinetic + potential + elastic [J]
+  double mechanical_energy() const;  // kinetic + potential + elastic [J]
 };
 
 }  // namespace decm

@@ -87,12 +87,13 @@ TEST_CASE("pure rolling of one disc on another gives no slip, eq. (A4) as printe
         1e-12);
 }
 
-TEST_CASE("a rigid rotation or translation of a touching pair causes no slip or compression", "[contact][objectivity]") {
+TEST_CASE("a rigid rotation or translation of a touching pair causes no slip or compression",
+          "[contact][objectivity]") {
   const double ra = 38, rb = 30, d = ra + rb - 0.05;
   for (double ang : {0.0, 0.4, 1.9, -2.5}) {
     const double xa = 100, ya = -20;
     const double xb = xa + d * std::cos(ang), yb = ya + d * std::sin(ang);
-    const double W = 0.013;                     // rigid rotation about (cx, cy) [rad/s]
+    const double W = 0.013;  // rigid rotation about (cx, cy) [rad/s]
     const double cx = 120, cy = 45;
     const double vxa = -W * (ya - cy), vya = W * (xa - cx);
     const double vxb = -W * (yb - cy), vyb = W * (xb - cx);

@@ -80,8 +80,8 @@ TEST_CASE("impact on the base: duration and restitution with the wall's dashpot"
     const double c_wall = 2 * c.material.damping * std::sqrt(c.material.kn_N_m * m);
     const Impact th = spring_dashpot(c.material.kn_N_m, c_wall, m);
     INFO(integ << ": e " << s.vy[0] << " vs " << th.restitution);
-    CHECK(s.vy[0] == Approx(th.restitution * heating(integ, c.material.kn_N_m, m, w.dt_s(), th.duration))
-                         .epsilon(0.002));
+    CHECK(s.vy[0] ==
+          Approx(th.restitution * heating(integ, c.material.kn_N_m, m, w.dt_s(), th.duration)).epsilon(0.002));
     CHECK(in_contact * w.dt_s() == Approx(th.duration).epsilon(0.01));
     // with zeta = 0.01 this is 0.969, the LAMMPS peer's wall value (its contact ends at
     // zero overlap, ours when the force vanishes: 0.3 % apart)
@@ -152,8 +152,8 @@ TEST_CASE("a disc launched without spin rolls at 2/3 of its speed after v0/(3 mu
       if (t_found < 0 && std::abs(slip) < 1e-3 * v0) t_found = (k + 1) * w.dt_s();
     }
     INFO(integ);
-    CHECK(t_found == Approx(t_roll).epsilon(0.01));            // 1 %
-    CHECK(s.vx[0] == Approx(2.0 / 3.0 * v0).epsilon(0.002));   // 0.2 %
+    CHECK(t_found == Approx(t_roll).epsilon(0.01));           // 1 %
+    CHECK(s.vx[0] == Approx(2.0 / 3.0 * v0).epsilon(0.002));  // 0.2 %
     CHECK(std::abs(s.vy[0]) < 1e-4);
   }
 }

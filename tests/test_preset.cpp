@@ -64,13 +64,12 @@ TEST_CASE("bad presets name the file, the line and the key", "[preset][errors]")
   }
   SECTION("unknown key") {
     const auto p = write_temp("decm-bad-key.toml", "[pack]\nrows = 15\nradius = 38\n");
-    CHECK_THAT(error_of(p), Catch::Contains(p + ":3") && Catch::Contains("'pack.radius'") &&
-                                Catch::Contains("unknown key"));
+    CHECK_THAT(error_of(p),
+               Catch::Contains(p + ":3") && Catch::Contains("'pack.radius'") && Catch::Contains("unknown key"));
   }
   SECTION("wrong type") {
     const auto p = write_temp("decm-bad-type.toml", "[material]\nmu = \"high\"\n");
-    CHECK_THAT(error_of(p), Catch::Contains(p + ":2") && Catch::Contains("'material.mu'") &&
-                                Catch::Contains("number"));
+    CHECK_THAT(error_of(p), Catch::Contains(p + ":2") && Catch::Contains("'material.mu'") && Catch::Contains("number"));
   }
   SECTION("negative friction") {
     const auto p = write_temp("decm-bad-mu.toml", "[base]\nmu = -0.2\n");
@@ -88,8 +87,8 @@ TEST_CASE("bad presets name the file, the line and the key", "[preset][errors]")
   SECTION("a pack that does not fit between the walls") {
     const auto p =
         write_temp("decm-bad-fit.toml", "[pack]\nbottom_row = 100\nlength_m = 5000\n[backstop]\nstep_m = 0.01\n");
-    CHECK_THAT(error_of(p), Catch::Contains(p + ":3") && Catch::Contains("'pack.length_m'") &&
-                                Catch::Contains("does not fit"));
+    CHECK_THAT(error_of(p),
+               Catch::Contains(p + ":3") && Catch::Contains("'pack.length_m'") && Catch::Contains("does not fit"));
   }
   SECTION("two backstop speeds") {
     const auto p = write_temp("decm-bad-speed.toml", "[backstop]\nstep_m = 0.01\nspeed_m_s = 3\n");

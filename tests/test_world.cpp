@@ -106,8 +106,8 @@ TEST_CASE("energy budget of a short compression closes", "[world][energy]") {
   while (w.phase() == Phase::Settling) w.step();
   w.run(20000);
   const Metrics m = w.metrics();
-  INFO("work " << m.backstop_work_J << " residual " << m.energy_residual_J << " friction "
-               << m.friction_dissipation_J << " damping " << m.damping_dissipation_J);
+  INFO("work " << m.backstop_work_J << " residual " << m.energy_residual_J << " friction " << m.friction_dissipation_J
+               << " damping " << m.damping_dissipation_J);
   REQUIRE(m.backstop_work_J > 0);
   CHECK(std::abs(m.energy_residual_J) < 0.02 * m.backstop_work_J);
 }
