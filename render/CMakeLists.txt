@@ -17,6 +17,21 @@ add_custom_command(
   COMMENT "Generating the GL 3.3 core loader with glad"
   VERBATIM)
 
+# The GLSL shaders (assets/shaders/) go into the program as string constants in a header
+# written here, so that a PNG written headless needs no files at run time.
+set(DECM_SHADERS disc.vert disc.frag solid.vert solid.frag text.vert text.frag)
+set(_decm_shader_text "")
+foreach(_name ${DECM_SHADERS})
+  set(_file ${CMAKE_SOURCE_DIR}/assets/shaders/${_name})
+  file(READ ${_file} _src)
+  string(MAKE_C_IDENTIFIER ${_name} _id)
+  string(APPEND _decm_shader_text "inline constexpr const char* shader_${_id} = R\"glsl(${_src})glsl\";\n")
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_file})
+endforeach()
+file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/render/shaders.h
+     CONTENT "#pragma once\n// Generated from assets/shaders/ by render/CMakeLists.txt: do not edit.\nnamespace decm::render {\n${_decm_shader_text}}  // namespace decm::render\n"
+     @ONLY)
+
 add_library(decm_render STATIC
   colour.cpp
   renderer.cpp
@@ -26,7 +41,8 @@ add_library(decm_render STATIC
   movie.cpp
   ${DECM_GLAD_DIR}/src/gl.c
 )
-target_include_directories(decm_render PUBLIC ${CMAKE_SOURCE_DIR} ${DECM_GLAD_DIR}/include)
+target_include_directories(decm_render PUBLIC ${CMAKE_SOURCE_DIR} ${DECM_GLAD_DIR}/include
+                           PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 # Where the font is looked for first (fonts-dejavu-core); DECM_FONT overrides at run time.
 target_compile_definitions(decm_render PRIVATE
   DECM_FONT_PATH="/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf")

@@ -10,106 +10,21 @@
 
 #include "render/layout.h"
 #include "render/renderer.h"
+#include "render/shaders.h"
 #include "render/text.h"
 
 namespace decm::render {
 
 namespace {
 
-const char* kDiscVs = R"(#version 330 core
-layout(location = 0) in vec2 a_corner;   // -1..1
-layout(location = 1) in vec3 a_disc;     // centre x, y [m], radius [m]
-layout(location = 2) in vec4 a_colour;
-uniform vec2 u_centre_m;        // world point at the panel centre
-uniform float u_px_per_m;
-uniform vec2 u_panel_centre;    // panel centre in framebuffer pixels, GL (bottom-up)
-uniform vec2 u_fb;              // framebuffer size [px]
-uniform float u_min_r_px;       // discs never smaller than this
-uniform float u_r_scale;        // 1, or larger for the highlight ring
-out vec2 v_local;
-out float v_r;
-out vec4 v_colour;
-void main() {
-  float r = max(a_disc.z * u_px_per_m, u_min_r_px) * u_r_scale + (u_r_scale > 1.0 ? 2.0 : 0.0);
-  float ext = r + 1.0;
-  vec2 c = u_panel_centre + (a_disc.xy - u_centre_m) * u_px_per_m;
-  v_local = a_corner * ext;
-  v_r = r;
-  v_colour = a_colour;
-  gl_Position = vec4((c + v_local) / u_fb * 2.0 - 1.0, 0.0, 1.0);
-}
-)";
-
-const char* kDiscFs = R"(#version 330 core
-in vec2 v_local;
-in float v_r;
-in vec4 v_colour;
-uniform int u_ring;
-out vec4 o_colour;
-void main() {
-  float d = length(v_local);
-  vec3 c = v_colour.rgb;
-  float a;
-  if (u_ring == 1) {
-    float w = max(2.0, 0.2 * v_r);
-    a = clamp(0.5 * w + 0.5 - abs(d - (v_r - 0.5 * w)), 0.0, 1.0);
-  } else {
-    a = clamp(v_r + 0.5 - d, 0.0, 1.0);
-    // large discs get a thin darker rim so that touching discs stay apart (Fig. 2)
-    if (v_r >= 5.0) c = mix(c, c * 0.55, clamp(d - (v_r - 1.5), 0.0, 1.0));
-  }
-  if (a <= 0.0) discard;
-  o_colour = vec4(c, a * v_colour.a);
-}
-)";
-
-const char* kSolidVs = R"(#version 330 core
-layout(location = 0) in vec2 a_pos;      // px, top-left origin
-layout(location = 1) in vec4 a_colour;
-layout(location = 2) in vec2 a_edge;     // distance across the line [px], half width [px]
-uniform vec2 u_fb;
-out vec4 v_colour;
-out vec2 v_edge;
-void main() {
-  v_colour = a_colour;
-  v_edge = a_edge;
-  gl_Position = vec4(a_pos.x / u_fb.x * 2.0 - 1.0, 1.0 - a_pos.y / u_fb.y * 2.0, 0.0, 1.0);
-}
-)";
-
-const char* kSolidFs = R"(#version 330 core
-in vec4 v_colour;
-in vec2 v_edge;
-out vec4 o_colour;
-void main() {
-  float a = clamp(v_edge.y + 0.5 - abs(v_edge.x), 0.0, 1.0);
-  o_colour = vec4(v_colour.rgb, v_colour.a * a);
-}
-)";
-
-const char* kTextVs = R"(#version 330 core
-layout(location = 0) in vec2 a_pos;
-layout(location = 1) in vec2 a_uv;
-layout(location = 2) in vec4 a_colour;
-uniform vec2 u_fb;
-out vec2 v_uv;
-out vec4 v_colour;
-void main() {
-  v_uv = a_uv;
-  v_colour = a_colour;
-  gl_Position = vec4(a_pos.x / u_fb.x * 2.0 - 1.0, 1.0 - a_pos.y / u_fb.y * 2.0, 0.0, 1.0);
-}
-)";
-
-const char* kTextFs = R"(#version 330 core
-in vec2 v_uv;
-in vec4 v_colour;
-uniform sampler2D u_atlas;
-out vec4 o_colour;
-void main() {
-  o_colour = vec4(v_colour.rgb, v_colour.a * texture(u_atlas, v_uv).r);
-}
-)";
+// The shaders live in assets/shaders/ and are compiled into the program at build time
+// (render/CMakeLists.txt writes them into render/shaders.h).
+const char* const kDiscVs = shader_disc_vert;
+const char* const kDiscFs = shader_disc_frag;
+const char* const kSolidVs = shader_solid_vert;
+const char* const kSolidFs = shader_solid_frag;
+const char* const kTextVs = shader_text_vert;
+const char* const kTextFs = shader_text_frag;
 
 GLuint compile(GLenum type, const char* src) {
   const GLuint s = glCreateShader(type);
