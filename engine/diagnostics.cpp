@@ -64,9 +64,10 @@ Metrics World::Impl::metrics() const {
     pe += mass[k] * g * y[k];
     weight += mass[k] * g;
   }
-  // elements touching something: the wedge's surface and height are measured on these,
-  // so that an element thrown clear of the wedge (in flight) does not count
-  std::vector<char> touching(n, 0);
+  // elements resting on something (two contacts or more: in 2-D a disc at rest on the
+  // pile needs two supports): the wedge's surface and height are measured on these, so
+  // that an element in flight, or bouncing down the slope, does not count
+  std::vector<std::uint8_t> touching(n, 0);
   double max_ov = 0;
   std::size_t contacts = 0;
   for (std::size_t p = 0; p < pairs.size(); ++p) {
@@ -75,7 +76,8 @@ Metrics World::Impl::metrics() const {
     if (ov > 0) {
       ++contacts;
       max_ov = std::max(max_ov, ov / std::min(r[a], r[b]));
-      touching[a] = touching[b] = 1;
+      touching[a] = static_cast<std::uint8_t>(std::min(touching[a] + 1, 2));
+      touching[b] = static_cast<std::uint8_t>(std::min(touching[b] + 1, 2));
     }
     el += contact_elastic_energy(pair_law, std::max(ov, 0.0), pairs.shear[p]);
   }
@@ -86,7 +88,7 @@ Metrics World::Impl::metrics() const {
       const WallState ws = wall_state(*this, q, k);
       if (ws.overlap <= 0) continue;
       ++wall_contacts;
-      touching[k] = 1;
+      touching[k] = static_cast<std::uint8_t>(std::min(touching[k] + 1, 2));
       max_ov = std::max(max_ov, ws.overlap / r[k]);
       el += contact_elastic_energy(walls[q].law, ws.overlap, wall_shear[q][k]);
       if (walls[q].kind == WallDraw::Base) base_f += ws.fn;
@@ -116,7 +118,7 @@ Metrics World::Impl::metrics() const {
   m.contacts_per_element = n ? double(2 * contacts + wall_contacts) / double(n) : 0.0;
   double top = 0;
   for (std::size_t k = 0; k < n; ++k)
-    if (touching[k]) top = std::max(top, y[k] + r[k]);
+    if (touching[k] >= 2) top = std::max(top, y[k] + r[k]);
   m.max_height_m = top;
   m.max_force_ratio = last_max_force_ratio;
   m.ans_m = phase == Phase::Settling ? 0.0 : average_neighbour_shift(initial_pairs, x, y);
@@ -149,7 +151,7 @@ Metrics World::Impl::metrics() const {
   const auto ncol = static_cast<std::size_t>(std::max(1.0, std::ceil(xb / col)));
   std::vector<double> h(ncol, 0.0);
   for (std::size_t k = 0; k < n; ++k) {
-    if (x[k] < 0 || x[k] >= xb || !touching[k]) continue;
+    if (x[k] < 0 || x[k] >= xb || touching[k] < 2) continue;
     const auto c = std::min(ncol - 1, static_cast<std::size_t>(x[k] / col));
     h[c] = std::max(h[c], y[k] + r[k]);
   }

@@ -112,7 +112,7 @@ TEST_CASE("energy budget of a short compression closes", "[world][energy]") {
   CHECK(std::abs(m.energy_residual_J) < 0.02 * m.backstop_work_J);
 }
 
-TEST_CASE("max height and the surface count only elements that touch something", "[world][metrics]") {
+TEST_CASE("max height and the surface count only elements resting on the pile", "[world][metrics]") {
   Config c = bare_config();
   c.base.enabled = true;
   c.time.gravity_m_s2 = 9.8;
