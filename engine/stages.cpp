@@ -46,6 +46,21 @@ std::string json_get(const std::string& j, const std::string& key) {
   return j.substr(p, e - p);
 }
 
+// What a stage header and a frame share: the run's name, frictions and sizes, and the
+// per-element fields that do not change from stage to stage.
+template <class From, class To>
+void copy_run_fields(const From& a, To& b) {
+  b.title = a.title;
+  b.mu_e = a.mu_e;
+  b.mu_b = a.mu_b;
+  b.length0_m = a.length0_m;
+  b.height0_m = a.height0_m;
+  b.r = a.r;
+  b.x0 = a.x0;
+  b.y0 = a.y0;
+  b.layer = a.layer;
+}
+
 template <class T>
 void put(std::FILE* f, const T& v) {
   std::fwrite(&v, sizeof(T), 1, f);
@@ -211,15 +226,7 @@ Frame StageReader::read(std::size_t k) const {
   std::fclose(f);
   if (!ok) throw std::runtime_error(path_ + ": stage " + std::to_string(k) + " is cut short");
   fr.walls.assign(walls, walls + std::min<std::size_t>(nw, kMaxWalls));
-  fr.title = header_.title;
-  fr.mu_e = header_.mu_e;
-  fr.mu_b = header_.mu_b;
-  fr.length0_m = header_.length0_m;
-  fr.height0_m = header_.height0_m;
-  fr.r = header_.r;
-  fr.x0 = header_.x0;
-  fr.y0 = header_.y0;
-  fr.layer = header_.layer;
+  copy_run_fields(header_, fr);
   return fr;
 }
 
@@ -232,16 +239,8 @@ std::size_t StageReader::nearest(double c) const {
 
 StageHeader StageHeader::of(const Frame& f, const std::string& preset) {
   StageHeader h;
-  h.title = f.title;
+  copy_run_fields(f, h);
   h.preset = preset;
-  h.mu_e = f.mu_e;
-  h.mu_b = f.mu_b;
-  h.length0_m = f.length0_m;
-  h.height0_m = f.height0_m;
-  h.r = f.r;
-  h.x0 = f.x0;
-  h.y0 = f.y0;
-  h.layer = f.layer;
   return h;
 }
 
