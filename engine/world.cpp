@@ -89,12 +89,10 @@ void World::Impl::init(const Config& c, Pack pk) {
   mass.resize(n);
   inv_m.resize(n);
   inv_i.resize(n);
-  double m_min = kInf;
   for (std::size_t k = 0; k < n; ++k) {
     mass[k] = c.pack.density_kg_m2 * std::numbers::pi * r[k] * r[k];
     inv_m[k] = 1.0 / mass[k];
     inv_i[k] = 1.0 / (0.5 * mass[k] * r[k] * r[k]);
-    m_min = std::min(m_min, mass[k]);
   }
   x0 = x;
   y0 = y;
@@ -130,7 +128,6 @@ void World::Impl::init(const Config& c, Pack pk) {
   total_steps = speed > 0 ? static_cast<std::int64_t>(std::ceil(travel / (speed * dt) - 1e-9))
                           : std::numeric_limits<std::int64_t>::max() / 2;
 
-  (void)m_min;
   place_walls();
   wall_shear.assign(walls.size(), std::vector<double>(n, 0.0));
   top_stress = c.shear_box.enabled ? c.shear_box.top_stress_Pa : 0.0;
@@ -473,7 +470,28 @@ void World::Impl::element_forces_and_update(bool check_settled) {
                   static_cast<long long>(phase == Phase::Settling ? settle_steps : step), time, X[k], Y[k]);
     throw Unstable(msg);
   }
-  (void)max_ratio;
+  if (!(max_ratio <= max_overlap_limit)) {
+    // an element pressed into a wall beyond the limit: find it for the message (rare)
+    std::size_t worst = 0, worst_wall = 0;
+    double wr = -1;
+    for (std::size_t q = 0; q < walls.size(); ++q)
+      for (std::size_t k = 0; k < n; ++k) {
+        const double across = walls[q].vertical ? x[k] : y[k];
+        const double rr = (r[k] - walls[q].side * (across - walls[q].pos)) / r[k];
+        if (!(rr <= wr)) {
+          wr = rr;
+          worst = k;
+          worst_wall = q;
+        }
+      }
+    char msg[512];
+    std::snprintf(msg, sizeof msg,
+                  "element %zu is pressed %.3g of its radius into wall %zu (limit %.3g) at step %lld (t = %.4g s), "
+                  "near x = %.1f m, y = %.1f m: the time step is too large for this stiffness or the backstop too fast",
+                  worst, wr, worst_wall, max_overlap_limit,
+                  static_cast<long long>(phase == Phase::Settling ? settle_steps : step), time, x[worst], y[worst]);
+    throw Unstable(msg);
+  }
   if (check_settled) {
     double m = 0;
     for (std::size_t k = 0; k < n; ++k) m = std::max(m, SCRATCH[k]);
