@@ -8,6 +8,7 @@ add_executable(decm
   cmd_run.cpp
   cmd_info.cpp
   cmd_bench.cpp
+  lammps.cpp
 )
 target_include_directories(decm PRIVATE ${CMAKE_SOURCE_DIR})
 target_link_libraries(decm PRIVATE decm_engine)

@@ -12,8 +12,10 @@
 
 #include "app/cli.h"
 #include "app/commands.h"
+#include "app/lammps.h"
 #include "engine/preset.h"
 #include "engine/world.h"
+#include "engine/world_impl.h"
 
 namespace decm::app {
 
@@ -46,7 +48,8 @@ int cmd_bench(int argc, char** argv) {
         .option("steps", "N", "compression steps timed per thread count", "2000")
         .option("warmup", "N", "compression steps before timing", "200")
         .option("threads", "T[,T...]", "thread counts to measure", "1,2")
-        .option("json", "", "one JSON object per line");
+        .option("json", "", "one JSON object per line")
+        .option("lammps", "DIR", "also run LAMMPS on the same pack and work in DIR, 1 rank per thread");
     if (!a.parse(argc, argv)) return 0;
     const std::string path = resolve_preset(a.pos(0));
     const Config c = load_preset(path, a.all("set"));
@@ -68,6 +71,7 @@ int cmd_bench(int argc, char** argv) {
           c.name.c_str(), w.size(), static_cast<long long>(w.settle_steps()), settle_s, static_cast<long long>(steps),
           static_cast<long long>(warm), cpu_model().c_str(), omp_get_num_procs());
     double base_rate = 0;
+    std::vector<double> decm_rate;
     for (int t : threads) {
       omp_set_num_threads(t);
       World b = World::load(snap, c);
@@ -79,6 +83,7 @@ int cmd_bench(int argc, char** argv) {
       const StepProfile& p = b.profile();
       const double rate = double(done) * double(b.size()) / el;
       if (base_rate == 0) base_rate = rate;
+      decm_rate.push_back(rate);
       if (json) {
         std::printf(
             "{\"preset\":\"%s\",\"elements\":%zu,\"threads\":%d,\"steps\":%lld,\"wall_s\":%.6f,"
@@ -101,6 +106,34 @@ int cmd_bench(int argc, char** argv) {
       std::fflush(stdout);
     }
     std::remove(snap.c_str());
+    if (a.has("lammps")) {
+      // the same elements (unsettled), settled as DECM settled them, then the same steps
+      const World fresh(c);
+      const long long damped = w.state().settle_free_since >= 0 ? w.state().settle_free_since : w.settle_steps();
+      const long long free_steps = w.settle_steps() - damped;
+      const Metrics m0 = w.metrics();
+      write_lammps_input(fresh, a.get("lammps"), damped, free_steps, steps);
+      for (std::size_t q = 0; q < threads.size(); ++q) {
+        const int t = threads[q];
+        const LammpsRun lr = run_lammps(a.get("lammps"), t);
+        const double rate = double(lr.steps) * double(lr.atoms) / lr.loop_s;
+        const double ours = decm_rate[q];
+        if (json) {
+          std::printf(
+              "{\"engine\":\"lammps\",\"preset\":\"%s\",\"elements\":%lld,\"threads\":%d,\"steps\":%lld,"
+              "\"wall_s\":%.6f,\"element_steps_per_s\":%.1f,\"decm_over_lammps\":%.3f,"
+              "\"settled_base_over_weight\":%.6f,\"decm_settled_base_over_weight\":%.6f}\n",
+              c.name.c_str(), lr.atoms, t, lr.steps, lr.loop_s, rate, ours / rate, lr.base_over_weight,
+              m0.base_force_N / m0.weight_N);
+        } else {
+          std::printf(
+              "LAMMPS %d rank%s: %7.2f M element-steps/s; DECM / LAMMPS = %.2f; settled base force / weight: "
+              "LAMMPS %.5f, DECM %.5f\n",
+              t, t > 1 ? "s" : "", rate / 1e6, ours / rate, lr.base_over_weight, m0.base_force_N / m0.weight_N);
+        }
+        std::fflush(stdout);
+      }
+    }
     return 0;
   });
 }
