@@ -265,6 +265,15 @@ struct LineFigure {
   const char* x_label, *y_label, *title;
 };
 
+
+// A chart as PNG with its data as CSV beside it (same name, .csv); prints both paths.
+int write_chart_and_csv(const Chart& c, int w, int h, const std::string& out, const std::string& csv) {
+  write_chart_png(c, w, h, out);
+  write_text_file(replace_ext(out, ".csv"), csv);
+  std::printf("%s\n%s\n", out.c_str(), replace_ext(out, ".csv").c_str());
+  return 0;
+}
+
 int fig_lines(const LineFigure& d, int argc, char** argv) {
   Args a(std::string("figure ") + d.name, "RUN_DIR... --out FILE.png [options]",
          std::string(d.description) + "\nWrites the PNG and a CSV beside it.");
@@ -313,11 +322,7 @@ int fig_lines(const LineFigure& d, int argc, char** argv) {
     }
     c.series.push_back(std::move(s));
   }
-  const std::string out = a.get("out");
-  write_chart_png(c, w, h, out);
-  write_text_file(replace_ext(out, ".csv"), csv.str());
-  std::printf("%s\n%s\n", out.c_str(), replace_ext(out, ".csv").c_str());
-  return 0;
+  return write_chart_and_csv(c, w, h, a.get("out"), csv.str());
 }
 
 int fig11(int argc, char** argv) {
@@ -373,11 +378,7 @@ int fig11(int argc, char** argv) {
     }
     c.series.push_back(std::move(s));
   }
-  const std::string out = a.get("out");
-  write_chart_png(c, w, h, out);
-  write_text_file(replace_ext(out, ".csv"), csv.str());
-  std::printf("%s\n%s\n", out.c_str(), replace_ext(out, ".csv").c_str());
-  return 0;
+  return write_chart_and_csv(c, w, h, a.get("out"), csv.str());
 }
 
 void usage() {
