@@ -8,9 +8,10 @@ add_executable(decm
   cmd_run.cpp
   cmd_info.cpp
   cmd_bench.cpp
+  cmd_sweep.cpp
   lammps.cpp
 )
 target_include_directories(decm PRIVATE ${CMAKE_SOURCE_DIR})
-target_link_libraries(decm PRIVATE decm_engine)
+target_link_libraries(decm PRIVATE decm_engine PkgConfig::TOMLPP)
 include(${CMAKE_CURRENT_SOURCE_DIR}/headless.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/viewer.cmake)

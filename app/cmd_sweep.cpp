@@ -1,0 +1,208 @@
+// decm sweep: a base preset and the keys to vary; several runs go at once, finished
+// runs are skipped, interrupted ones resumed, and one table of per-run results is
+// written. Measured on 2 cores: three runs of 238 elements (30,000 steps each) took
+// 1.1 s as single-threaded runs side by side against 2.9 s one after another on two
+// threads; for two runs of 2,995 elements it was 4.8-5.1 s against 3.9-4.8 s. Hence
+// jobs = cores, threads = 1 by default for small runs; set jobs = 1, threads = 2 for
+// large ones.
+//
+// SWEEP.toml:
+//   preset = "table1"                     # base preset (name or path, relative to this file)
+//   jobs = 2                              # runs at once (default: cores)
+//   threads = 1                           # engine threads per run
+//   steps = -1                            # compression steps per run (-1: all)
+//   set = ["output.checkpoint_every_s=30"]  # fixed overrides
+//   [vary]
+//   "base.mu,left.mu,backstop.mu" = [0.2, 0.5, 1.0]   # keys joined by commas share a value
+//   "material.mu" = [0.5, 0.8]                        # several entries: every combination
+#include <omp.h>
+#include <toml++/toml.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "app/cli.h"
+#include "app/commands.h"
+#include "app/runner.h"
+#include "engine/preset.h"
+
+namespace decm::app {
+
+namespace {
+namespace fs = std::filesystem;
+std::atomic<bool> g_sweep_stop{false};
+void on_sweep_signal(int) { g_sweep_stop.store(true); }
+
+struct SweepRun {
+  std::string name;                    // directory name, e.g. "base.mu=0.2_material.mu=0.5"
+  std::vector<std::string> overrides;  // key=value
+  std::vector<std::string> values;     // one per varied entry, for the table
+  int status = -1;
+};
+
+std::string value_text(const toml::node& n) {
+  std::ostringstream s;
+  if (n.is_string())
+    s << n.value<std::string>().value();
+  else if (n.is_floating_point())
+    s << n.value<double>().value();
+  else if (n.is_integer())
+    s << n.value<std::int64_t>().value();
+  else if (n.is_boolean())
+    s << (n.value<bool>().value() ? "true" : "false");
+  return s.str();
+}
+
+std::string summary_field(const std::string& path, const std::string& key) {
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto k = line.find("\"" + key + "\": ");
+    if (k == std::string::npos) continue;
+    std::string v = line.substr(k + key.size() + 4);
+    while (!v.empty() && (v.back() == ',' || v.back() == ' ')) v.pop_back();
+    if (v.size() >= 2 && v.front() == '"') v = v.substr(1, v.size() - 2);
+    return v;
+  }
+  return "";
+}
+}  // namespace
+
+int cmd_sweep(int argc, char** argv) {
+  return guarded("sweep", [&] {
+    Args a("sweep", "SWEEP.toml --out DIR",
+           "Runs a base preset over every combination of the values in [vary], several runs at once,\n"
+           "into DIR/<run>/, skipping finished runs and resuming interrupted ones; writes DIR/sweep.csv.");
+    a.positional("SWEEP.toml", "the sweep description").option("out", "DIR", "where the runs go");
+    if (!a.parse(argc, argv)) return 0;
+    if (!a.has("out")) throw UsageError("decm sweep: --out DIR is required");
+    const std::string file = a.pos(0), out = a.get("out");
+    toml::table t;
+    try {
+      t = toml::parse_file(file);
+    } catch (const toml::parse_error& e) {
+      throw ConfigError(file, static_cast<int>(e.source().begin.line), "",
+                        std::string("TOML syntax error: ") + std::string(e.description()));
+    } catch (const std::exception&) {
+      throw ConfigError(file, 0, "", "cannot read the sweep file");
+    }
+    for (const auto& [k, v] : t) {
+      const std::string key(k.str());
+      if (key != "preset" && key != "jobs" && key != "threads" && key != "steps" && key != "set" && key != "vary")
+        throw ConfigError(file, static_cast<int>(v.source().begin.line), key,
+                          "unknown key (preset, jobs, threads, steps, set, vary)");
+    }
+    const auto preset_name = t["preset"].value<std::string>();
+    if (!preset_name) throw ConfigError(file, 0, "preset", "the sweep needs a base preset");
+    std::string preset = (fs::path(file).parent_path() / *preset_name).string();
+    if (!fs::exists(preset)) preset = resolve_preset(*preset_name);
+    const int jobs = static_cast<int>(t["jobs"].value_or<std::int64_t>(omp_get_num_procs()));
+    const int threads = static_cast<int>(t["threads"].value_or<std::int64_t>(1));
+    const long long steps = t["steps"].value_or<std::int64_t>(-1);
+    if (jobs < 1 || threads < 1) throw ConfigError(file, 0, "jobs", "jobs and threads must be >= 1");
+    std::vector<std::string> fixed;
+    if (const auto* arr = t["set"].as_array())
+      for (const auto& e : *arr) fixed.push_back(e.value<std::string>().value_or(""));
+
+    // every combination of the [vary] entries, in file order
+    std::vector<SweepRun> runs{SweepRun{}};
+    std::vector<std::string> columns;
+    if (const auto* vary = t["vary"].as_table()) {
+      for (const auto& [k, v] : *vary) {
+        const auto* values = v.as_array();
+        if (!values || values->empty())
+          throw ConfigError(file, static_cast<int>(v.source().begin.line), std::string(k.str()),
+                            "must be an array of values");
+        std::vector<std::string> keys;
+        std::stringstream ks{std::string(k.str())};
+        for (std::string one; std::getline(ks, one, ',');) keys.push_back(one);
+        columns.push_back(keys.front());
+        std::vector<SweepRun> next;
+        for (const auto& r : runs)
+          for (const auto& val : *values) {
+            SweepRun n = r;
+            const std::string txt = value_text(val);
+            for (const auto& key : keys) n.overrides.push_back(key + "=" + txt);
+            n.values.push_back(txt);
+            n.name += (n.name.empty() ? "" : "_") + keys.front() + "=" + txt;
+            next.push_back(std::move(n));
+          }
+        runs = std::move(next);
+      }
+    }
+    for (auto& r : runs) {
+      if (r.name.empty()) r.name = "run";
+      r.overrides.insert(r.overrides.begin(), fixed.begin(), fixed.end());
+      load_preset(preset, r.overrides);  // every run's configuration is checked before any starts
+    }
+
+    fs::create_directories(out);
+    std::signal(SIGINT, on_sweep_signal);
+    std::signal(SIGTERM, on_sweep_signal);
+    std::atomic<std::size_t> next{0};
+    std::mutex print;
+    std::vector<std::thread> pool;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int j = 0; j < std::min<int>(jobs, static_cast<int>(runs.size())); ++j)
+      pool.emplace_back([&] {
+        for (std::size_t k; (k = next++) < runs.size() && !g_sweep_stop.load();) {
+          SweepRun& r = runs[k];
+          const std::string dir = (fs::path(out) / r.name).string();
+          const std::string was = summary_field(dir + "/summary.json", "status");
+          const bool enough = was == "stopped" && steps >= 0 &&
+                              std::atoll(summary_field(dir + "/summary.json", "steps").c_str()) >= steps;
+          if (was == "done" || enough) {
+            r.status = 0;
+            continue;
+          }
+          RunOptions o;
+          o.preset = preset;
+          o.overrides = r.overrides;
+          o.out_dir = dir;
+          o.max_steps = steps;
+          o.resume = fs::exists(dir + "/snapshot.bin");
+          o.quiet = true;
+          o.threads = threads;
+          o.stop = &g_sweep_stop;
+          {
+            std::lock_guard<std::mutex> l(print);
+            std::fprintf(stderr, "decm sweep: %s %s\n", o.resume ? "resuming" : "starting", r.name.c_str());
+          }
+          r.status = guarded("sweep", [&] { return run_experiment(o); });
+          std::lock_guard<std::mutex> l(print);
+          std::fprintf(stderr, "decm sweep: %s: %s\n", r.name.c_str(),
+                       r.status == 0   ? "done"
+                       : r.status == 3 ? "unstable"
+                                       : "failed");
+        }
+      });
+    for (auto& th : pool) th.join();
+
+    std::ostringstream csv;
+    csv << "run";
+    for (const auto& c : columns) csv << ',' << c;
+    csv << ",status,steps,convergence_m,max_height_m,ans_m,surface_slope_deg,wall_s\n";
+    int worst = 0;
+    for (const auto& r : runs) {
+      const std::string s = (fs::path(out) / r.name / "summary.json").string();
+      csv << r.name;
+      for (const auto& v : r.values) csv << ',' << v;
+      for (const char* f : {"status", "steps", "convergence_m", "max_height_m", "ans_m", "surface_slope_deg", "wall_s"})
+        csv << ',' << summary_field(s, f);
+      csv << '\n';
+      if (r.status != 0) worst = std::max(worst, r.status < 0 ? 130 : r.status);
+    }
+    std::ofstream(fs::path(out) / "sweep.csv") << csv.str();
+    std::printf("%s/sweep.csv: %zu runs in %.1f s\n", out.c_str(), runs.size(),
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    return g_sweep_stop.load() ? 130 : worst;
+  });
+}
+
+}  // namespace decm::app
