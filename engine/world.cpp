@@ -470,7 +470,11 @@ void World::Impl::element_forces_and_update(bool check_settled) {
                   static_cast<long long>(phase == Phase::Settling ? settle_steps : step), time, X[k], Y[k]);
     throw Unstable(msg);
   }
-  if (!(max_ratio <= max_overlap_limit)) {
+  // Against a rigid wall the whole overlap is the element's own, and an element jammed in
+  // the corner of the base and a rough backstop is pressed in by half its radius in
+  // runs that are otherwise sound (classroom, mu_b >= 0.8): the limit for walls is the
+  // point where the element is about to pass through the wall.
+  if (!(max_ratio <= wall_overlap_limit)) {
     // an element pressed into a wall beyond the limit: find it for the message (rare)
     std::size_t worst = 0, worst_wall = 0;
     double wr = -1;
@@ -488,7 +492,7 @@ void World::Impl::element_forces_and_update(bool check_settled) {
     std::snprintf(msg, sizeof msg,
                   "element %zu is pressed %.3g of its radius into wall %zu (limit %.3g) at step %lld (t = %.4g s), "
                   "near x = %.1f m, y = %.1f m: the time step is too large for this stiffness or the backstop too fast",
-                  worst, wr, worst_wall, max_overlap_limit,
+                  worst, wr, worst_wall, wall_overlap_limit,
                   static_cast<long long>(phase == Phase::Settling ? settle_steps : step), time, x[worst], y[worst]);
     throw Unstable(msg);
   }

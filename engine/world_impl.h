@@ -70,7 +70,8 @@ struct World::Impl {
   double top_stress = 0, top_y = 0;      // shear box [Pa], [m]
   double friction_J = 0, damping_J = 0;  // folded tallies of vanished pairs [J]
   double energy0_J = 0;                  // mechanical energy at the start of compression [J]
-  double max_overlap_limit = 0.5;        // of the smaller radius
+  double max_overlap_limit = 0.5;        // of the smaller radius, between elements
+  double wall_overlap_limit = 0.9;       // of the radius, into a wall
   double speed_limit = 0;                // runaway above this [m/s]
   double last_max_force_ratio = 0;
   double max_disp_since_build = 0;
