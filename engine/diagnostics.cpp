@@ -33,23 +33,8 @@ WallState wall_state(const World::Impl& s, std::size_t q, std::size_t k) {
 }  // namespace
 
 double World::Impl::mechanical_energy() const {
-  const double g = cfg.time.gravity_m_s2;
-  double ke = 0, pe = 0, el = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    ke += 0.5 * mass[k] * (vx[k] * vx[k] + vy[k] * vy[k]) + 0.5 * w[k] * w[k] / inv_i[k];
-    pe += mass[k] * g * y[k];
-  }
-  for (std::size_t p = 0; p < pairs.size(); ++p) {
-    const auto a = static_cast<std::size_t>(pairs.i[p]), b = static_cast<std::size_t>(pairs.j[p]);
-    const double ov = r[a] + r[b] - std::hypot(x[b] - x[a], y[b] - y[a]);
-    el += contact_elastic_energy(pair_law, std::max(ov, 0.0), pairs.shear[p]);
-  }
-  for (std::size_t q = 0; q < walls.size(); ++q)
-    for (std::size_t k = 0; k < n; ++k) {
-      const WallState ws = wall_state(*this, q, k);
-      el += contact_elastic_energy(walls[q].law, ws.overlap, wall_shear[q][k]);
-    }
-  return ke + pe + el;
+  const Metrics m = metrics();
+  return m.kinetic_energy_J + m.potential_energy_J + m.elastic_energy_J;
 }
 
 Metrics World::Impl::metrics() const {
@@ -90,7 +75,7 @@ Metrics World::Impl::metrics() const {
       ++wall_contacts;
       touching[k] = static_cast<std::uint8_t>(std::min(touching[k] + 1, 2));
       max_ov = std::max(max_ov, ws.overlap / r[k]);
-      el += contact_elastic_energy(walls[q].law, ws.overlap, wall_shear[q][k]);
+      el += contact_elastic_energy(walls[q].law, ws.overlap, wall_shear[q * n + k]);
       if (walls[q].kind == WallDraw::Base) base_f += ws.fn;
       if (walls[q].kind == WallDraw::Backstop || walls[q].kind == WallDraw::UpperWall) back_f += ws.fn;
     }

@@ -99,11 +99,10 @@ void serialise(IO& io, S& s) {
   std::uint64_t nw = s.walls.size();
   io.val(nw);
   s.walls.resize(nw);
-  s.wall_shear.resize(nw);
   for (std::size_t q = 0; q < nw; ++q) {
     io.val(s.walls[q]);
-    io.vec(s.wall_shear[q]);
   }
+  io.vec(s.wall_shear);
   io.vec(s.elem_work_J);
   io.vec(s.elem_friction_J);
   io.vec(s.elem_damping_J);

@@ -129,7 +129,7 @@ void World::Impl::init(const Config& c, Pack pk) {
                           : std::numeric_limits<std::int64_t>::max() / 2;
 
   place_walls();
-  wall_shear.assign(walls.size(), std::vector<double>(n, 0.0));
+  wall_shear.assign(walls.size() * n, 0.0);
   top_stress = c.shear_box.enabled ? c.shear_box.top_stress_Pa : 0.0;
   top_y = height0 - 0.25 * R;
   rebuild();
@@ -338,10 +338,7 @@ void World::Impl::element_forces_and_update(bool check_settled) {
   const std::uint8_t* WMASK = wall_mask.data();
   const std::size_t nw = walls.size();
   const Wall* wl = walls.data();
-  double* const* wshear = nullptr;
-  std::vector<double*> wshear_ptrs(nw);
-  for (std::size_t q = 0; q < nw; ++q) wshear_ptrs[q] = wall_shear[q].data();
-  wshear = wshear_ptrs.data();
+  double* wshear = wall_shear.data();
   const double top_s = top_stress, top_h = top_y;
   const double ks_inv_w = cfg.material.ks_N_m > 0 ? 1.0 / cfg.material.ks_N_m : 0.0;
   double maxd2 = max_disp_since_build;
@@ -365,7 +362,7 @@ void World::Impl::element_forces_and_update(bool check_settled) {
       const double along = wa.vertical ? Y[k] : X[k];
       const double across = wa.vertical ? X[k] : Y[k];
       const double dist_plane = wa.side * (across - wa.pos);
-      double& s = wshear[q][k];
+      double& s = wshear[q * n + static_cast<std::size_t>(k)];
       if (dist_plane >= RAD[k]) {  // clear of the plane, and so of its ends: most elements
         if (s != 0.0) {
           E_FRIC[k] += 0.5 * s * s * ks_inv_w;
@@ -688,7 +685,7 @@ std::vector<World::ContactInfo> World::contacts_of(std::size_t e) const {
     const double across = wa.vertical ? s.x[e] : s.y[e];
     const double dist = wa.side * (across - wa.pos);
     if (dist < s.r[e])
-      out.push_back({-1 - static_cast<std::int32_t>(q), wa.law.kn * (s.r[e] - dist), s.wall_shear[q][e]});
+      out.push_back({-1 - static_cast<std::int32_t>(q), wa.law.kn * (s.r[e] - dist), s.wall_shear[q * s.n + e]});
   }
   return out;
 }

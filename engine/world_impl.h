@@ -47,7 +47,7 @@ struct World::Impl {
   std::vector<NeighbourPair> initial_pairs;  // neighbours at the start of compression (ANS)
   // walls and their per-element contact history and tallies
   std::vector<Wall> walls;
-  std::vector<std::vector<double>> wall_shear;          // [wall][element] elastic shear force [N]
+  std::vector<double> wall_shear;                       // [wall * n + element] elastic shear force [N]
   std::vector<double> elem_work_J;                      // work done on the element by moving walls / top stress [J]
   std::vector<double> elem_friction_J, elem_damping_J;  // wall-contact tallies [J]
   std::vector<double> scratch;                          // per-element scratch (force ratios while settling)
