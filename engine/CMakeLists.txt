@@ -6,6 +6,7 @@ add_library(decm_engine STATIC
   world.cpp
   diagnostics.cpp
   fields.cpp
+  faults.cpp
   snapshot.cpp
   stages.cpp
 )

@@ -7,6 +7,7 @@ add_executable(decm_tests
   test_contact_law.cpp
   test_physics.cpp
   test_fields.cpp
+  test_faults.cpp
   test_preset.cpp
   test_world.cpp
 )

@@ -1,0 +1,322 @@
+#include "engine/faults.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <numeric>
+
+namespace decm {
+
+const char* to_string(FaultSegment::Kind k) {
+  switch (k) {
+    case FaultSegment::Pro:
+      return "pro";
+    case FaultSegment::Retro:
+      return "retro";
+    case FaultSegment::Normal:
+      return "normal";
+  }
+  return "?";
+}
+
+namespace {
+
+struct Pt {
+  double x, y;
+};
+
+// A straight line through (cx, cy) along the unit vector (tx, ty), tx >= 0.
+struct Line {
+  double cx, cy, tx, ty;
+  double along(Pt p) const { return (p.x - cx) * tx + (p.y - cy) * ty; }
+  double across(Pt p) const { return -(p.x - cx) * ty + (p.y - cy) * tx; }  // > 0 above when tx > 0
+};
+
+// Principal axis of the points: centroid and the eigenvector of the larger eigenvalue
+// of their covariance, pointing to +x.
+Line principal_axis(const std::vector<Pt>& pts) {
+  double cx = 0, cy = 0;
+  for (const Pt& p : pts) {
+    cx += p.x;
+    cy += p.y;
+  }
+  cx /= double(pts.size());
+  cy /= double(pts.size());
+  double sxx = 0, syy = 0, sxy = 0;
+  for (const Pt& p : pts) {
+    sxx += (p.x - cx) * (p.x - cx);
+    syy += (p.y - cy) * (p.y - cy);
+    sxy += (p.x - cx) * (p.y - cy);
+  }
+  // angle of the major axis of a 2x2 symmetric matrix
+  const double phi = 0.5 * std::atan2(2.0 * sxy, sxx - syy);
+  double tx = std::cos(phi), ty = std::sin(phi);
+  if (tx < 0 || (tx == 0 && ty < 0)) {
+    tx = -tx;
+    ty = -ty;
+  }
+  return {cx, cy, tx, ty};
+}
+
+struct UnionFind {
+  std::vector<std::int32_t> parent;
+  explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  std::int32_t find(std::int32_t a) {
+    while (parent[static_cast<std::size_t>(a)] != a) {
+      parent[static_cast<std::size_t>(a)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(a)])];
+      a = parent[static_cast<std::size_t>(a)];
+    }
+    return a;
+  }
+  void join(std::int32_t a, std::int32_t b) {
+    a = find(a);
+    b = find(b);
+    if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+  }
+};
+
+// Hough search over directions 0..179 deg: the band of half-width h holding the most
+// points not yet used. Returns the number of such points and the band's line.
+int best_band(const std::vector<Pt>& pts, const std::vector<char>& used, double h, Line& out) {
+  int best = 0;
+  std::vector<std::pair<double, int>> rho(pts.size());
+  for (int deg = 0; deg < 180; ++deg) {
+    const double a = deg * std::numbers::pi / 180.0;
+    const Line l{0, 0, std::cos(a), std::sin(a)};
+    for (std::size_t k = 0; k < pts.size(); ++k) rho[k] = {l.across(pts[k]), used[k] ? 0 : 1};
+    std::sort(rho.begin(), rho.end());
+    // sliding window [rho[lo], rho[lo] + 2h]
+    int count = 0;
+    std::size_t hi = 0;
+    for (std::size_t lo = 0; lo < rho.size(); ++lo) {
+      while (hi < rho.size() && rho[hi].first <= rho[lo].first + 2.0 * h) count += rho[hi++].second;
+      if (count > best) {
+        best = count;
+        const double mid = rho[lo].first + h;  // the band's centre line, offset along the normal
+        out = {-mid * l.ty, mid * l.tx, l.tx, l.ty};
+        if (out.tx < 0) out = {out.cx, out.cy, -out.tx, -out.ty};
+      }
+      count -= rho[lo].second;
+    }
+  }
+  return best;
+}
+
+// Indices (into pts) within h of the line, split where consecutive ones along it are
+// more than gap apart; returns the run with the most unused points.
+std::vector<std::size_t> best_run(const std::vector<Pt>& pts, const std::vector<char>& used, const Line& l, double h,
+                                  double gap) {
+  std::vector<std::pair<double, std::size_t>> in;
+  for (std::size_t k = 0; k < pts.size(); ++k)
+    if (std::abs(l.across(pts[k])) <= h) in.push_back({l.along(pts[k]), k});
+  std::sort(in.begin(), in.end());
+  std::vector<std::size_t> best, cur;
+  int best_new = -1, cur_new = 0;
+  auto close = [&]() {
+    if (cur_new > best_new) {
+      best_new = cur_new;
+      best = cur;
+    }
+    cur.clear();
+    cur_new = 0;
+  };
+  for (std::size_t q = 0; q < in.size(); ++q) {
+    if (q > 0 && in[q].first - in[q - 1].first > gap) close();
+    cur.push_back(in[q].second);
+    cur_new += used[in[q].second] ? 0 : 1;
+  }
+  close();
+  return best;
+}
+
+}  // namespace
+
+std::vector<FaultSegment> find_faults(const FaultInput& in, const FaultOptions& opt) {
+  const std::size_t n = in.x.size();
+  std::vector<FaultSegment> out;
+  if (n == 0) return out;
+  double rsum = 0;
+  for (float v : in.r) rsum += v;
+  const double d = 2.0 * rsum / double(n);  // mean diameter [m]
+  const double threshold = std::max(opt.min_shift_m, opt.shift_fraction * in.interval_m);
+
+  // 1. elements on a fault: high shift, not rolling on the surface, not on a wall.
+  // The surface: the highest element top in columns one diameter wide.
+  double xmin = in.x[0], xmax = in.x[0];
+  for (std::size_t k = 0; k < n; ++k) {
+    xmin = std::min<double>(xmin, in.x[k]);
+    xmax = std::max<double>(xmax, in.x[k]);
+  }
+  const auto ncol = static_cast<std::size_t>((xmax - xmin) / d) + 1;
+  const auto col = [&](std::size_t k) { return std::min(ncol - 1, static_cast<std::size_t>((in.x[k] - xmin) / d)); };
+  std::vector<double> top(ncol, -1e300);
+  for (std::size_t k = 0; k < n; ++k) top[col(k)] = std::max(top[col(k)], double(in.y[k]) + in.r[k]);
+  std::vector<char> on(n, 0);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double rk = in.r[k], reach = (1.0 + opt.wall_margin) * rk;
+    if (!(in.shift[k] > threshold)) continue;
+    if (double(in.y[k]) + rk > top[col(k)] - opt.surface_depth * d) continue;
+    if (in.x[k] < in.left_x_m + reach || in.x[k] > in.backstop_x_m - reach) continue;
+    if (in.base && in.y[k] < reach) continue;
+    on[k] = 1;
+  }
+
+  // 2. clusters: joined when neighbours at the start of the interval
+  UnionFind uf(n);
+  for (const auto& p : in.pairs)
+    if (on[static_cast<std::size_t>(p.i)] && on[static_cast<std::size_t>(p.j)]) uf.join(p.i, p.j);
+  std::vector<std::vector<std::size_t>> clusters;
+  {
+    std::vector<std::int32_t> id(n, -1);
+    for (std::size_t k = 0; k < n; ++k) {
+      if (!on[k]) continue;
+      const auto root = static_cast<std::size_t>(uf.find(static_cast<std::int32_t>(k)));
+      if (id[root] < 0) {
+        id[root] = static_cast<std::int32_t>(clusters.size());
+        clusters.emplace_back();
+      }
+      clusters[static_cast<std::size_t>(id[root])].push_back(k);
+    }
+  }
+
+  const double h = opt.band_halfwidth * d, gap = opt.max_gap * d;
+  const double min_len = std::max(opt.min_length * d, opt.min_length_h0 * in.h0_m);
+  const double side = opt.side_width * d;
+  for (const auto& cl : clusters) {
+    if (static_cast<int>(cl.size()) < opt.min_elements) continue;
+    std::vector<Pt> pts(cl.size());
+    for (std::size_t q = 0; q < cl.size(); ++q) pts[q] = {in.x[cl[q]], in.y[cl[q]]};
+    std::vector<char> used(cl.size(), 0);
+    // each pass uses at least min_elements points, so the loop ends; the cap bounds the
+    // cost of a large chaotic cluster
+    for (int pass = 0; pass < 16; ++pass) {
+      Line band{0, 0, 1, 0};
+      if (best_band(pts, used, h, band) < opt.min_elements) break;
+      std::vector<std::size_t> run = best_run(pts, used, band, h, gap);
+      int fresh = 0;
+      for (std::size_t q : run) fresh += used[q] ? 0 : 1;
+      if (fresh < opt.min_elements) break;
+      for (std::size_t q : run) used[q] = 1;
+      // 3. refine: principal axis of the run, then of the cluster's points within the band
+      // about that axis and along the run's extent
+      std::vector<Pt> rp;
+      for (std::size_t q : run) rp.push_back(pts[q]);
+      Line l = principal_axis(rp);
+      double lo = 1e300, hi = -1e300;
+      for (const Pt& p : rp) {
+        lo = std::min(lo, l.along(p));
+        hi = std::max(hi, l.along(p));
+      }
+      std::vector<Pt> fp;
+      double shift_sum = 0;
+      for (std::size_t q = 0; q < pts.size(); ++q) {
+        const double t = l.along(pts[q]);
+        if (std::abs(l.across(pts[q])) <= h && t >= lo - gap && t <= hi + gap) {
+          fp.push_back(pts[q]);
+          shift_sum += in.shift[cl[q]];
+        }
+      }
+      if (static_cast<int>(fp.size()) < opt.min_elements) continue;
+      l = principal_axis(fp);
+      lo = 1e300;
+      hi = -1e300;
+      for (const Pt& p : fp) {
+        lo = std::min(lo, l.along(p));
+        hi = std::max(hi, l.along(p));
+      }
+      if (hi - lo < min_len) continue;
+      // 4. sense of motion: uplift of the block above the segment minus the block below,
+      // beside it (beyond the band, within `side`), along its extent
+      double up_sum = 0, down_sum = 0;
+      int up_n = 0, down_n = 0;
+      for (std::size_t k = 0; k < n; ++k) {
+        const Pt p{in.x[k], in.y[k]};
+        const double t = l.along(p), a = l.across(p);
+        if (t < lo || t > hi || std::abs(a) <= h || std::abs(a) > h + side) continue;
+        if (a > 0) {
+          up_sum += in.uplift[k];
+          ++up_n;
+        } else {
+          down_sum += in.uplift[k];
+          ++down_n;
+        }
+      }
+      // a band along the free surface has no block above it
+      if (up_n < 3 || down_n < 3) continue;
+      FaultSegment s;
+      s.elements = static_cast<int>(fp.size());
+      s.shift_m = shift_sum / double(fp.size());
+      s.throw_m = up_sum / up_n - down_sum / down_n;
+      if (std::abs(s.throw_m) < opt.sense_fraction * s.shift_m) continue;
+      s.x_m = l.cx;
+      s.y_m = l.cy;
+      s.length_m = hi - lo;
+      s.dip_deg = std::atan2(std::abs(l.ty), std::abs(l.tx)) * 180.0 / std::numbers::pi;
+      // going right (tx >= 0) and down: deeper towards the backstop
+      s.dip_direction = l.ty < 0 ? 1 : -1;
+      if (s.throw_m < 0)
+        s.kind = FaultSegment::Normal;
+      else
+        s.kind = s.dip_direction > 0 ? FaultSegment::Pro : FaultSegment::Retro;
+      out.push_back(s);
+    }
+  }
+  std::sort(out.begin(), out.end(), [](const FaultSegment& a, const FaultSegment& b) {
+    return a.x_m != b.x_m ? a.x_m < b.x_m : a.y_m < b.y_m;
+  });
+  return out;
+}
+
+FaultCounts count_faults(std::span<const FaultSegment> segments) {
+  FaultCounts c;
+  for (const auto& s : segments) {
+    ++c.faults;
+    if (s.kind == FaultSegment::Pro) {
+      ++c.pro_thrusts;
+      c.pro_dip_deg += s.dip_deg;
+    } else if (s.kind == FaultSegment::Retro) {
+      ++c.retro_thrusts;
+      c.retro_dip_deg += s.dip_deg;
+    } else {
+      ++c.normal_faults;
+    }
+  }
+  if (c.pro_thrusts) c.pro_dip_deg /= c.pro_thrusts;
+  if (c.retro_thrusts) c.retro_dip_deg /= c.retro_thrusts;
+  return c;
+}
+
+std::vector<FaultSegment> faults_between(std::span<const float> x0, std::span<const float> y0, std::span<const float> x,
+                                         std::span<const float> y, std::span<const float> r, double interval_m,
+                                         double h0_m, double backstop_x_m, const FaultOptions& opt) {
+  const auto pairs = find_neighbours(x0, y0, r);
+  const auto shift = neighbour_shift(pairs, x, y, x.size());
+  const auto up = uplift(y0, y);
+  FaultInput in;
+  in.x = x;
+  in.y = y;
+  in.r = r;
+  in.shift = shift;
+  in.uplift = up;
+  in.pairs = pairs;
+  in.interval_m = interval_m;
+  in.h0_m = h0_m;
+  in.backstop_x_m = backstop_x_m;
+  return find_faults(in, opt);
+}
+
+std::string faults_csv_header() { return "step,convergence_m,kind,x_m,y_m,length_m,dip_deg,shift_m\n"; }
+
+std::string faults_csv_rows(std::int64_t step, double convergence_m, std::span<const FaultSegment> segments) {
+  std::string out;
+  char b[256];
+  for (const auto& s : segments) {
+    std::snprintf(b, sizeof b, "%lld,%.4f,%s,%.2f,%.2f,%.2f,%.2f,%.3f\n", static_cast<long long>(step), convergence_m,
+                  to_string(s.kind), s.x_m, s.y_m, s.length_m, s.dip_deg, s.shift_m);
+    out += b;
+  }
+  return out;
+}
+
+}  // namespace decm

@@ -1,0 +1,194 @@
+// Fault detection (engine/faults.h) on hand-made fields: a Table 1 lattice cut by straight
+// faults of known dip whose hanging walls are moved along them, the shift and uplift
+// computed by the real engine/fields functions.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <functional>
+#include <numbers>
+#include <random>
+
+#include "engine/config.h"
+#include "engine/faults.h"
+#include "engine/fields.h"
+#include "engine/packing.h"
+
+using namespace decm;
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kInterval = 182.4;  // convergence over the interval [m]: threshold 18.24 m
+
+// A straight fault through (x_base, 0) at `dip_deg`; towards_backstop: its plane goes
+// deeper to the right (+x).
+struct Plane {
+  double x_base, dip_deg;
+  bool towards_backstop;
+  // height of the plane at x [m]
+  double y_at(double x) const {
+    const double t = std::tan(dip_deg * kPi / 180.0);
+    return towards_backstop ? t * (x_base - x) : t * (x - x_base);
+  }
+  bool above(double x, double y) const { return y > y_at(x); }
+  // unit vector up the plane (the way a thrust's hanging wall moves)
+  std::array<double, 2> up_dip() const {
+    const double a = dip_deg * kPi / 180.0;
+    return {towards_backstop ? -std::cos(a) : std::cos(a), std::sin(a)};
+  }
+  // distance of a point from the plane [m]
+  double distance(double x, double y) const {
+    const double a = dip_deg * kPi / 180.0;
+    return std::abs(y - y_at(x)) * std::cos(a);
+  }
+};
+
+// Table 1's lattice (R = 38 m, 15 rows, h0 = 998 m), 160 discs long (12.2 km).
+struct Scene {
+  Pack pack;
+  std::vector<float> x0, y0, r, x, y;
+  double length_m = 0, h0_m = 0;
+  Scene() {
+    Config c;
+    c.pack.rows = 15;
+    c.pack.bottom_row = 160;
+    pack = make_pack(c);
+    for (std::size_t k = 0; k < pack.x.size(); ++k) {
+      x0.push_back(static_cast<float>(pack.x[k]));
+      y0.push_back(static_cast<float>(pack.y[k]));
+      r.push_back(static_cast<float>(pack.r[k]));
+    }
+    x = x0;
+    y = y0;
+    length_m = pack.length_m;
+    h0_m = pack.height_m;
+  }
+  // moves every element for which `moves` is true by (dx, dy) [m]
+  void move(const std::function<bool(double, double)>& moves, double dx, double dy) {
+    for (std::size_t k = 0; k < x.size(); ++k)
+      if (moves(x0[k], y0[k])) {
+        x[k] += static_cast<float>(dx);
+        y[k] += static_cast<float>(dy);
+      }
+  }
+  std::vector<FaultSegment> faults() const { return faults_between(x0, y0, x, y, r, kInterval, h0_m, length_m); }
+};
+
+// The segment lies on the plane: centroid within a diameter of it, dip within 5 deg,
+// and it spans most of the pack (the top element of each column and the base row are
+// ignored, so 70 % of the plane through the pack).
+void check_on(const FaultSegment& s, const Plane& p, double h0) {
+  INFO("segment at x " << s.x_m << " y " << s.y_m << " dip " << s.dip_deg << " length " << s.length_m);
+  CHECK(p.distance(s.x_m, s.y_m) < 76.0);
+  CHECK(s.dip_deg == Approx(p.dip_deg).margin(5.0));
+  CHECK(s.dip_direction == (p.towards_backstop ? 1 : -1));
+  CHECK(s.length_m > 0.7 * h0 / std::sin(p.dip_deg * kPi / 180.0));
+  CHECK(s.length_m < 1.1 * h0 / std::sin(p.dip_deg * kPi / 180.0));
+}
+
+}  // namespace
+
+TEST_CASE("a pro-thrust at 30 deg dipping towards the backstop is one pro segment", "[faults]") {
+  Scene sc;
+  const Plane p{7000.0, 30.0, true};
+  const auto u = p.up_dip();
+  const double slip = 80.0;  // [m]
+  sc.move([&](double x, double y) { return p.above(x, y); }, slip * u[0], slip * u[1]);
+  const auto f = sc.faults();
+  REQUIRE(f.size() == 1);
+  CHECK(f[0].kind == FaultSegment::Pro);
+  check_on(f[0], p, sc.h0_m);
+  // the hanging wall rose by slip sin(dip) = 40 m against the footwall
+  CHECK(f[0].throw_m == Approx(slip * 0.5).margin(4.0));
+  const FaultCounts c = count_faults(f);
+  CHECK(c.faults == 1);
+  CHECK(c.pro_thrusts == 1);
+  CHECK(c.retro_thrusts == 0);
+  CHECK(c.pro_dip_deg == Approx(f[0].dip_deg));
+}
+
+TEST_CASE("a retro-thrust at 30 deg dipping towards the foreland is one retro segment", "[faults]") {
+  Scene sc;
+  const Plane p{4000.0, 30.0, false};
+  const auto u = p.up_dip();
+  sc.move([&](double x, double y) { return p.above(x, y); }, 80.0 * u[0], 80.0 * u[1]);
+  const auto f = sc.faults();
+  REQUIRE(f.size() == 1);
+  CHECK(f[0].kind == FaultSegment::Retro);
+  check_on(f[0], p, sc.h0_m);
+  const FaultCounts c = count_faults(f);
+  CHECK(c.retro_thrusts == 1);
+  CHECK(c.retro_dip_deg == Approx(f[0].dip_deg));
+  CHECK(c.pro_dip_deg == 0.0);
+}
+
+TEST_CASE("two crossing thrusts (a pop-up) are one pro and one retro segment", "[faults]") {
+  Scene sc;
+  // the planes cross at x = 5500 m, 491 m up; the block above both rises most
+  const Plane pro{6350.0, 30.0, true}, retro{4650.0, 30.0, false};
+  const auto a = pro.up_dip(), b = retro.up_dip();
+  const double slip = 80.0;
+  sc.move([&](double x, double y) { return pro.above(x, y); }, slip * a[0], slip * a[1]);
+  sc.move([&](double x, double y) { return retro.above(x, y); }, slip * b[0], slip * b[1]);
+  const auto f = sc.faults();
+  REQUIRE(f.size() == 2);
+  const FaultCounts c = count_faults(f);
+  CHECK(c.pro_thrusts == 1);
+  CHECK(c.retro_thrusts == 1);
+  for (const auto& s : f) check_on(s, s.kind == FaultSegment::Pro ? pro : retro, sc.h0_m);
+}
+
+TEST_CASE("a normal fault at 60 deg with a down-dropped hanging wall is one normal segment", "[faults]") {
+  Scene sc;
+  const Plane p{6000.0, 60.0, true};
+  const auto u = p.up_dip();
+  const double slip = 60.0;  // down the plane [m]
+  sc.move([&](double x, double y) { return p.above(x, y); }, -slip * u[0], -slip * u[1]);
+  const auto f = sc.faults();
+  REQUIRE(f.size() == 1);
+  CHECK(f[0].kind == FaultSegment::Normal);
+  check_on(f[0], p, sc.h0_m);
+  CHECK(f[0].throw_m == Approx(-slip * std::sin(60.0 * kPi / 180.0)).margin(5.0));
+  const FaultCounts c = count_faults(f);
+  CHECK(c.normal_faults == 1);
+  CHECK(c.pro_thrusts + c.retro_thrusts == 0);
+}
+
+TEST_CASE("no shift, or small random shuffles, are no faults", "[faults]") {
+  Scene sc;
+  CHECK(sc.faults().empty());
+  // every element moved at random by up to 8 m each way: pair separations change by up
+  // to 23 m, above the 18 m threshold for some elements, but scattered
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> jitter(-8.0f, 8.0f);
+  for (std::size_t k = 0; k < sc.x.size(); ++k) {
+    sc.x[k] += jitter(rng);
+    sc.y[k] += jitter(rng);
+  }
+  const auto pairs = find_neighbours(sc.x0, sc.y0, sc.r);
+  const auto shift = neighbour_shift(pairs, sc.x, sc.y, sc.x.size());
+  std::size_t above = 0;
+  for (float s : shift) above += s > 18.24f ? 1 : 0;
+  INFO(above << " of " << shift.size() << " elements above the threshold");
+  CHECK(above > 0);  // the noise does reach the threshold: the clustering must reject it
+  CHECK(sc.faults().empty());
+  // a uniform horizontal shortening of 2 % (thickening not modelled): neighbours come
+  // closer, shift is negative, nothing is a fault
+  Scene sq;
+  for (std::size_t k = 0; k < sq.x.size(); ++k) sq.x[k] = sq.x0[k] * 0.98f;
+  CHECK(sq.faults().empty());
+}
+
+TEST_CASE("faults.csv rows: one per segment, the agreed columns", "[faults]") {
+  FaultSegment s;
+  s.kind = FaultSegment::Retro;
+  s.x_m = 1234.5;
+  s.y_m = 456.25;
+  s.length_m = 1500;
+  s.dip_deg = 31.5;
+  s.shift_m = 42.125;
+  const std::vector<FaultSegment> v{s, s};
+  CHECK(faults_csv_header() == "step,convergence_m,kind,x_m,y_m,length_m,dip_deg,shift_m\n");
+  CHECK(
+      faults_csv_rows(100, 91.2, v) ==
+      "100,91.2000,retro,1234.50,456.25,1500.00,31.50,42.125\n100,91.2000,retro,1234.50,456.25,1500.00,31.50,42.125\n");
+}
