@@ -225,7 +225,15 @@ std::vector<FaultSegment> find_faults(const FaultInput& in, const FaultOptions& 
         lo = std::min(lo, l.along(p));
         hi = std::max(hi, l.along(p));
       }
+      // a thick shear zone gives parallel bands side by side: consume what lies within
+      // two band half-widths of this one so that it counts once
+      for (std::size_t q = 0; q < pts.size(); ++q) {
+        const double t = l.along(pts[q]);
+        if (std::abs(l.across(pts[q])) <= 2.0 * h && t >= lo - gap && t <= hi + gap) used[q] = 1;
+      }
       if (hi - lo < min_len) continue;
+      const double dip = std::atan2(std::abs(l.ty), std::abs(l.tx)) * 180.0 / std::numbers::pi;
+      if (dip < opt.min_dip_deg || dip > opt.max_dip_deg) continue;
       // 4. sense of motion: uplift of the block above the segment minus the block below,
       // beside it (beyond the band, within `side`), along its extent
       double up_sum = 0, down_sum = 0;
@@ -242,8 +250,9 @@ std::vector<FaultSegment> find_faults(const FaultInput& in, const FaultOptions& 
           ++down_n;
         }
       }
-      // a band along the free surface has no block above it
-      if (up_n < 3 || down_n < 3) continue;
+      // a band along the free surface (the sheet sliding down the slope) has no block
+      // above it, or one much thinner than the strip sampled beside it
+      if (up_n < 3 || down_n < 3 || up_n < opt.min_hanging_wall * down_n) continue;
       FaultSegment s;
       s.elements = static_cast<int>(fp.size());
       s.shift_m = shift_sum / double(fp.size());
@@ -252,7 +261,7 @@ std::vector<FaultSegment> find_faults(const FaultInput& in, const FaultOptions& 
       s.x_m = l.cx;
       s.y_m = l.cy;
       s.length_m = hi - lo;
-      s.dip_deg = std::atan2(std::abs(l.ty), std::abs(l.tx)) * 180.0 / std::numbers::pi;
+      s.dip_deg = dip;
       // going right (tx >= 0) and down: deeper towards the backstop
       s.dip_direction = l.ty < 0 ? 1 : -1;
       if (s.throw_m < 0)
