@@ -130,6 +130,31 @@ std::vector<std::size_t> best_run(const std::vector<Pt>& pts, const std::vector<
   return best;
 }
 
+// True when the segment is the sheet sliding down the slope: within
+// surface_parallel_deg of the surface above it (the least-squares line through the
+// column tops over its extent) and its centre within surface_sheet diameters below it.
+bool slope_parallel(const std::vector<double>& top, double xmin, double d, const Line& l, double lo, double hi,
+                    const FaultOptions& opt) {
+  const double xa = l.cx + lo * l.tx, xb = l.cx + hi * l.tx;
+  const auto c0 = static_cast<std::int64_t>(std::floor((std::min(xa, xb) - xmin) / d));
+  const auto c1 = static_cast<std::int64_t>(std::floor((std::max(xa, xb) - xmin) / d));
+  double sx = 0, sy = 0, sxx = 0, sxy = 0, cnt = 0;
+  for (std::int64_t c = std::max<std::int64_t>(0, c0); c <= c1 && c < static_cast<std::int64_t>(top.size()); ++c) {
+    if (top[static_cast<std::size_t>(c)] < -1e299) continue;  // empty column
+    const double xc = xmin + (double(c) + 0.5) * d, yc = top[static_cast<std::size_t>(c)];
+    sx += xc;
+    sy += yc;
+    sxx += xc * xc;
+    sxy += xc * yc;
+    cnt += 1;
+  }
+  if (cnt < 3) return false;
+  const double slope = (cnt * sxy - sx * sy) / (cnt * sxx - sx * sx);
+  const double surface_at_centre = (sy + slope * (l.cx * cnt - sx)) / cnt;
+  const double angle = std::abs(std::atan(slope) - std::atan2(l.ty, l.tx)) * 180.0 / std::numbers::pi;
+  return angle < opt.surface_parallel_deg && surface_at_centre - l.cy < opt.surface_sheet * d;
+}
+
 }  // namespace
 
 std::vector<FaultSegment> find_faults(const FaultInput& in, const FaultOptions& opt) {
@@ -234,6 +259,7 @@ std::vector<FaultSegment> find_faults(const FaultInput& in, const FaultOptions& 
       if (hi - lo < min_len) continue;
       const double dip = std::atan2(std::abs(l.ty), std::abs(l.tx)) * 180.0 / std::numbers::pi;
       if (dip < opt.min_dip_deg || dip > opt.max_dip_deg) continue;
+      if (slope_parallel(top, xmin, d, l, lo, hi, opt)) continue;
       // 4. sense of motion: uplift of the block above the segment minus the block below,
       // beside it (beyond the band, within `side`), along its extent
       double up_sum = 0, down_sum = 0;

@@ -30,7 +30,10 @@
 //     sides moved by less than sense_fraction x its mean shift relative to each other has
 //     no sense (a flat, or the inside of a shear zone) and is not reported. Nor is a band
 //     with fewer than min_hanging_wall as many elements above it as below: that is the
-//     sheet sliding down the free surface, not a fault. Segments flatter than min_dip_deg
+//     sheet sliding down the free surface, not a fault; nor is a band within
+//     surface_parallel_deg of the surface above it (least squares through the column tops
+//     over its extent) whose centre lies within surface_sheet diameters of that surface:
+//     the slope's sliding sheet when it is several elements thick. Segments flatter than min_dip_deg
 //     (detachments: the base, the sheet sliding down the slope) or steeper than
 //     max_dip_deg (shear along the backstop, where above and below mean nothing) are not
 //     thrusts or normal faults and are not reported either.
@@ -60,20 +63,22 @@ const char* to_string(FaultSegment::Kind k);  // "pro", "retro", "normal"
 
 // The thresholds; lengths in element diameters (2 x mean radius) where so named.
 struct FaultOptions {
-  double shift_fraction = 0.1;    // threshold: this fraction of the interval's convergence...
-  double min_shift_m = 10.0;      // ...but at least this [m]
-  double surface_depth = 0.75;    // [diameters] below the column's top: the rolling layer
-  double wall_margin = 0.25;      // [radii] beyond touching: an element this near a wall is ignored
-  double band_halfwidth = 1.0;    // [diameters] half-width of the band a segment's elements lie in
-  double max_gap = 2.0;           // [diameters] along the band: a wider gap ends a segment
-  int min_elements = 8;           // elements in a segment
-  double min_length = 4.0;        // [diameters] and ...
-  double min_length_h0 = 0.25;    // ... this fraction of the pack height h0: shorter is not a fault
-  double side_width = 3.0;        // [diameters] of each wall block sampled for the sense of motion
-  double sense_fraction = 0.1;    // |throw| below this x mean shift: no sense, not reported
-  double min_hanging_wall = 0.5;  // fewer elements above than this x those below: surface flow
-  double min_dip_deg = 10.0;      // flatter: a detachment (the base, the slope's sliding sheet)
-  double max_dip_deg = 80.0;      // steeper: shear along a wall, no hanging wall to speak of
+  double shift_fraction = 0.1;         // threshold: this fraction of the interval's convergence...
+  double min_shift_m = 10.0;           // ...but at least this [m]
+  double surface_depth = 0.75;         // [diameters] below the column's top: the rolling layer
+  double wall_margin = 0.25;           // [radii] beyond touching: an element this near a wall is ignored
+  double band_halfwidth = 1.0;         // [diameters] half-width of the band a segment's elements lie in
+  double max_gap = 2.0;                // [diameters] along the band: a wider gap ends a segment
+  int min_elements = 8;                // elements in a segment
+  double min_length = 4.0;             // [diameters] and ...
+  double min_length_h0 = 0.25;         // ... this fraction of the pack height h0: shorter is not a fault
+  double side_width = 3.0;             // [diameters] of each wall block sampled for the sense of motion
+  double sense_fraction = 0.1;         // |throw| below this x mean shift: no sense, not reported
+  double min_hanging_wall = 0.5;       // fewer elements above than this x those below: surface flow
+  double min_dip_deg = 10.0;           // flatter: a detachment (the base, the slope's sliding sheet)
+  double surface_parallel_deg = 10.0;  // within this of the surface above it, and ...
+  double surface_sheet = 4.0;          // ... [diameters] its centre this near the surface: a slide
+  double max_dip_deg = 80.0;           // steeper: shear along a wall, no hanging wall to speak of
 };
 
 // What the search needs; every per-element span has the same size n.
