@@ -76,12 +76,14 @@ struct UnionFind {
   }
 };
 
-// Hough search over directions 0..179 deg: the band of half-width h holding the most
+// Hough search over directions 0..177 deg in steps of 3 deg (a band two diameters wide
+// and twenty long fits a line within 6 deg; the PCA that follows sets the direction):
+// the band of half-width h holding the most
 // points not yet used. Returns the number of such points and the band's line.
 int best_band(const std::vector<Pt>& pts, const std::vector<char>& used, double h, Line& out) {
   int best = 0;
   std::vector<std::pair<double, int>> rho(pts.size());
-  for (int deg = 0; deg < 180; ++deg) {
+  for (int deg = 0; deg < 180; deg += 3) {
     const double a = deg * std::numbers::pi / 180.0;
     const Line l{0, 0, std::cos(a), std::sin(a)};
     for (std::size_t k = 0; k < pts.size(); ++k) rho[k] = {l.across(pts[k]), used[k] ? 0 : 1};
