@@ -9,6 +9,8 @@ add_executable(decm
   cmd_info.cpp
   cmd_bench.cpp
   cmd_sweep.cpp
+  batch.cpp
+  cmd_validate.cpp
   lammps.cpp
 )
 target_include_directories(decm PRIVATE ${CMAKE_SOURCE_DIR})

@@ -18,15 +18,13 @@
 #include <omp.h>
 #include <toml++/toml.h>
 
-#include <atomic>
-#include <csignal>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <mutex>
 #include <sstream>
-#include <thread>
 
+#include "app/batch.h"
 #include "app/cli.h"
 #include "app/commands.h"
 #include "app/runner.h"
@@ -36,14 +34,11 @@ namespace decm::app {
 
 namespace {
 namespace fs = std::filesystem;
-std::atomic<bool> g_sweep_stop{false};
-void on_sweep_signal(int) { g_sweep_stop.store(true); }
 
 struct SweepRun {
   std::string name;                    // directory name, e.g. "base.mu=0.2_material.mu=0.5"
   std::vector<std::string> overrides;  // key=value
   std::vector<std::string> values;     // one per varied entry, for the table
-  int status = -1;
 };
 
 std::string value_text(const toml::node& n) {
@@ -59,19 +54,6 @@ std::string value_text(const toml::node& n) {
   return s.str();
 }
 
-std::string summary_field(const std::string& path, const std::string& key) {
-  std::ifstream in(path);
-  std::string line;
-  while (std::getline(in, line)) {
-    const auto k = line.find("\"" + key + "\": ");
-    if (k == std::string::npos) continue;
-    std::string v = line.substr(k + key.size() + 4);
-    while (!v.empty() && (v.back() == ',' || v.back() == ' ')) v.pop_back();
-    if (v.size() >= 2 && v.front() == '"') v = v.substr(1, v.size() - 2);
-    return v;
-  }
-  return "";
-}
 }  // namespace
 
 int cmd_sweep(int argc, char** argv) {
@@ -142,53 +124,15 @@ int cmd_sweep(int argc, char** argv) {
       load_preset(preset, r.overrides);  // every run's configuration is checked before any starts
     }
 
-    fs::create_directories(out);
-    std::signal(SIGINT, on_sweep_signal);
-    std::signal(SIGTERM, on_sweep_signal);
-    std::atomic<std::size_t> next{0};
-    std::mutex print;
-    std::vector<std::thread> pool;
+    std::vector<BatchRun> batch;
+    for (const auto& r : runs) batch.push_back(BatchRun{r.name, preset, r.overrides, steps});
     const auto t0 = std::chrono::steady_clock::now();
-    for (int j = 0; j < std::min<int>(jobs, static_cast<int>(runs.size())); ++j)
-      pool.emplace_back([&] {
-        for (std::size_t k; (k = next++) < runs.size() && !g_sweep_stop.load();) {
-          SweepRun& r = runs[k];
-          const std::string dir = (fs::path(out) / r.name).string();
-          const std::string was = summary_field(dir + "/summary.json", "status");
-          const bool enough = was == "stopped" && steps >= 0 &&
-                              std::atoll(summary_field(dir + "/summary.json", "steps").c_str()) >= steps;
-          if (was == "done" || enough) {
-            r.status = 0;
-            continue;
-          }
-          RunOptions o;
-          o.preset = preset;
-          o.overrides = r.overrides;
-          o.out_dir = dir;
-          o.max_steps = steps;
-          o.resume = fs::exists(dir + "/snapshot.bin");
-          o.quiet = true;
-          o.threads = threads;
-          o.stop = &g_sweep_stop;
-          {
-            std::lock_guard<std::mutex> l(print);
-            std::fprintf(stderr, "decm sweep: %s %s\n", o.resume ? "resuming" : "starting", r.name.c_str());
-          }
-          r.status = guarded("sweep", [&] { return run_experiment(o); });
-          std::lock_guard<std::mutex> l(print);
-          std::fprintf(stderr, "decm sweep: %s: %s\n", r.name.c_str(),
-                       r.status == 0   ? "done"
-                       : r.status == 3 ? "unstable"
-                                       : "failed");
-        }
-      });
-    for (auto& th : pool) th.join();
+    const int status = run_batch(batch, out, jobs, threads, "sweep");
 
     std::ostringstream csv;
     csv << "run";
     for (const auto& c : columns) csv << ',' << c;
     csv << ",status,steps,convergence_m,max_height_m,ans_m,surface_slope_deg,wall_s\n";
-    int worst = 0;
     for (const auto& r : runs) {
       const std::string s = (fs::path(out) / r.name / "summary.json").string();
       csv << r.name;
@@ -196,12 +140,11 @@ int cmd_sweep(int argc, char** argv) {
       for (const char* f : {"status", "steps", "convergence_m", "max_height_m", "ans_m", "surface_slope_deg", "wall_s"})
         csv << ',' << summary_field(s, f);
       csv << '\n';
-      if (r.status != 0) worst = std::max(worst, r.status < 0 ? 130 : r.status);
     }
     std::ofstream(fs::path(out) / "sweep.csv") << csv.str();
     std::printf("%s/sweep.csv: %zu runs in %.1f s\n", out.c_str(), runs.size(),
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    return g_sweep_stop.load() ? 130 : worst;
+    return status;
   });
 }
 

@@ -1,0 +1,30 @@
+#pragma once
+// Batch: many experiments, several side by side (each a single- or few-threaded
+// run_experiment on its own thread), each into DIR/<name>/. A run whose summary.json says
+// "done" (or "stopped" at or beyond the steps asked) is skipped; one with a snapshot is
+// resumed. SIGINT/SIGTERM checkpoint every running experiment and return 130. Used by
+// `decm sweep` and `decm validate`.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace decm::app {
+
+struct BatchRun {
+  std::string name;                    // directory under the batch's out dir
+  std::string preset;                  // path or name
+  std::vector<std::string> overrides;  // key=value
+  std::int64_t max_steps = -1;         // compression steps (-1: all)
+  int status = -1;                     // after run_batch: 0 done, 2, 3, 130, -1 not run
+  bool skipped = false;                // already finished before this batch
+};
+
+// Runs every run (jobs at once, `threads` engine threads each) and returns the worst
+// status: 0 all done, 3 one went unstable, 130 interrupted, 1/2 failed. `who` prefixes
+// the progress lines on stderr.
+int run_batch(std::vector<BatchRun>& runs, const std::string& out_dir, int jobs, int threads, const char* who);
+
+// The value of "key" in a run's summary.json, unquoted ("" when absent).
+std::string summary_field(const std::string& path, const std::string& key);
+
+}  // namespace decm::app
