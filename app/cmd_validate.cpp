@@ -39,6 +39,7 @@
 #include "engine/fields.h"
 #include "engine/preset.h"
 #include "engine/stages.h"
+#include "engine/validation.h"
 
 namespace decm::app {
 
@@ -116,7 +117,9 @@ std::vector<Spec> make_specs(Size size, int seeds, double perturbation, std::int
     s.run.name = name;
     s.run.max_steps = steps;
     if (size == Size::Full) {
-      s.run.preset = mu_e == 10.0 ? "fig18-mue10-mub0.8" : "mue" + g(mu_e) + "-mub" + g(mu_b);
+      // preset names write whole numbers with one decimal: mue0.5-mub1.0
+      const auto p = [](double v) { return v == std::floor(v) ? num(v, 1) : g(v); };
+      s.run.preset = mu_e == 10.0 ? "fig18-mue10-mub0.8" : "mue" + p(mu_e) + "-mub" + p(mu_b);
     } else {
       s.run.preset = "classroom-weak-base";
       s.run.overrides = {"material.mu=" + g(mu_e), "base.mu=" + g(mu_b), "left.mu=" + g(mu_b),
@@ -198,6 +201,7 @@ struct RunResult {
   bool has_normal_faults = false;
   // eq. (19): rows where mode_predicted equals the measured mode, of rows with both
   int eq19_match = 0, eq19_rows = 0;
+  double eq12_late = kNaN;  // mean mub_crit_eq12 over the second half of the run
   // Fig. 17
   std::vector<double> popup_x_m, popup_offset;  // distinct pop-up centres, offset / segment width
   std::vector<double> steps_x_m;
@@ -238,27 +242,6 @@ std::size_t nearest_row(const std::vector<double>& conv, double c) {
   return (c - conv[k - 1] <= conv[k] - c) ? k - 1 : k;
 }
 
-// The mode of a stage from its uplift over the measure interval, used while metrics.csv
-// has no `mode` column: the uplift-weighted mean x of the positive uplift, as a fraction
-// s of the way from the backstop to the toe; s < 1/2 is uplift near the backstop
-// (underthrusting, 2), else frontal accretion (1). Undetermined (0) when the positive
-// uplift is under a quarter of what the shortening must lift (interval x h0 of area).
-int stage_mode(const Frame& then, const Frame& now, double toe_x_m, double h0_m, double interval_m) {
-  double sum = 0, sx = 0, area = 0;
-  for (std::size_t i = 0; i < now.size(); ++i) {
-    const double u = now.y[i] - then.y[i];
-    const double a = 2.0 * std::sqrt(3.0) * now.r[i] * now.r[i];  // lattice area per disc [m^2]
-    if (u > 0) {
-      sum += u * a;
-      sx += u * a * now.x[i];
-    }
-    area = std::max(area, a);
-  }
-  if (sum < 0.25 * interval_m * h0_m || !(now.backstop_x_m > toe_x_m)) return 0;
-  const double s = (now.backstop_x_m - sx / sum) / (now.backstop_x_m - toe_x_m);
-  return s < 0.5 ? 2 : 1;
-}
-
 void measure_wedge(RunResult& r, const Metrics& m, const std::string& csv, const StageReader& st,
                    const RunConfig& cfg) {
   const auto& conv = need(m, "convergence_m", csv);
@@ -280,37 +263,19 @@ void measure_wedge(RunResult& r, const Metrics& m, const std::string& csv, const
     r.slope_max_deg = stat_of(slope).max;
   }
   // h1 = max height - h0 against convergence, beyond the first tenth of the run and once
-  // the wedge stands a radius above the pack: least squares of log h1 on log c (the
-  // exponent) and of h1 on sqrt(c) through the origin (K and its R^2).
+  // the wedge stands a radius above the pack
   {
-    double sx = 0, sy = 0, sxx = 0, sxy = 0, n = 0, kk_num = 0, kk_den = 0;
-    std::vector<std::pair<double, double>> pts;
+    std::vector<double> c, h;
     for (std::size_t k = 0; k < rows; ++k) {
       const double h1 = m.column("h1_m") ? (*m.column("h1_m"))[k] : hmax[k] - r.h0_m;
       if (conv[k] < 0.1 * cend || !(h1 > R)) continue;
-      const double lx = std::log(conv[k]), ly = std::log(h1);
-      sx += lx;
-      sy += ly;
-      sxx += lx * lx;
-      sxy += lx * ly;
-      n += 1;
-      kk_num += h1 * std::sqrt(conv[k]);
-      kk_den += conv[k];
-      pts.emplace_back(conv[k], h1);
+      c.push_back(conv[k]);
+      h.push_back(h1);
     }
-    if (n >= 3 && n * sxx - sx * sx > 0) {
-      r.height_exponent = (n * sxy - sx * sy) / (n * sxx - sx * sx);
-      r.sqrt_K = kk_num / kk_den;
-      double mean = 0;
-      for (auto& p : pts) mean += p.second / n;
-      double ss_res = 0, ss_tot = 0;
-      for (auto& p : pts) {
-        const double e = p.second - r.sqrt_K * std::sqrt(p.first);
-        ss_res += e * e;
-        ss_tot += (p.second - mean) * (p.second - mean);
-      }
-      r.sqrt_r2 = ss_tot > 0 ? 1.0 - ss_res / ss_tot : kNaN;
-    }
+    const PowerFit f = fit_power(c, h);
+    r.height_exponent = f.exponent;
+    r.sqrt_K = f.K;
+    r.sqrt_r2 = f.r2_sqrt;
   }
 
   // mode per row: the wedge engineer's column when it is there, else from the stages
@@ -324,8 +289,8 @@ void measure_wedge(RunResult& r, const Metrics& m, const std::string& csv, const
       const std::size_t j = st.nearest(st.convergence()[k] - cfg.measure_interval_m);
       if (j >= k) continue;
       const Frame then = st.read(j), now = st.read(k);
-      smode[k] = stage_mode(then, now, toe[nearest_row(conv, now.convergence_m)], r.h0_m,
-                            now.convergence_m - then.convergence_m);
+      smode[k] = uplift_mode(then, now, toe[nearest_row(conv, now.convergence_m)], r.h0_m,
+                             now.convergence_m - then.convergence_m);
     }
     for (std::size_t k = 0; k < rows; ++k) r.mode[k] = smode[st.nearest(conv[k])];
   }
@@ -385,6 +350,12 @@ void measure_wedge(RunResult& r, const Metrics& m, const std::string& csv, const
       since21 = std::min(since21 + 1, rows + window);
     }
   }
+  if (const auto* e12 = m.column("mub_crit_eq12")) {
+    std::vector<double> late;
+    for (std::size_t k = 0; k < rows; ++k)
+      if (conv[k] >= 0.5 * cend) late.push_back((*e12)[k]);
+    r.eq12_late = stat_of(late).mean;
+  }
   if (const auto* mp = m.column("mode_predicted"))
     for (std::size_t k = 0; k < rows; ++k) {
       const int p = std::isfinite((*mp)[k]) ? static_cast<int>((*mp)[k]) : 0;
@@ -398,39 +369,23 @@ void measure_wedge(RunResult& r, const Metrics& m, const std::string& csv, const
   // the interval whose initial layers are equal (within a layer) or differ by one
   // (across an interface); a pair is broken when its separation changed by more than R/2.
   {
-    double cross = 0, cross_b = 0, within = 0, within_b = 0;
+    LayerPairs lp;
     std::vector<double> shares;
     std::size_t j = 0;
     while (true) {
       const std::size_t k = st.nearest(st.convergence()[j] + cfg.shift_interval_m);
       if (k <= j) break;
       const Frame then = st.read(j), now = st.read(k);
-      const auto pairs = find_neighbours(then.x, then.y, then.r);
-      for (const auto& p : pairs) {
-        const int dl = std::abs(then.layer[p.i] - then.layer[p.j]);
-        if (dl > 1) continue;
-        const double d = std::hypot(double(now.x[p.i]) - now.x[p.j], double(now.y[p.i]) - now.y[p.j]);
-        const bool broken = std::abs(d - p.d0) > 0.5 * R;
-        if (dl == 1) {
-          cross += 1;
-          cross_b += broken;
-        } else {
-          within += 1;
-          within_b += broken;
-        }
-      }
-      const auto shift = neighbour_shift(pairs, now.x, now.y, now.size());
+      lp += layer_pairs(then, now, 0.5 * R);
+      const auto shift = neighbour_shift(find_neighbours(then.x, then.y, then.r), now.x, now.y, now.size());
       const double toe_x = toe[nearest_row(conv, now.convergence_m)];
       std::vector<double> s;
       for (std::size_t i = 0; i < now.size(); ++i)
-        if (now.x[i] >= toe_x) s.push_back(std::max(0.0f, shift[i]));
-      std::sort(s.begin(), s.end(), std::greater<>());
-      const double total = std::accumulate(s.begin(), s.end(), 0.0);
-      const std::size_t top = std::max<std::size_t>(1, s.size() / 10);
-      if (total > 0 && s.size() >= 10) shares.push_back(std::accumulate(s.begin(), s.begin() + top, 0.0) / total);
+        if (now.x[i] >= toe_x) s.push_back(shift[i]);
+      if (s.size() >= 10) shares.push_back(top_share(s, 0.1));
       j = k;
     }
-    if (cross > 0 && within > 0 && within_b > 0) r.interlayer_ratio = (cross_b / cross) / (within_b / within);
+    r.interlayer_ratio = lp.ratio();
     r.top10_share = stat_of(shares).mean;
   }
 }
@@ -444,32 +399,11 @@ void measure_steps(RunResult& r, const StageReader& st, const RunConfig& cfg) {
   const double L = 2.0 * cfg.radius_m * cfg.bottom_row;  // lattice length [m]
   r.segment_m = L / cfg.layer_steps.size();
   for (std::size_t k = 1; k < cfg.layer_steps.size(); ++k) r.steps_x_m.push_back(k * r.segment_m);
-  const double bin = 4.0 * cfg.radius_m;
   std::size_t j = 0;
   while (true) {
     const std::size_t k = st.nearest(st.convergence()[j] + cfg.shift_interval_m);
     if (k <= j) break;
-    const Frame then = st.read(j), now = st.read(k);
-    const std::size_t nb = static_cast<std::size_t>(std::ceil(now.backstop_x_m / bin));
-    std::vector<double> u(nb, 0.0), ux(nb, 0.0);
-    for (std::size_t i = 0; i < now.size(); ++i) {
-      const double up = now.y[i] - then.y[i];
-      if (up <= 0) continue;
-      const std::size_t b = std::min(nb - 1, static_cast<std::size_t>(std::max(0.0f, now.x[i]) / bin));
-      u[b] += up;
-      ux[b] += up * now.x[i];
-    }
-    const double top = *std::max_element(u.begin(), u.end());
-    for (std::size_t b = 0; b < nb && top > 0;) {
-      if (u[b] < 0.25 * top) {
-        ++b;
-        continue;
-      }
-      const std::size_t b0 = b;
-      double su = 0, sux = 0;
-      for (; b < nb && u[b] >= 0.25 * top; ++b) su += u[b], sux += ux[b];
-      if (b0 == 0 || b >= nb - 1) continue;  // against the left wall or the backstop
-      const double xc = sux / su;
+    for (double xc : uplift_zone_centres(st.read(j), st.read(k), 4.0 * cfg.radius_m)) {
       bool seen = false;
       for (double x : r.popup_x_m) seen = seen || std::abs(x - xc) < r.segment_m / 3;
       if (seen) continue;
@@ -494,28 +428,6 @@ void measure_shear(RunResult& r, const Metrics& m, const std::string& csv) {
   }
   r.bulk_peak = stat_of(peak).max;
   r.bulk_residual = stat_of(late).mean;
-}
-
-// ---------------------------------------------------------------- Dahlen (1984)
-// Critical taper of a dry, non-cohesive Coulomb wedge (Dahlen 1984, eqs 21-23 with no
-// fluid): alpha + beta = psi_b - psi_0 with
-//   psi_b = 1/2 asin(sin phi_b / sin phi) - 1/2 phi_b,
-//   psi_0 = 1/2 asin(sin alpha / sin phi) - 1/2 alpha,
-// phi = atan(mu), phi_b = atan(mu_b); the smaller root (the compressive critical
-// taper), solved by fixed-point iteration. NaN when mu_b >= mu: the base is then no
-// weaker than the wedge, there is no critical taper, and the slope is bounded by phi.
-double dahlen_taper_deg(double mu, double mu_b, double beta_deg) {
-  if (!(mu > 0) || !(mu_b >= 0) || mu_b >= mu) return kNaN;
-  const double phi = std::atan(mu), phib = std::atan(mu_b), beta = beta_deg * kPi / 180;
-  const double psib = 0.5 * std::asin(std::sin(phib) / std::sin(phi)) - 0.5 * phib;
-  double a = 0;
-  for (int it = 0; it < 200; ++it) {
-    const double psi0 = 0.5 * std::asin(std::min(1.0, std::sin(a) / std::sin(phi))) - 0.5 * a;
-    const double next = psib - psi0 - beta;
-    if (std::abs(next - a) < 1e-12) break;
-    a = next;
-  }
-  return a * 180 / kPi;
 }
 
 // ---------------------------------------------------------------- the report
@@ -551,9 +463,9 @@ Stat over(const std::vector<const RunResult*>& ms, const std::function<double(co
   return stat_of(v);
 }
 
-std::string write_report(const std::vector<RunResult>& rs, Size size, const std::string& out_dir, double batch_wall_s,
-                         const std::string& load0, const std::string& load1, const std::string& command,
-                         const std::string& notes) {
+std::string write_report(const std::vector<RunResult>& rs, const std::vector<std::string>& missing, Size size,
+                         const std::string& out_dir, double batch_wall_s, const std::string& load0,
+                         const std::string& load1, const std::string& command, const std::string& notes) {
   std::vector<Claim> claims;
   std::vector<double> mubs;
   for (const auto& r : rs)
@@ -951,6 +863,11 @@ std::string write_report(const std::vector<RunResult>& rs, Size size, const std:
           "The paper's pack is 15 layers of 600 (h0 = 1.0 km, L0 = 45.6 km) shortened by 50 %: absolute numbers "
           "(ANS, heights) are smaller here, and the convergence is 14 pack heights against the paper's 23: compare "
           "trends and angles, not metres.\n\n";
+  if (!missing.empty()) {
+    md << "**Incomplete**: measured with `--measure-only` before these runs had finished:";
+    for (const auto& n : missing) md << " " << n;
+    md << ".\n\n";
+  }
   md << "## Claims\n\n| # | Claim | Paper | Measured | Verdict | Why it differs |\n|---|---|---|---|---|---|\n";
   for (const auto& c : claims)
     md << "| " << c.id << " | " << c.claim << " | " << c.figure << " | " << c.measured << " | **" << c.verdict
@@ -987,8 +904,8 @@ std::string write_report(const std::vector<RunResult>& rs, Size size, const std:
      << "- **Normal faults** (C8): metrics rows with `normal_faults` > 0 within one measure interval after a "
         "change of mode, against the other rows.\n"
      << "- **Pop-ups on the steps** (C9): over the same intervals, the positive uplift summed in x bins of 4 R; "
-        "runs of bins above a quarter of the largest bin are uplift zones, those touching the left wall or the "
-        "backstop are left out, the uplift-weighted centre of each is a pop-up (one within a third of a segment "
+        "runs of bins above a quarter of the largest bin are uplift zones, those within one bin of the left wall "
+        "or the backstop are left out, the uplift-weighted centre of each is a pop-up (one within a third of a segment "
         "of an earlier one is the same pop-up). Its distance to the nearest step over the segment width: 0 on "
         "the step, 0.25 on average for positions unrelated to the steps; agreement needs a mean of 1/8 or less.\n"
      << "- **Bulk friction and Dahlen's wedge** (C10): `bulk_friction` of the shear box (fig3-shear-box: peak, and "
@@ -1049,7 +966,8 @@ int cmd_validate(int argc, char** argv) {
                 "ensemble members per mu_b at mu_e = 0.5 (default 3; 1 with --full: the presets as "
                 "they are)")
         .option("perturbation", "F", "pack.perturbation of the ensemble members, fraction of R", "0.01")
-        .option("steps", "N", "stop every run after N compression steps (to try --full briefly)");
+        .option("steps", "N", "stop every run after N compression steps (to try --full briefly)")
+        .option("measure-only", "", "run nothing: measure the runs that have finished, list the others as missing");
     if (!a.parse(argc, argv)) return 0;
     if (a.has("full") && a.has("tiny")) throw UsageError("decm validate: --full and --tiny exclude each other");
     const Size size = a.has("full") ? Size::Full : a.has("tiny") ? Size::Tiny : Size::Reduced;
@@ -1089,17 +1007,23 @@ int cmd_validate(int argc, char** argv) {
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<BatchRun> batch;
     for (const auto& s : specs) batch.push_back(s.run);
-    const int status = run_batch(batch, out, jobs, threads, "validate");
+    const bool measure_only = a.has("measure-only");
+    const int status = measure_only ? 0 : run_batch(batch, out, jobs, threads, "validate");
     if (status == 130) return 130;
     const double batch_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     std::vector<RunResult> results;
+    std::vector<std::string> missing;
     for (std::size_t k = 0; k < specs.size(); ++k) {
       RunResult r;
       r.spec = specs[k];
       r.dir = (fs::path(out) / specs[k].run.name).string();
       const std::string sj = r.dir + "/summary.json";
       r.status = summary_field(sj, "status");
+      if (measure_only && r.status != "done" && r.status != "stopped" && r.status != "unstable") {
+        missing.push_back(specs[k].run.name);
+        continue;
+      }
       if (r.status.empty()) throw std::runtime_error(sj + ": missing or without a status");
       r.wall_s = std::atof(summary_field(sj, "wall_s").c_str());
       r.steps = std::atoll(summary_field(sj, "steps").c_str());
@@ -1121,7 +1045,8 @@ int cmd_validate(int argc, char** argv) {
       }
       results.push_back(std::move(r));
     }
-    const std::string report = write_report(results, size, out, batch_wall, load0, load_text(), command, notes);
+    const std::string report =
+        write_report(results, missing, size, out, batch_wall, load0, load_text(), command, notes);
     if (const auto dir = fs::path(a.get("report")).parent_path(); !dir.empty()) fs::create_directories(dir);
     write_text_file(a.get("report"), report);
     std::printf("%s: %zu runs measured, %.1f s\n", a.get("report").c_str(), results.size(), batch_wall);

@@ -9,6 +9,7 @@ add_library(decm_engine STATIC
   faults.cpp
   snapshot.cpp
   stages.cpp
+  validation.cpp
 )
 target_include_directories(decm_engine PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(decm_engine PUBLIC OpenMP::OpenMP_CXX PRIVATE PkgConfig::TOMLPP PkgConfig::XXHASH)

@@ -10,6 +10,7 @@ add_executable(decm_tests
   test_faults.cpp
   test_preset.cpp
   test_world.cpp
+  test_validation.cpp
 )
 target_include_directories(decm_tests PRIVATE ${CMAKE_SOURCE_DIR})
 target_link_libraries(decm_tests PRIVATE decm_engine Catch2::Catch2)

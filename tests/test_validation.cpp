@@ -1,0 +1,126 @@
+// The measures of decm validate (engine/validation.h) on hand-made frames and series.
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "engine/frame.h"
+#include "engine/validation.h"
+
+using namespace decm;
+
+namespace {
+// rows x cols triangular lattice of discs of radius R [m], layer = row
+Frame lattice(int rows, int cols, float R = 38) {
+  Frame f;
+  for (int row = 0; row < rows; ++row)
+    for (int k = 0; k < cols; ++k) {
+      f.x.push_back((row % 2 ? 2 * R : R) + 2 * R * k);
+      f.y.push_back(R + row * R * std::sqrt(3.0f));
+      f.r.push_back(R);
+      f.layer.push_back(row);
+    }
+  f.backstop_x_m = 2.0 * R * cols + R;
+  return f;
+}
+}  // namespace
+
+TEST_CASE("power-law fit recovers y = 3 sqrt(x) and y = 2 x", "[validation]") {
+  std::vector<double> x, y, y2;
+  for (int k = 1; k <= 20; ++k) {
+    x.push_back(100.0 * k);
+    y.push_back(3.0 * std::sqrt(100.0 * k));
+    y2.push_back(2.0 * 100.0 * k);
+  }
+  const PowerFit f = fit_power(x, y);
+  CHECK(f.points == 20);
+  CHECK(f.exponent == Approx(0.5).margin(1e-9));
+  CHECK(f.a == Approx(3.0).epsilon(1e-9));
+  CHECK(f.K == Approx(3.0).epsilon(1e-9));
+  CHECK(f.r2_sqrt == Approx(1.0).margin(1e-12));
+  const PowerFit g = fit_power(x, y2);
+  CHECK(g.exponent == Approx(1.0).margin(1e-9));
+  CHECK(g.r2_sqrt < 0.97);                                // a straight line is a poor square root
+  CHECK(std::isnan(fit_power({1, 2}, {1, 2}).exponent));  // too few points
+}
+
+TEST_CASE("layer pairs: a layer sliding on the one below breaks pairs across, none within", "[validation]") {
+  const Frame then = lattice(2, 20);
+  Frame now = then;
+  for (std::size_t i = 0; i < now.size(); ++i)
+    if (now.layer[i] == 1) now.x[i] += 3 * 38.0f;  // the top layer slides 3 R
+  const LayerPairs p = layer_pairs(then, now, 19.0);
+  // within: 19 pairs per row; across: each top disc touches two below except at the end
+  CHECK(p.within == 38);
+  CHECK(p.within_broken == 0);
+  CHECK(p.across == 39);
+  CHECK(p.across_broken == 39);
+  CHECK(std::isnan(p.ratio()));  // nothing broken within a layer: undefined, not infinite
+  // the same slide plus one pair within the bottom layer pulled apart: ratio (39/39)/(1/38)
+  now.x[0] -= 50;  // the first disc of the bottom layer
+  const LayerPairs q = layer_pairs(then, now, 19.0);
+  CHECK(q.within_broken == 1);
+  CHECK(q.ratio() == Approx(38.0));
+  // a rigid translation breaks nothing
+  Frame moved = then;
+  for (auto& v : moved.x) v += 500;
+  const LayerPairs r = layer_pairs(then, moved, 19.0);
+  CHECK(r.within_broken + r.across_broken == 0);
+}
+
+TEST_CASE("top share: one element carrying all, and an even spread", "[validation]") {
+  std::vector<double> v(20, 0.0);
+  v[7] = 5;
+  CHECK(top_share(v, 0.1) == Approx(1.0));
+  CHECK(top_share(std::vector<double>(20, 2.0), 0.1) == Approx(0.1));
+  CHECK(top_share({-1, 3, 1}, 0.1) == Approx(0.75));  // negative shift counts as none; at least one element
+  CHECK(std::isnan(top_share({0, 0}, 0.1)));
+}
+
+TEST_CASE("uplift mode: uplift at the backstop is 2, near the toe 1, too little 0", "[validation]") {
+  const Frame then = lattice(4, 100);  // 7,638 m long, backstop at 7,638 m
+  const double toe = 0.0, h0 = 2 * 38 + 3 * 38 * std::sqrt(3.0), interval = 100;
+  const double need = 0.25 * interval * h0 / (2 * std::sqrt(3.0) * 38 * 38);  // summed uplift [m]
+  auto lifted = [&](double x_lo, double x_hi, double total) {
+    Frame f = then;
+    int n = 0;
+    for (std::size_t i = 0; i < f.size(); ++i) n += f.x[i] >= x_lo && f.x[i] < x_hi;
+    for (std::size_t i = 0; i < f.size(); ++i)
+      if (f.x[i] >= x_lo && f.x[i] < x_hi) f.y[i] += static_cast<float>(total / n);
+    return f;
+  };
+  CHECK(uplift_mode(then, lifted(6500, 7700, 2 * need), toe, h0, interval) == 2);
+  CHECK(uplift_mode(then, lifted(500, 1500, 2 * need), toe, h0, interval) == 1);
+  CHECK(uplift_mode(then, lifted(6500, 7700, 0.5 * need), toe, h0, interval) == 0);
+}
+
+TEST_CASE("uplift zones: the centre of a pop-up, none at the walls", "[validation]") {
+  const Frame then = lattice(3, 100);
+  Frame now = then;
+  for (std::size_t i = 0; i < now.size(); ++i) {
+    if (std::abs(now.x[i] - 3000.0f) < 300) now.y[i] += 50;  // a pop-up centred at 3 km
+    if (now.x[i] < 200) now.y[i] += 50;                      // uplift at the left wall
+    if (now.x[i] > 7400) now.y[i] += 50;                     // and at the backstop
+  }
+  const auto c = uplift_zone_centres(then, now, 4 * 38.0);
+  REQUIRE(c.size() == 1);
+  CHECK(c[0] == Approx(3000).margin(40));
+}
+
+TEST_CASE("Dahlen's critical taper solves its equation and has its limits", "[validation]") {
+  const double pi = 3.14159265358979323846, d = pi / 180;
+  const double mu = 0.6, mub = 0.2;
+  const double a = dahlen_taper_deg(mu, mub, 0.0);
+  const double phi = std::atan(mu), phib = std::atan(mub);
+  const double psib = 0.5 * std::asin(std::sin(phib) / std::sin(phi)) - 0.5 * phib;
+  const double psi0 = 0.5 * std::asin(std::sin(a * d) / std::sin(phi)) - 0.5 * a * d;
+  CHECK(a * d == Approx(psib - psi0).margin(1e-12));
+  CHECK(a > 3.5);  // by hand: the iteration from 0 passes 4.27, 3.52 deg
+  CHECK(a < 4.3);
+  CHECK(dahlen_taper_deg(mu, 0.0, 0.0) == Approx(0.0).margin(1e-9));  // frictionless base: flat
+  const double ab = dahlen_taper_deg(mu, mub, 2.0);  // a base dipping 2 deg: alpha + beta = psi_b - psi_0
+  CHECK(ab * d + 2 * d ==
+        Approx(psib - (0.5 * std::asin(std::sin(ab * d) / std::sin(phi)) - 0.5 * ab * d)).margin(1e-12));
+  CHECK(ab < a);
+  CHECK(dahlen_taper_deg(mu, 0.3, 0.0) > a);           // stronger base, steeper wedge
+  CHECK(dahlen_taper_deg(0.2, 0.1, 0.0) > 0);          // small phi: still solved
+  CHECK(std::isnan(dahlen_taper_deg(0.5, 0.8, 0.0)));  // base stronger than the wedge
+}
