@@ -250,7 +250,10 @@ void measure_wedge(RunResult& r, const Metrics& m, const std::string& csv, const
   const auto& slope = need(m, "surface_slope_deg", csv);
   const auto& toe = need(m, "toe_x_m", csv);
   const std::size_t rows = m.rows();
-  if (rows < 3) throw std::runtime_error(csv + ": fewer than 3 rows");
+  if (rows < 3) {  // a run stopped early (--steps): nothing to measure yet
+    std::fprintf(stderr, "decm validate: %s: only %zu metrics rows, not measured\n", csv.c_str(), rows);
+    return;
+  }
   const double cend = conv.back();
   const double R = cfg.radius_m;
   r.h0_m = m.column("h0_m") ? m.column("h0_m")->front() : hmax.front();
@@ -967,6 +970,7 @@ int cmd_validate(int argc, char** argv) {
                 "they are)")
         .option("perturbation", "F", "pack.perturbation of the ensemble members, fraction of R", "0.01")
         .option("steps", "N", "stop every run after N compression steps (to try --full briefly)")
+        .option("only", "TEXT", "only the runs whose name contains TEXT (e.g. mue0.5-mub0.5)")
         .option("measure-only", "", "run nothing: measure the runs that have finished, list the others as missing");
     if (!a.parse(argc, argv)) return 0;
     if (a.has("full") && a.has("tiny")) throw UsageError("decm validate: --full and --tiny exclude each other");
@@ -999,6 +1003,10 @@ int cmd_validate(int argc, char** argv) {
     for (int k = 0; k < argc; ++k) command += std::string(" ") + argv[k];
 
     std::vector<Spec> specs = make_specs(size, seeds, perturbation, steps);
+    if (a.has("only")) {
+      std::erase_if(specs, [&](const Spec& s) { return s.run.name.find(a.get("only")) == std::string::npos; });
+      if (specs.empty()) throw UsageError("decm validate: no run's name contains '" + a.get("only") + "'");
+    }
     for (auto& s : specs) {
       s.run.preset = resolve_preset(s.run.preset);
       load_preset(s.run.preset, s.run.overrides);  // every configuration checked before any run starts
