@@ -662,9 +662,13 @@ std::string write_report(const std::vector<RunResult>& rs, const std::vector<std
     if (s10.n == 0 || s05.n == 0) {
       c.verdict = "not measured";
     } else {
-      const bool loc = s10.mean > s05.mean, nosl = !(i10.mean > i05.mean);
+      // more localised only when the share exceeds the mu_e = 0.5 ensemble's by more than its spread
+      const bool loc = s10.mean > s05.mean + finite_or(s05.sd, 0), nosl = !(i10.mean > i05.mean);
       c.verdict = loc && nosl ? "agrees" : (loc || nosl) ? "partly" : "disagrees";
-      if (!loc) c.why = "the deformation is not more concentrated at mu_e = 10 than at 0.5. ";
+      if (!loc)
+        c.why =
+            "the deformation is not more concentrated at mu_e = 10 than at 0.5 by more than the ensemble's "
+            "spread. ";
       if (!nosl) c.why += "pairs across the layers break relatively more often at mu_e = 10 than at 0.5.";
     }
     claims.push_back(c);
