@@ -184,15 +184,16 @@ struct RunResult {
   bool mode_from_column = false;
   std::vector<int> mode;  // per metrics row: 0 undetermined, 1 frontal, 2 underthrusting
   double mode2_fraction = kNaN;
-  double ans_m = kNaN;             // final average neighbour shift [m]
-  double slope_late_deg = kNaN;    // mean surface slope over the second half of the run [deg]
-  double slope_max_deg = kNaN;     // largest surface slope of any row [deg]
-  double h0_m = kNaN;              // initial pack height [m]
-  double height_exponent = kNaN;   // p in h1 ~ c^p (h1 = max height - h0, c = convergence)
-  double sqrt_K = kNaN;            // K in h1 = K sqrt(c) [m^0.5]
-  double sqrt_r2 = kNaN;           // its coefficient of determination
-  double interlayer_ratio = kNaN;  // P(broken | across an interface) / P(broken | within a layer)
-  double top10_share = kNaN;       // share of the wedge's neighbour shift on its top 10 % of elements
+  double ans_m = kNaN;              // final average neighbour shift [m]
+  double slope_late_deg = kNaN;     // mean surface slope over the second half of the run [deg]
+  double slope_max_deg = kNaN;      // largest surface slope of any row [deg]
+  double h0_m = kNaN;               // initial pack height [m]
+  double height_exponent = kNaN;    // p in h1 ~ c^p (h1 = max height - h0, c = convergence)
+  double sqrt_K = kNaN;             // K in h1 = K sqrt(c) [m^0.5]
+  double sqrt_r2 = kNaN;            // its coefficient of determination
+  double interlayer_ratio = kNaN;   // P(broken | across an interface) / P(broken | within a layer)
+  double top10_share = kNaN;        // share of the wedge's neighbour shift on its top 10 % of elements
+  double top10_persistence = kNaN;  // overlap of the top-10 % sets of consecutive intervals
   // work by mode: increments of basal, internal (or all) friction and potential energy [J/m]
   std::map<int, double> basal_J, internal_J, uplift_J, backstop_J;
   bool friction_split = false;
@@ -373,7 +374,8 @@ void measure_wedge(RunResult& r, const Metrics& m, const std::string& csv, const
   // (across an interface); a pair is broken when its separation changed by more than R/2.
   {
     LayerPairs lp;
-    std::vector<double> shares;
+    std::vector<double> shares, keeps;
+    std::vector<std::size_t> prev_top;
     std::size_t j = 0;
     while (true) {
       const std::size_t k = st.nearest(st.convergence()[j] + cfg.shift_interval_m);
@@ -382,14 +384,20 @@ void measure_wedge(RunResult& r, const Metrics& m, const std::string& csv, const
       lp += layer_pairs(then, now, 0.5 * R);
       const auto shift = neighbour_shift(find_neighbours(then.x, then.y, then.r), now.x, now.y, now.size());
       const double toe_x = toe[nearest_row(conv, now.convergence_m)];
-      std::vector<double> s;
+      std::vector<double> s, all(now.size(), 0.0);  // all: the wedge's shift by element, 0 elsewhere
       for (std::size_t i = 0; i < now.size(); ++i)
-        if (now.x[i] >= toe_x) s.push_back(shift[i]);
-      if (s.size() >= 10) shares.push_back(top_share(s, 0.1));
+        if (now.x[i] >= toe_x) s.push_back(shift[i]), all[i] = std::max(0.0f, shift[i]);
+      if (s.size() >= 10) {
+        shares.push_back(top_share(s, 0.1));
+        auto top = top_indices(all, s.size() / 10);
+        if (!prev_top.empty()) keeps.push_back(overlap(prev_top, top));
+        prev_top = std::move(top);
+      }
       j = k;
     }
     r.interlayer_ratio = lp.ratio();
     r.top10_share = stat_of(shares).mean;
+    r.top10_persistence = stat_of(keeps).mean;
   }
 }
 
@@ -654,21 +662,27 @@ std::string write_report(const std::vector<RunResult>& rs, const std::vector<std
     const auto m05 = members(rs, "mub", 0.5, 0.8);
     const Stat s10 = over(m10, [](const RunResult& r) { return r.top10_share; });
     const Stat s05 = over(m05, [](const RunResult& r) { return r.top10_share; });
+    const Stat p10 = over(m10, [](const RunResult& r) { return r.top10_persistence; });
+    const Stat p05 = over(m05, [](const RunResult& r) { return r.top10_persistence; });
     const Stat i10 = over(m10, [](const RunResult& r) { return r.interlayer_ratio; });
     const Stat i05 = over(m05, [](const RunResult& r) { return r.interlayer_ratio; });
     c.measured = "share of the wedge's neighbour shift carried by its top 10 % of elements, mu_b = 0.8: " + pm(s10) +
-                 " at mu_e = 10 against " + pm(s05) + " at mu_e = 0.5; interlayer ratio (C6) " + pm(i10) + " against " +
-                 pm(i05);
+                 " at mu_e = 10 against " + pm(s05) +
+                 " at mu_e = 0.5; persistence (overlap of the top-10 % sets of "
+                 "consecutive intervals) " +
+                 pm(p10) + " against " + pm(p05) + "; interlayer ratio (C6) " + pm(i10) + " against " + pm(i05);
     if (s10.n == 0 || s05.n == 0) {
       c.verdict = "not measured";
     } else {
       // more localised only when the share exceeds the mu_e = 0.5 ensemble's by more than its spread
-      const bool loc = s10.mean > s05.mean + finite_or(s05.sd, 0), nosl = !(i10.mean > i05.mean);
+      // more localised when the share or the persistence exceeds the mu_e = 0.5 ensemble's by more than its spread
+      const bool loc = s10.mean > s05.mean + finite_or(s05.sd, 0) || p10.mean > p05.mean + finite_or(p05.sd, 0);
+      const bool nosl = !(i10.mean > i05.mean);
       c.verdict = loc && nosl ? "agrees" : (loc || nosl) ? "partly" : "disagrees";
       if (!loc)
         c.why =
-            "the deformation is not more concentrated at mu_e = 10 than at 0.5 by more than the ensemble's "
-            "spread. ";
+            "the deformation is neither more concentrated nor more persistent at mu_e = 10 than at 0.5 by more "
+            "than the ensemble's spread. ";
       if (!nosl) c.why += "pairs across the layers break relatively more often at mu_e = 10 than at 0.5.";
     }
     claims.push_back(c);
@@ -907,7 +921,8 @@ std::string write_report(const std::vector<RunResult>& rs, const std::vector<std
         "as often as they follow them, large when layers slide on each other.\n"
      << "- **Localisation** (C7): over the same intervals, the positive recent neighbour shift of each element "
         "right of the toe; the share of its sum carried by the 10 % of those elements with the largest shift, "
-        "averaged over the intervals.\n"
+        "averaged over the intervals; and its persistence, the overlap |A and B| / |A or B| of the sets A, B of those "
+        "elements in consecutive intervals (1: the same elements keep moving).\n"
      << "- **Normal faults** (C8): metrics rows with `normal_faults` > 0 within one measure interval after a "
         "change of mode, against the other rows.\n"
      << "- **Pop-ups on the steps** (C9): over the same intervals, the positive uplift summed in x bins of 4 R; "

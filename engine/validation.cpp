@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <functional>
+#include <iterator>
 #include <limits>
 #include <numeric>
 
@@ -73,6 +74,24 @@ double top_share(std::vector<double> v, double fraction) {
   if (!(total > 0)) return kNaN;
   const auto top = std::max<std::size_t>(1, static_cast<std::size_t>(fraction * v.size()));
   return std::accumulate(v.begin(), v.begin() + std::min(top, v.size()), 0.0) / total;
+}
+
+std::vector<std::size_t> top_indices(const std::vector<double>& v, std::size_t count) {
+  std::vector<std::size_t> idx(v.size());
+  std::iota(idx.begin(), idx.end(), std::size_t{0});
+  count = std::min(count, v.size());
+  std::partial_sort(idx.begin(), idx.begin() + count, idx.end(),
+                    [&](std::size_t a, std::size_t b) { return v[a] > v[b] || (v[a] == v[b] && a < b); });
+  idx.resize(count);
+  std::sort(idx.begin(), idx.end());
+  return idx;
+}
+
+double overlap(const std::vector<std::size_t>& a, const std::vector<std::size_t>& b) {
+  std::vector<std::size_t> both;
+  std::set_intersection(a.begin(), a.end(), b.begin(), b.end(), std::back_inserter(both));
+  const double any = double(a.size() + b.size() - both.size());
+  return any > 0 ? both.size() / any : kNaN;
 }
 
 int uplift_mode(const Frame& then, const Frame& now, double toe_x_m, double h0_m, double interval_m) {

@@ -34,6 +34,13 @@ LayerPairs layer_pairs(const Frame& then, const Frame& now, double threshold_m);
 // value); negative values count as 0. NaN for an empty list or a zero sum.
 double top_share(std::vector<double> values, double fraction);
 
+// Indices of the `count` largest values (ties by index), ascending; and the overlap
+// |a and b| / |a or b| of two ascending index sets (Jaccard; NaN when both are empty).
+// Used for persistence: do the most-shifted elements of one interval stay the most
+// shifted in the next?
+std::vector<std::size_t> top_indices(const std::vector<double>& values, std::size_t count);
+double overlap(const std::vector<std::size_t>& a, const std::vector<std::size_t>& b);
+
 // Mode from the uplift between two frames: the uplift-weighted mean x of the positive
 // uplift as a fraction s of the way from the backstop to the toe (toe_x_m); s < 1/2 is
 // uplift near the backstop: 2 (underthrusting), else 1 (frontal accretion). 0 when the

@@ -75,6 +75,17 @@ TEST_CASE("top share: one element carrying all, and an even spread", "[validatio
   CHECK(std::isnan(top_share({0, 0}, 0.1)));
 }
 
+TEST_CASE("top indices and their overlap from one interval to the next", "[validation]") {
+  const std::vector<double> a{0, 5, 1, 9, 3, 9}, b{7, 6, 0, 8, 0, 0};
+  CHECK(top_indices(a, 2) == std::vector<std::size_t>{3, 5});  // the two 9s
+  CHECK(top_indices(a, 3) == std::vector<std::size_t>{1, 3, 5});
+  CHECK(top_indices(b, 3) == std::vector<std::size_t>{0, 1, 3});
+  CHECK(overlap(top_indices(a, 3), top_indices(b, 3)) == Approx(2.0 / 4.0));  // {1, 3} of {0, 1, 3, 5}
+  CHECK(overlap({2, 4}, {2, 4}) == Approx(1.0));
+  CHECK(overlap({1}, {2}) == Approx(0.0));
+  CHECK(std::isnan(overlap({}, {})));
+}
+
 TEST_CASE("uplift mode: uplift at the backstop is 2, near the toe 1, too little 0", "[validation]") {
   const Frame then = lattice(4, 100);  // 7,638 m long, backstop at 7,638 m
   const double toe = 0.0, h0 = 2 * 38 + 3 * 38 * std::sqrt(3.0), interval = 100;
