@@ -203,6 +203,7 @@ World World::load(const std::string& path, const Config& c) {
   // Build the World from the config (walls, laws, dt ...), then put the saved state in.
   World wd(c);
   serialise(in, *wd.impl_);
+  wd.impl_->refresh_wall_candidates();
   if (in.p != in.end) throw std::runtime_error(path + ": snapshot has trailing data");
   return wd;
 }

@@ -1,6 +1,6 @@
 // World: building the pack and the phases of one step, in the order they run:
 //   drift (velocity Verlet only) -> neighbour rebuild when needed -> pair forces ->
-//   element forces (sum of pair forces, walls, gravity) and update.
+//   wall contacts -> element forces (sum of pair forces, walls, gravity) and update.
 // Every loop runs on OpenMP threads over a fixed static partition and writes only its
 // own elements or pairs, and every sum has a fixed order (pairs in list order,
 // reductions only by max), so any thread count gives the same bits.
@@ -130,15 +130,15 @@ void World::Impl::init(const Config& c, Pack pk) {
 
   place_walls();
   wall_shear.assign(walls.size() * n, 0.0);
+  wall_fx.assign(n, 0.0);
+  wall_fy.assign(n, 0.0);
+  wall_tq.assign(n, 0.0);
   top_stress = c.shear_box.enabled ? c.shear_box.top_stress_Pa : 0.0;
   top_y = height0 - 0.25 * R;
   rebuild();
   if (!c.settle.enabled) begin_compression();
   // velocity Verlet needs the forces of the starting state
-  if (verlet) {
-    pair_forces();
-    element_forces_and_update(false);
-  }
+  if (verlet) forces_and_update(false);
 }
 
 void World::Impl::place_walls() {
@@ -192,8 +192,63 @@ void World::Impl::rebuild() {
       if (wa.side * (across - wa.pos) < r[k] + skin) wall_mask[k] |= static_cast<std::uint8_t>(1u << q);
     }
   }
+  refresh_wall_candidates();
   max_disp_since_build = 0;
   ++profile.rebuilds;
+}
+
+void World::Impl::refresh_wall_candidates() {
+  wall_cand.clear();
+  for (std::size_t k = 0; k < wall_mask.size(); ++k)
+    if (wall_mask[k] != 0) wall_cand.push_back(static_cast<std::int32_t>(k));
+}
+
+std::size_t World::Impl::bytes() const {
+  std::size_t b = sizeof(*this);
+  const auto add = [&b](const auto& v) { b += v.capacity() * sizeof(v[0]); };
+  for (const auto* v : {&x,
+                        &y,
+                        &th,
+                        &vx,
+                        &vy,
+                        &w,
+                        &dx,
+                        &dy,
+                        &dth,
+                        &fx,
+                        &fy,
+                        &tq,
+                        &r,
+                        &inv_m,
+                        &inv_i,
+                        &mass,
+                        &x0,
+                        &y0,
+                        &wall_shear,
+                        &elem_work_J,
+                        &elem_friction_J,
+                        &elem_damping_J,
+                        &scratch,
+                        &wall_pos_ref,
+                        &wall_fx,
+                        &wall_fy,
+                        &wall_tq,
+                        &pairs.shear,
+                        &pairs.sfx,
+                        &pairs.sfy,
+                        &pairs.st,
+                        &pairs.friction_J,
+                        &pairs.damping_J,
+                        &pairs.x_ref,
+                        &pairs.y_ref})
+    add(*v);
+  for (const auto* v :
+       {&layer, &wall_cand, &pairs.i, &pairs.j, &pairs.slot_i, &pairs.slot_j, &pairs.inc_start, &pairs.inc})
+    add(*v);
+  add(initial_pairs);
+  add(wall_mask);
+  add(walls);
+  return b;
 }
 
 bool World::Impl::needs_rebuild() const {
@@ -246,7 +301,8 @@ void World::Impl::drift() {
   max_disp_since_build = maxd2;
 }
 
-void World::Impl::pair_forces() {
+void World::Impl::forces_and_update(bool check_settled) {
+  // pairs
   const auto P = static_cast<std::int64_t>(pairs.size());
   const std::int32_t* pi = pairs.i.data();
   const std::int32_t* pj = pairs.j.data();
@@ -258,49 +314,224 @@ void World::Impl::pair_forces() {
   double* st = pairs.st.data();
   double* pfric = pairs.friction_J.data();
   double* pdamp = pairs.damping_J.data();
-  const double h = dt;
   const ContactLaw law = pair_law;
   const double ks_inv = law.ks > 0 ? 1.0 / law.ks : 0.0;
-  double max_ratio = 0;
+  const double pair_limit = max_overlap_limit;
+  // largest overlap beyond the limit, overlap - limit * smaller radius [m] (no division
+  // per pair; positive means a pair is too deep)
+  double pair_excess = -kInf;
+  // elements and walls
+  const auto N = static_cast<std::int64_t>(n);
+  const double h = dt;
+  const double g = cfg.time.gravity_m_s2;
+  const bool settling = phase == Phase::Settling;
+  const double gamma = settling && settle_free_since < 0 ? settle_gamma : 0.0;
+  const bool update_paper = !verlet;
+  const std::int32_t* inc_start = pairs.inc_start.data();
+  const std::uint8_t* WMASK = wall_mask.data();
+  const std::int32_t* cand = wall_cand.data();
+  const std::int32_t* cand_end = cand + wall_cand.size();
+  double* __restrict WFX = wall_fx.data();
+  double* __restrict WFY = wall_fy.data();
+  double* __restrict WTQ = wall_tq.data();
+  const std::size_t nw = walls.size();
+  const Wall* wl = walls.data();
+  double* wshear = wall_shear.data();
+  const double top_s = top_stress, top_h = top_y;
+  const double ks_inv_w = cfg.material.ks_N_m > 0 ? 1.0 / cfg.material.ks_N_m : 0.0;
+  double maxd2 = max_disp_since_build;
+  double maxv2 = 0, max_ratio = 0;
+  std::int64_t bad = -1;
+  Clock::time_point t_pairs_done{}, t_walls_done{};
+
   DECM_ELEMENT_POINTERS;
-#pragma omp parallel for schedule(static) reduction(max : max_ratio)
-  for (std::int64_t p = 0; p < P; ++p) {
-    const auto a = static_cast<std::size_t>(pi[p]), b = static_cast<std::size_t>(pj[p]);
-    const double ex = X[b] - X[a], ey = Y[b] - Y[a];
-    const double d2 = ex * ex + ey * ey;
-    const double reach = RAD[a] + RAD[b];
-    if (d2 >= reach * reach) {
-      // apart: no force; a shear spring that was loaded loses its energy to friction
-      if (shear[p] != 0.0) {
-        pfric[p] += 0.5 * shear[p] * shear[p] * ks_inv;
-        shear[p] = 0.0;
+  const auto t0 = Clock::now();
+  // One region per step: a fork costs as much as a barrier, and the walls need none of
+  // their own, since each thread does the walls of its own elements just before them.
+#pragma omp parallel reduction(max : maxd2, maxv2, max_ratio)
+  {
+#pragma omp for schedule(static) reduction(max : pair_excess)
+    for (std::int64_t p = 0; p < P; ++p) {
+      const auto a = static_cast<std::size_t>(pi[p]), b = static_cast<std::size_t>(pj[p]);
+      const double ex = X[b] - X[a], ey = Y[b] - Y[a];
+      const double d2 = ex * ex + ey * ey;
+      const double reach = RAD[a] + RAD[b];
+      if (d2 >= reach * reach) {
+        // apart: no force; a shear spring that was loaded loses its energy to friction
+        if (shear[p] != 0.0) {
+          pfric[p] += 0.5 * shear[p] * shear[p] * ks_inv;
+          shear[p] = 0.0;
+        }
+        sfx[si[p]] = sfy[si[p]] = st[si[p]] = 0.0;
+        sfx[sj[p]] = sfy[sj[p]] = st[sj[p]] = 0.0;
+        continue;
       }
-      sfx[si[p]] = sfy[si[p]] = st[si[p]] = 0.0;
-      sfx[sj[p]] = sfy[sj[p]] = st[sj[p]] = 0.0;
-      continue;
+      const double d = std::sqrt(d2);
+      const double inv_d = 1.0 / d;
+      const double nx = ex * inv_d, ny = ey * inv_d;  // from a to b
+      const double tx = -ny, ty = nx;
+      const double overlap = reach - d;
+      const double aa = RAD[a] - 0.5 * overlap, ab = RAD[b] - 0.5 * overlap;  // lever arms
+      const double rvx = VX[a] - VX[b], rvy = VY[a] - VY[b];
+      const double vn = rvx * nx + rvy * ny;
+      const double vt = rvx * tx + rvy * ty + W[a] * aa + W[b] * ab;
+      const double slip = (DX[a] - DX[b]) * tx + (DY[a] - DY[b]) * ty + DTH[a] * aa + DTH[b] * ab;
+      const ContactForce f = contact_force(law, overlap, vn, vt, slip, shear[p], h);
+      const double fxa = -f.fn * nx + f.ft * tx, fya = -f.fn * ny + f.ft * ty;
+      sfx[si[p]] = fxa;
+      sfy[si[p]] = fya;
+      st[si[p]] = aa * f.ft;
+      sfx[sj[p]] = -fxa;
+      sfy[sj[p]] = -fya;
+      st[sj[p]] = ab * f.ft;
+      pfric[p] += f.friction_J;
+      pdamp[p] += f.damping_J;
+      pair_excess = std::max(pair_excess, overlap - pair_limit * std::min(RAD[a], RAD[b]));
     }
-    const double d = std::sqrt(d2);
-    const double nx = ex / d, ny = ey / d;  // from a to b
-    const double tx = -ny, ty = nx;
-    const double overlap = reach - d;
-    const double aa = RAD[a] - 0.5 * overlap, ab = RAD[b] - 0.5 * overlap;  // lever arms
-    const double rvx = VX[a] - VX[b], rvy = VY[a] - VY[b];
-    const double vn = rvx * nx + rvy * ny;
-    const double vt = rvx * tx + rvy * ty + W[a] * aa + W[b] * ab;
-    const double slip = (DX[a] - DX[b]) * tx + (DY[a] - DY[b]) * ty + DTH[a] * aa + DTH[b] * ab;
-    const ContactForce f = contact_force(law, overlap, vn, vt, slip, shear[p], h);
-    const double fxa = -f.fn * nx + f.ft * tx, fya = -f.fn * ny + f.ft * ty;
-    sfx[si[p]] = fxa;
-    sfy[si[p]] = fya;
-    st[si[p]] = aa * f.ft;
-    sfx[sj[p]] = -fxa;
-    sfy[sj[p]] = -fya;
-    st[sj[p]] = ab * f.ft;
-    pfric[p] += f.friction_J;
-    pdamp[p] += f.damping_J;
-    max_ratio = std::max(max_ratio, overlap / std::min(RAD[a], RAD[b]));
+    // (implicit barrier: every slot is written, pair_excess is reduced)
+    const int nthreads = omp_get_num_threads(), me = omp_get_thread_num();
+    if (me == 0) t_pairs_done = Clock::now();
+    // A pair too deep stops the run before anything moves (the message names the pair
+    // as it is); every thread sees the same reduced value.
+    if (pair_excess <= 0) {
+      // this thread's elements: the same split as schedule(static)
+      const std::int64_t k0 = N * me / nthreads, k1 = N * (me + 1) / nthreads;
+      // walls: each acts like a contact neighbour moving with the wall
+      for (const std::int32_t* c = std::lower_bound(cand, cand_end, static_cast<std::int32_t>(k0));
+           c != cand_end && *c < k1; ++c) {
+        const auto k = static_cast<std::size_t>(*c);
+        const unsigned wmask = WMASK[k];
+        double Fx = 0, Fy = 0, T = 0;
+        for (std::size_t q = 0; q < nw; ++q) {
+          if (!((wmask >> q) & 1u)) continue;  // not near this wall: no contact, no history
+          const Wall& wa = wl[q];
+          const double along = wa.vertical ? Y[k] : X[k];
+          const double across = wa.vertical ? X[k] : Y[k];
+          const double dist_plane = wa.side * (across - wa.pos);
+          double& s = wshear[q * n + k];
+          if (dist_plane >= RAD[k]) {  // clear of the plane, and so of its ends: most elements
+            if (s != 0.0) {
+              E_FRIC[k] += 0.5 * s * s * ks_inv_w;
+              s = 0.0;
+            }
+            continue;
+          }
+          double nx, ny, dist;
+          if (along >= wa.lo && along <= wa.hi) {
+            dist = dist_plane;
+            nx = wa.vertical ? -wa.side : 0.0;
+            ny = wa.vertical ? 0.0 : -wa.side;
+          } else {
+            if (dist_plane < 0) {  // beyond a finite wall's end, on its far side
+              s = 0.0;
+              continue;
+            }
+            const double e = std::clamp(along, wa.lo, wa.hi);
+            const double px = wa.vertical ? wa.pos : e, py = wa.vertical ? e : wa.pos;
+            const double ex = px - X[k], ey = py - Y[k];
+            dist = std::sqrt(ex * ex + ey * ey);
+            if (dist <= 0) continue;
+            nx = ex / dist;
+            ny = ey / dist;
+          }
+          if (dist >= RAD[k]) {
+            if (s != 0.0) {
+              E_FRIC[k] += 0.5 * s * s * ks_inv_w;
+              s = 0.0;
+            }
+            continue;
+          }
+          const double overlap = RAD[k] - dist;
+          const double tx = -ny, ty = nx;
+          const double wvx = wa.vertical && !settling ? wa.speed : 0.0;
+          const double wvy = !wa.vertical && !settling ? wa.speed : 0.0;
+          const double rvx = VX[k] - wvx, rvy = VY[k] - wvy;
+          const double vn = rvx * nx + rvy * ny;
+          const double vt = rvx * tx + rvy * ty + W[k] * dist;
+          const double slip = (DX[k] - wvx * h) * tx + (DY[k] - wvy * h) * ty + DTH[k] * dist;
+          const ContactForce f = contact_force(wa.law, overlap, vn, vt, slip, s, h);
+          const double cfx = -f.fn * nx + f.ft * tx, cfy = -f.fn * ny + f.ft * ty;
+          Fx += cfx;
+          Fy += cfy;
+          T += dist * f.ft;
+          E_FRIC[k] += f.friction_J;
+          E_DAMP[k] += f.damping_J;
+          E_WORK[k] += (cfx * wvx + cfy * wvy) * h;
+          max_ratio = std::max(max_ratio, overlap / RAD[k]);
+        }
+        WFX[k] = Fx;
+        WFY[k] = Fy;
+        WTQ[k] = T;
+      }
+      if (me == 0) t_walls_done = Clock::now();
+      for (std::int64_t k = k0; k < k1; ++k) {
+        double Fx = 0, Fy = 0, T = 0;
+        for (auto e = inc_start[k]; e < inc_start[k + 1]; ++e) {
+          Fx += sfx[e];
+          Fy += sfy[e];
+          T += st[e];
+        }
+        if (WMASK[k] != 0) {
+          Fx += WFX[k];
+          Fy += WFY[k];
+          T += WTQ[k];
+        }
+        // shear box: constant stress on the elements that reach above the top plate
+        if (top_s > 0 && Y[k] + RAD[k] > top_h) {
+          const double f_top = -top_s * 2.0 * RAD[k];
+          Fy += f_top;
+          E_WORK[k] += f_top * VY[k] * h;
+        }
+        Fy -= MASS[k] * g;
+        if (check_settled) SCRATCH[k] = std::hypot(Fx, Fy) / (MASS[k] * g);
+        // extra global damping while settling only (not part of the net force criterion);
+        // skipped, with its division, when there is none
+        if (gamma != 0) {
+          Fx += -gamma * MASS[k] * VX[k];
+          Fy += -gamma * MASS[k] * VY[k];
+          T += -gamma * W[k] / INV_I[k];
+        }
+        FX[k] = Fx;
+        FY[k] = Fy;
+        TQ[k] = T;
+        const double ax = FX[k] * INV_M[k], ay = FY[k] * INV_M[k], al = TQ[k] * INV_I[k];
+        if (update_paper) {
+          // the paper's A8-A13: Euler for velocity, trapezoid for position
+          const double nvx = VX[k] + ax * h, nvy = VY[k] + ay * h, nw_ = W[k] + al * h;
+          DX[k] = 0.5 * (VX[k] + nvx) * h;
+          DY[k] = 0.5 * (VY[k] + nvy) * h;
+          DTH[k] = 0.5 * (W[k] + nw_) * h;
+          VX[k] = nvx;
+          VY[k] = nvy;
+          W[k] = nw_;
+          X[k] += DX[k];
+          Y[k] += DY[k];
+          TH[k] += DTH[k];
+          const double ex = X[k] - XR[k], ey = Y[k] - YR[k];
+          maxd2 = std::max(maxd2, ex * ex + ey * ey);
+        } else {
+          // velocity Verlet: second half kick
+          VX[k] += 0.5 * h * ax;
+          VY[k] += 0.5 * h * ay;
+          W[k] += 0.5 * h * al;
+        }
+        const double v2 = VX[k] * VX[k] + VY[k] * VY[k];
+        if (!(v2 <= speed_limit * speed_limit)) {
+#pragma omp critical(decm_bad)
+          if (bad < 0 || k < bad) bad = k;
+        }
+        maxv2 = std::max(maxv2, v2);
+      }
+    }
   }
-  if (!(max_ratio <= max_overlap_limit)) {
+  const auto t_end = Clock::now();
+  if (t_pairs_done == Clock::time_point{}) t_pairs_done = t_end;
+  if (t_walls_done == Clock::time_point{}) t_walls_done = t_pairs_done;
+  profile.pairs_s += std::chrono::duration<double>(t_pairs_done - t0).count();
+  profile.walls_s += std::chrono::duration<double>(t_walls_done - t_pairs_done).count();
+  profile.integrate_s += std::chrono::duration<double>(t_end - t_walls_done).count();
+
+  if (!(pair_excess <= 0)) {
     // find the worst pair for the message (rare path, serial)
     std::size_t worst = 0;
     double wr = -1;
@@ -321,139 +552,6 @@ void World::Impl::pair_forces() {
                   a, b, wr, max_overlap_limit, static_cast<long long>(phase == Phase::Settling ? settle_steps : step),
                   time, X[a], Y[a]);
     throw Unstable(msg);
-  }
-}
-
-void World::Impl::element_forces_and_update(bool check_settled) {
-  const auto N = static_cast<std::int64_t>(n);
-  const double h = dt;
-  const double g = cfg.time.gravity_m_s2;
-  const bool settling = phase == Phase::Settling;
-  const double gamma = settling && settle_free_since < 0 ? settle_gamma : 0.0;
-  const bool update_paper = !verlet;
-  const std::int32_t* inc_start = pairs.inc_start.data();
-  const double* sfx = pairs.sfx.data();
-  const double* sfy = pairs.sfy.data();
-  const double* st = pairs.st.data();
-  const std::uint8_t* WMASK = wall_mask.data();
-  const std::size_t nw = walls.size();
-  const Wall* wl = walls.data();
-  double* wshear = wall_shear.data();
-  const double top_s = top_stress, top_h = top_y;
-  const double ks_inv_w = cfg.material.ks_N_m > 0 ? 1.0 / cfg.material.ks_N_m : 0.0;
-  double maxd2 = max_disp_since_build;
-  double maxv2 = 0, max_ratio = 0;
-  std::int64_t bad = -1;
-
-  DECM_ELEMENT_POINTERS;
-#pragma omp parallel for schedule(static) reduction(max : maxd2, maxv2, max_ratio)
-  for (std::int64_t k = 0; k < N; ++k) {
-    double Fx = 0, Fy = 0, T = 0;
-    for (auto e = inc_start[k]; e < inc_start[k + 1]; ++e) {
-      Fx += sfx[e];
-      Fy += sfy[e];
-      T += st[e];
-    }
-    // walls: each acts like a contact neighbour moving with the wall
-    const unsigned wmask = WMASK[k];
-    for (std::size_t q = 0; wmask != 0 && q < nw; ++q) {
-      if (!((wmask >> q) & 1u)) continue;  // not near this wall: no contact, no history
-      const Wall& wa = wl[q];
-      const double along = wa.vertical ? Y[k] : X[k];
-      const double across = wa.vertical ? X[k] : Y[k];
-      const double dist_plane = wa.side * (across - wa.pos);
-      double& s = wshear[q * n + static_cast<std::size_t>(k)];
-      if (dist_plane >= RAD[k]) {  // clear of the plane, and so of its ends: most elements
-        if (s != 0.0) {
-          E_FRIC[k] += 0.5 * s * s * ks_inv_w;
-          s = 0.0;
-        }
-        continue;
-      }
-      double nx, ny, dist;
-      if (along >= wa.lo && along <= wa.hi) {
-        dist = dist_plane;
-        nx = wa.vertical ? -wa.side : 0.0;
-        ny = wa.vertical ? 0.0 : -wa.side;
-      } else {
-        if (dist_plane < 0) {  // beyond a finite wall's end, on its far side
-          s = 0.0;
-          continue;
-        }
-        const double e = std::clamp(along, wa.lo, wa.hi);
-        const double px = wa.vertical ? wa.pos : e, py = wa.vertical ? e : wa.pos;
-        const double ex = px - X[k], ey = py - Y[k];
-        dist = std::sqrt(ex * ex + ey * ey);
-        if (dist <= 0) continue;
-        nx = ex / dist;
-        ny = ey / dist;
-      }
-      if (dist >= RAD[k]) {
-        if (s != 0.0) {
-          E_FRIC[k] += 0.5 * s * s * ks_inv_w;
-          s = 0.0;
-        }
-        continue;
-      }
-      const double overlap = RAD[k] - dist;
-      const double tx = -ny, ty = nx;
-      const double wvx = wa.vertical && !settling ? wa.speed : 0.0;
-      const double wvy = !wa.vertical && !settling ? wa.speed : 0.0;
-      const double rvx = VX[k] - wvx, rvy = VY[k] - wvy;
-      const double vn = rvx * nx + rvy * ny;
-      const double vt = rvx * tx + rvy * ty + W[k] * dist;
-      const double slip = (DX[k] - wvx * h) * tx + (DY[k] - wvy * h) * ty + DTH[k] * dist;
-      const ContactForce f = contact_force(wa.law, overlap, vn, vt, slip, s, h);
-      const double cfx = -f.fn * nx + f.ft * tx, cfy = -f.fn * ny + f.ft * ty;
-      Fx += cfx;
-      Fy += cfy;
-      T += dist * f.ft;
-      E_FRIC[k] += f.friction_J;
-      E_DAMP[k] += f.damping_J;
-      E_WORK[k] += (cfx * wvx + cfy * wvy) * h;
-      max_ratio = std::max(max_ratio, overlap / RAD[k]);
-    }
-    // shear box: constant stress on the elements that reach above the top plate
-    if (top_s > 0 && Y[k] + RAD[k] > top_h) {
-      const double f_top = -top_s * 2.0 * RAD[k];
-      Fy += f_top;
-      E_WORK[k] += f_top * VY[k] * h;
-    }
-    Fy -= MASS[k] * g;
-    if (check_settled) SCRATCH[k] = std::hypot(Fx, Fy) / (MASS[k] * g);
-    // extra global damping while settling only (not part of the net force criterion)
-    const double Dx = -gamma * MASS[k] * VX[k], Dy = -gamma * MASS[k] * VY[k];
-    const double Dt = -gamma * W[k] / INV_I[k];
-    FX[k] = Fx + Dx;
-    FY[k] = Fy + Dy;
-    TQ[k] = T + Dt;
-    const double ax = FX[k] * INV_M[k], ay = FY[k] * INV_M[k], al = TQ[k] * INV_I[k];
-    if (update_paper) {
-      // the paper's A8-A13: Euler for velocity, trapezoid for position
-      const double nvx = VX[k] + ax * h, nvy = VY[k] + ay * h, nw_ = W[k] + al * h;
-      DX[k] = 0.5 * (VX[k] + nvx) * h;
-      DY[k] = 0.5 * (VY[k] + nvy) * h;
-      DTH[k] = 0.5 * (W[k] + nw_) * h;
-      VX[k] = nvx;
-      VY[k] = nvy;
-      W[k] = nw_;
-      X[k] += DX[k];
-      Y[k] += DY[k];
-      TH[k] += DTH[k];
-      const double ex = X[k] - XR[k], ey = Y[k] - YR[k];
-      maxd2 = std::max(maxd2, ex * ex + ey * ey);
-    } else {
-      // velocity Verlet: second half kick
-      VX[k] += 0.5 * h * ax;
-      VY[k] += 0.5 * h * ay;
-      W[k] += 0.5 * h * al;
-    }
-    const double v2 = VX[k] * VX[k] + VY[k] * VY[k];
-    if (!(v2 <= speed_limit * speed_limit)) {
-#pragma omp critical(decm_bad)
-      if (bad < 0 || k < bad) bad = k;
-    }
-    maxv2 = std::max(maxv2, v2);
   }
   max_disp_since_build = maxd2;
   if (bad >= 0) {
@@ -516,15 +614,10 @@ Phase World::Impl::step_once() {
   if (needs_rebuild()) rebuild();
   profile.neighbour_s += seconds_since(t0);
 
-  t0 = Clock::now();
-  pair_forces();
-  profile.pairs_s += seconds_since(t0);
-
-  t0 = Clock::now();
+  // pairs, walls and the update (timed inside)
   const bool check = settling && (settle_steps % std::max<std::int64_t>(1, cfg.settle.check_every) == 0);
-  element_forces_and_update(check);
+  forces_and_update(check);
   if (!verlet && !settling) time += dt;
-  profile.gather_walls_s += seconds_since(t0);
   ++profile.steps;
 
   if (settling) {

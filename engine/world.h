@@ -42,9 +42,13 @@ struct Metrics {
   double mid_shear_stress_Pa = 0, mid_normal_stress_Pa = 0, bulk_friction = 0;
 };
 
-// Time spent in each phase of step() [s], accumulated since construction or reset.
+// Time spent in each phase of step() [s], accumulated since construction or reset:
+// neighbour list (the rebuild test and rebuilds), pair contacts, wall contacts (as
+// thread 0 saw them: the walls run on each thread just before its elements, with no
+// barrier), integration (velocity Verlet's drift, the sum of each element's forces and
+// the update). Diagnostics are not part of a step.
 struct StepProfile {
-  double neighbour_s = 0, pairs_s = 0, gather_walls_s = 0, integrate_s = 0;
+  double neighbour_s = 0, pairs_s = 0, walls_s = 0, integrate_s = 0;
   std::int64_t steps = 0, rebuilds = 0;
 };
 

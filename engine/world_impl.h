@@ -56,6 +56,11 @@ struct World::Impl {
   // walls were at that rebuild [m]
   std::vector<std::uint8_t> wall_mask;
   std::vector<double> wall_pos_ref;
+  // the elements with a nonzero wall_mask, in index order (derived from wall_mask at
+  // rebuilds and loads, not saved), and their summed wall force [N] and torque [N m] of
+  // the last evaluation (meaningful only where wall_mask is set)
+  std::vector<std::int32_t> wall_cand;
+  std::vector<double> wall_fx, wall_fy, wall_tq;
   ContactLaw pair_law{};
   Rng rng;
 
@@ -83,11 +88,16 @@ struct World::Impl {
   void place_walls();
   void begin_compression();
   void rebuild();
+  void refresh_wall_candidates();
   bool needs_rebuild() const;
   void drift();  // velocity Verlet: kick half, drift
-  void pair_forces();
-  void element_forces_and_update(bool check_settled);
+  // pair contacts, wall contacts, then the sum and update of every element, in one
+  // OpenMP region (one fork, one barrier between the pairs and the elements)
+  void forces_and_update(bool check_settled);
   Phase step_once();
+
+  // bytes held by the state's arrays (their capacity), for `decm bench`
+  std::size_t bytes() const;
 
   // diagnostics (diagnostics.cpp)
   Metrics metrics() const;
