@@ -1,9 +1,14 @@
-// decm bench: engine throughput during compression, in element-steps per second. The
-// pack is settled once; every thread count then starts from the same settled state.
+// decm bench: engine throughput during compression, in element-steps per second, with
+// the time of each phase of a step, the bytes of state per element and, with --scale,
+// how the cost per step grows with the number of elements. The pack is settled once;
+// every thread count then starts from the same state.
 #include <omp.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -20,6 +25,9 @@
 namespace decm::app {
 
 namespace {
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
 std::string cpu_model() {
   std::ifstream in("/proc/cpuinfo");
   std::string line;
@@ -30,91 +38,299 @@ std::string cpu_model() {
     }
   return "unknown";
 }
-std::vector<int> parse_threads(const std::string& s) {
-  std::vector<int> t;
+std::vector<double> parse_list(const std::string& s) {
+  std::vector<double> t;
   std::stringstream ss(s);
   std::string part;
   while (std::getline(ss, part, ','))
-    if (!part.empty()) t.push_back(std::stoi(part));
+    if (!part.empty()) t.push_back(std::stod(part));
   return t;
+}
+double load_average() {
+  double l = -1;
+  if (std::FILE* f = std::fopen("/proc/loadavg", "r")) {
+    if (std::fscanf(f, "%lf", &l) != 1) l = -1;
+    std::fclose(f);
+  }
+  return l;
+}
+// The process's peak resident set so far [bytes].
+double peak_rss_bytes() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_maxrss) * 1024.0;  // ru_maxrss is in KiB on Linux
+}
+
+// The same pack at s times the resolution: radius R/s, s times the rows and the row
+// length (so the same wedge in metres), and the same backstop speed in m/s (the step's
+// displacement scales with dt, which scales with R).
+Config scaled(Config c, double s) {
+  if (s == 1.0) return c;
+  if (!c.pack.layer_steps.empty())
+    throw ConfigError(c.source, 0, "pack.layer_steps", "--scale needs a pack of equal rows (no layer steps)");
+  c.pack.radius_m /= s;
+  c.pack.rows = std::max(1, static_cast<int>(std::lround(c.pack.rows * s)));
+  c.pack.bottom_row = std::max(2, static_cast<int>(std::lround(c.pack.bottom_row * s)));
+  c.motion.step_m /= s;
+  c.motion.strain_per_step /= s;
+  return c;
+}
+
+// One measurement: a thread count on one state.
+struct Result {
+  double scale = 1;
+  std::size_t elements = 0;
+  int threads = 1;
+  std::int64_t settle_steps = 0;
+  bool settled = true;
+  std::int64_t steps = 0;
+  double wall_s = 0, rate = 0;
+  StepProfile prof;          // of the timed steps only
+  double diagnostics_s = 0;  // metrics() and make_frame() at the preset's intervals, amortised over the steps [s]
+  double metrics_call_s = 0, frame_call_s = 0;
+  std::int64_t metrics_every = 0, stage_every = 0;
+  std::size_t state_bytes = 0;
+  double dt_s = 0;
+  double load = -1;
+};
+
+StepProfile minus(const StepProfile& a, const StepProfile& b) {
+  StepProfile d;
+  d.neighbour_s = a.neighbour_s - b.neighbour_s;
+  d.pairs_s = a.pairs_s - b.pairs_s;
+  d.walls_s = a.walls_s - b.walls_s;
+  d.integrate_s = a.integrate_s - b.integrate_s;
+  d.steps = a.steps - b.steps;
+  d.rebuilds = a.rebuilds - b.rebuilds;
+  return d;
+}
+
+// The cheapest of three calls [s] (the least disturbed by the machine's other load).
+template <class F>
+double time_call(F&& f) {
+  double best = 1e300;
+  for (int k = 0; k < 3; ++k) {
+    const auto t0 = Clock::now();
+    f();
+    best = std::min(best, since(t0));
+  }
+  return best;
+}
+
+// Times `steps` compression steps (after `warm`) for each thread count, each from the
+// state saved in `snap`. The diagnostics are timed as single calls and charged at the
+// intervals a run makes them (a short timing window would otherwise hold none or one).
+std::vector<Result> time_threads(const Config& c, const std::string& snap, const std::vector<double>& threads,
+                                 std::int64_t steps, std::int64_t warm) {
+  std::vector<Result> out;
+  for (double tf : threads) {
+    const int t = static_cast<int>(tf);
+    omp_set_num_threads(t);
+    World b = World::load(snap, c);
+    Result r;
+    r.threads = t;
+    r.elements = b.size();
+    r.settle_steps = b.settle_steps();
+    b.run(warm);
+    const StepProfile p0 = b.profile();
+    const auto s0 = Clock::now();
+    r.steps = b.run(steps);
+    r.wall_s = since(s0);
+    r.load = load_average();
+    r.prof = minus(b.profile(), p0);
+    const double step_conv = b.speed_m_s() * b.dt_s();
+    const auto every = [&](double metres) {
+      return std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(metres / std::max(step_conv, 1e-300))));
+    };
+    r.metrics_every = every(c.output.metrics_every_m);
+    r.stage_every = every(c.output.stage_every_m);
+    r.metrics_call_s = time_call([&] { (void)b.metrics(); });
+    r.frame_call_s = time_call([&] { (void)b.make_frame(); });
+    r.diagnostics_s = double(r.steps) * (r.metrics_call_s / double(r.metrics_every) +
+                                         (r.metrics_call_s + r.frame_call_s) / double(r.stage_every));
+    r.state_bytes = b.state().bytes();
+    r.dt_s = b.dt_s();
+    // the engine's own rate (comparable with LAMMPS's loop time); the diagnostics are
+    // reported as their share beside it
+    r.rate = double(r.steps) * double(r.elements) / r.wall_s;
+    out.push_back(r);
+  }
+  return out;
+}
+
+void print_json(const Config& c, const Result& r, const std::string& machine) {
+  const StepProfile& p = r.prof;
+  std::printf(
+      "{\"preset\":\"%s\",\"scale\":%g,\"elements\":%zu,\"threads\":%d,\"steps\":%lld,\"settle_steps\":%lld,"
+      "\"settled\":%s,\"wall_s\":%.6f,\"steps_per_s\":%.2f,\"element_steps_per_s\":%.1f,"
+      "\"ns_per_element_step\":%.3f,\"neighbour_s\":%.6f,\"pairs_s\":%.6f,\"walls_s\":%.6f,\"integrate_s\":%.6f,"
+      "\"elements_walls_s\":%.6f,\"diagnostics_s\":%.6f,\"metrics_call_s\":%.6f,\"frame_call_s\":%.6f,"
+      "\"rebuilds\":%lld,\"state_bytes_per_element\":%.1f,\"integrator\":\"%s\",\"dt_s\":%.6g,"
+      "\"load_average\":%.2f,\"machine\":\"%s\"}\n",
+      c.name.c_str(), r.scale, r.elements, r.threads, static_cast<long long>(r.steps),
+      static_cast<long long>(r.settle_steps), r.settled ? "true" : "false", r.wall_s, double(r.steps) / r.wall_s,
+      r.rate, 1e9 / r.rate, p.neighbour_s, p.pairs_s, p.walls_s, p.integrate_s, p.walls_s + p.integrate_s,
+      r.diagnostics_s, r.metrics_call_s, r.frame_call_s, static_cast<long long>(p.rebuilds),
+      double(r.state_bytes) / double(r.elements), c.time.integrator.c_str(), r.dt_s, r.load, machine.c_str());
+}
+
+void print_human(const Result& r, double base_rate) {
+  const StepProfile& p = r.prof;
+  const double tot = std::max(r.wall_s + r.diagnostics_s, 1e-300);
+  const double other = std::max(0.0, r.wall_s - p.neighbour_s - p.pairs_s - p.walls_s - p.integrate_s);
+  std::printf(
+      "threads %d: %8.1f steps/s  %7.2f M element-steps/s  (x%.2f)  load %.1f\n"
+      "  phases: neighbour list %.1f%% (%lld rebuilds), pair contacts %.1f%%, walls %.1f%%, integration %.1f%%, "
+      "diagnostics %.2f%%, other %.1f%%\n",
+      r.threads, double(r.steps) / r.wall_s, r.rate / 1e6, r.rate / base_rate, r.load, 100 * p.neighbour_s / tot,
+      static_cast<long long>(p.rebuilds), 100 * p.pairs_s / tot, 100 * p.walls_s / tot, 100 * p.integrate_s / tot,
+      100 * r.diagnostics_s / tot, 100 * other / tot);
 }
 }  // namespace
 
 int cmd_bench(int argc, char** argv) {
   return guarded("bench", [&] {
-    Args a("bench", "PRESET [options]", "Measures the engine alone (no output) on a settled pack during compression.");
+    Args a("bench", "PRESET [options]",
+           "Measures the engine alone on a settled pack during compression: element-steps per second, the share of "
+           "each phase of a step, bytes of state per element, and with --scale the cost per step against the "
+           "number of elements.");
     a.positional("PRESET", "a preset file or name")
         .option("set", "KEY=VALUE", "override a preset key (repeatable)")
         .option("steps", "N", "compression steps timed per thread count", "2000")
         .option("warmup", "N", "compression steps before timing", "200")
         .option("threads", "T[,T...]", "thread counts to measure", "1,2")
         .option("json", "", "one JSON object per line")
-        .option("lammps", "DIR", "also run LAMMPS on the same pack and work in DIR, 1 rank per thread");
+        .option("lammps", "DIR", "also run LAMMPS on the same pack and work in DIR, 1 rank per thread")
+        .option("scale", "S[,S...]",
+                "scaling with N: the pack at S times the resolution (radius R/S, S times the rows and the row "
+                "length); steps and settling bounded by --budget")
+        .option("budget", "E", "with --scale: element-steps per timing and at most per settling", "1.5e8")
+        .option("settle-steps", "N", "settle at most N steps, then compress from there (-1: until settled)", "-1")
+        .option("csv", "FILE", "with --scale: write the scaling table as CSV");
     if (!a.parse(argc, argv)) return 0;
     const std::string path = resolve_preset(a.pos(0));
-    const Config c = load_preset(path, a.all("set"));
+    const Config c0 = load_preset(path, a.all("set"));
     const std::int64_t steps = a.get_int("steps"), warm = a.get_int("warmup");
-    const auto threads = parse_threads(a.get("threads"));
+    const auto threads = parse_list(a.get("threads"));
     const bool json = a.has("json");
+    const std::string machine = cpu_model();
+    const std::vector<double> scales = a.has("scale") ? parse_list(a.get("scale")) : std::vector<double>{1.0};
+    const bool scaling = a.has("scale");
+    const double budget = a.get_double("budget");
+    const std::int64_t settle_cap = a.get_int("settle-steps");
+    if (threads.empty() || scales.empty()) throw ConfigError("", 0, "--threads/--scale", "an empty list");
 
-    const auto t0 = std::chrono::steady_clock::now();
-    World w(c);
-    while (w.phase() == Phase::Settling) w.step();
-    const double settle_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const std::string snap =
-        (std::filesystem::temp_directory_path() / ("decm-bench-" + std::to_string(::getpid()) + ".bin")).string();
-    w.save(snap);
-    if (!json)
-      std::printf(
-          "%s: %zu elements, settled in %lld steps (%.1f s); timing %lld steps after %lld warm-up\n"
-          "machine: %s, %d cores\n",
-          c.name.c_str(), w.size(), static_cast<long long>(w.settle_steps()), settle_s, static_cast<long long>(steps),
-          static_cast<long long>(warm), cpu_model().c_str(), omp_get_num_procs());
-    double base_rate = 0;
+    std::vector<Result> all;
     std::vector<double> decm_rate;
-    for (int t : threads) {
-      omp_set_num_threads(t);
-      World b = World::load(snap, c);
-      b.run(warm);
-      const StepProfile p0 = b.profile();
-      const auto s0 = std::chrono::steady_clock::now();
-      const std::int64_t done = b.run(steps);
-      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
-      const StepProfile& p = b.profile();
-      const double rate = double(done) * double(b.size()) / el;
-      if (base_rate == 0) base_rate = rate;
-      decm_rate.push_back(rate);
-      if (json) {
+    double rss_per_element = 0;
+    std::size_t largest = 0;
+    World* keep_for_lammps = nullptr;
+    std::unique_ptr<World> w1;
+    for (double s : scales) {
+      const Config c = scaled(c0, s);
+      const auto t0 = Clock::now();
+      auto w = std::make_unique<World>(c);
+      const double n = double(w->size());
+      // settling: to the paper's criterion, or bounded (--settle-steps, or the budget
+      // with --scale: a 576k pack would take hours to settle; the cost per step is what
+      // is measured)
+      std::int64_t cap = settle_cap;
+      if (scaling && cap < 0) cap = std::max<std::int64_t>(200, static_cast<std::int64_t>(budget / n));
+      while (w->phase() == Phase::Settling && (cap < 0 || w->settle_steps() < cap)) w->step();
+      const bool settled = w->phase() != Phase::Settling;
+      if (!settled) w->state().begin_compression();
+      const double settle_s = since(t0);
+      if (w->size() >= largest) {
+        largest = w->size();
+        rss_per_element = peak_rss_bytes() / n;  // one World alive, before the snapshot's copy
+      }
+      const std::int64_t nsteps = scaling ? std::clamp<std::int64_t>(static_cast<std::int64_t>(budget / n), 20,
+                                                                     std::max<std::int64_t>(steps, 20))
+                                          : steps;
+      const std::int64_t nwarm = scaling ? std::min<std::int64_t>(warm, std::max<std::int64_t>(nsteps / 10, 5)) : warm;
+      const std::string snap =
+          (std::filesystem::temp_directory_path() / ("decm-bench-" + std::to_string(::getpid()) + ".bin")).string();
+      w->save(snap);
+      if (!json)
         std::printf(
-            "{\"preset\":\"%s\",\"elements\":%zu,\"threads\":%d,\"steps\":%lld,\"wall_s\":%.6f,"
-            "\"steps_per_s\":%.2f,\"element_steps_per_s\":%.1f,\"neighbour_s\":%.6f,\"pairs_s\":%.6f,"
-            "\"elements_walls_s\":%.6f,\"integrate_s\":%.6f,\"rebuilds\":%lld,\"integrator\":\"%s\","
-            "\"dt_s\":%.6g,\"machine\":\"%s\"}\n",
-            c.name.c_str(), b.size(), t, static_cast<long long>(done), el, double(done) / el, rate,
-            p.neighbour_s - p0.neighbour_s, p.pairs_s - p0.pairs_s, p.gather_walls_s - p0.gather_walls_s,
-            p.integrate_s - p0.integrate_s, static_cast<long long>(p.rebuilds - p0.rebuilds), c.time.integrator.c_str(),
-            b.dt_s(), cpu_model().c_str());
-      } else {
-        const double tot = el > 0 ? el : 1;
+            "%s%s: %zu elements, %s %lld steps (%.1f s); timing %lld compression steps after %lld warm-up\n"
+            "machine: %s, %d cores\n",
+            c.name.c_str(), scaling ? (" x" + std::to_string(s).substr(0, 4)).c_str() : "", w->size(),
+            settled ? "settled in" : "NOT settled: compression starts after", static_cast<long long>(w->settle_steps()),
+            settle_s, static_cast<long long>(nsteps), static_cast<long long>(nwarm), machine.c_str(),
+            omp_get_num_procs());
+      auto rs = time_threads(c, snap, threads, nsteps, nwarm);
+      std::remove(snap.c_str());
+      for (auto& r : rs) {
+        r.scale = s;
+        r.settled = settled;
+        r.settle_steps = w->settle_steps();
+        if (json)
+          print_json(c, r, machine);
+        else
+          print_human(r, rs.front().rate);
+        all.push_back(r);
+        if (!scaling) decm_rate.push_back(r.rate);
+      }
+      if (!json) {
+        const Result& r = rs.front();
         std::printf(
-            "threads %d: %8.1f steps/s  %7.2f M element-steps/s  (x%.2f)  phases: neighbours %.0f%%, "
-            "pairs %.0f%%, elements+walls %.0f%%, integrate %.0f%%; %lld rebuilds\n",
-            t, double(done) / el, rate / 1e6, rate / base_rate, 100 * (p.neighbour_s - p0.neighbour_s) / tot,
-            100 * (p.pairs_s - p0.pairs_s) / tot, 100 * (p.gather_walls_s - p0.gather_walls_s) / tot,
-            100 * (p.integrate_s - p0.integrate_s) / tot, static_cast<long long>(p.rebuilds - p0.rebuilds));
+            "  state: %.0f bytes per element (arrays' capacity); diagnostics: metrics() %.3g ms every %lld steps, "
+            "a frame %.3g ms every %lld steps\n",
+            double(r.state_bytes) / double(r.elements), 1e3 * r.metrics_call_s, static_cast<long long>(r.metrics_every),
+            1e3 * r.frame_call_s, static_cast<long long>(r.stage_every));
       }
       std::fflush(stdout);
+      if (!scaling) {
+        w1 = std::move(w);
+        keep_for_lammps = w1.get();
+      }
     }
-    std::remove(snap.c_str());
-    if (a.has("lammps")) {
+    if (scaling) {
+      if (!json) {
+        std::printf("\nscaling (peak RSS %.0f bytes per element for the largest pack, %zu elements):\n",
+                    rss_per_element, largest);
+        std::printf("%6s %9s %7s %8s %7s %14s %12s %10s\n", "scale", "elements", "threads", "settled", "steps",
+                    "M el-steps/s", "ns/el-step", "bytes/el");
+        for (const auto& r : all)
+          std::printf("%6.2f %9zu %7d %8s %7lld %14.2f %12.2f %10.0f\n", r.scale, r.elements, r.threads,
+                      r.settled ? "yes" : "no", static_cast<long long>(r.steps), r.rate / 1e6, 1e9 / r.rate,
+                      double(r.state_bytes) / double(r.elements));
+      } else {
+        std::printf("{\"largest_elements\":%zu,\"peak_rss_bytes_per_element\":%.1f}\n", largest, rss_per_element);
+      }
+      if (a.has("csv")) {
+        std::ofstream f(a.get("csv"));
+        if (!f) throw std::runtime_error(a.get("csv") + ": cannot write");
+        f << "# decm bench " << a.pos(0) << " --scale " << a.get("scale") << " --threads " << a.get("threads")
+          << " --budget " << a.get("budget") << "; machine: " << machine << ", " << omp_get_num_procs()
+          << " cores; peak RSS per element of the largest pack: " << std::llround(rss_per_element) << " bytes\n";
+        f << "scale,elements,threads,settled,settle_steps,steps,element_steps_per_s,ns_per_element_step,"
+             "neighbour_share,pairs_share,walls_share,integrate_share,diagnostics_share,rebuilds,"
+             "state_bytes_per_element,load_average\n";
+        for (const auto& r : all) {
+          const double tot = r.wall_s + r.diagnostics_s;
+          char row[512];
+          std::snprintf(row, sizeof row, "%g,%zu,%d,%d,%lld,%lld,%.0f,%.2f,%.4f,%.4f,%.4f,%.4f,%.5f,%lld,%.0f,%.2f\n",
+                        r.scale, r.elements, r.threads, r.settled ? 1 : 0, static_cast<long long>(r.settle_steps),
+                        static_cast<long long>(r.steps), r.rate, 1e9 / r.rate, r.prof.neighbour_s / tot,
+                        r.prof.pairs_s / tot, r.prof.walls_s / tot, r.prof.integrate_s / tot, r.diagnostics_s / tot,
+                        static_cast<long long>(r.prof.rebuilds), double(r.state_bytes) / double(r.elements), r.load);
+          f << row;
+        }
+      }
+    }
+    if (a.has("lammps") && keep_for_lammps) {
       // the same elements (unsettled), settled as DECM settled them, then the same steps
+      const World& w = *keep_for_lammps;
+      const Config& c = c0;
       const World fresh(c);
       const long long damped = w.state().settle_free_since >= 0 ? w.state().settle_free_since : w.settle_steps();
       const long long free_steps = w.settle_steps() - damped;
       const Metrics m0 = w.metrics();
       write_lammps_input(fresh, a.get("lammps"), damped, free_steps, steps);
       for (std::size_t q = 0; q < threads.size(); ++q) {
-        const int t = threads[q];
+        const int t = static_cast<int>(threads[q]);
         const LammpsRun lr = run_lammps(a.get("lammps"), t);
         const double rate = double(lr.steps) * double(lr.atoms) / lr.loop_s;
         const double ours = decm_rate[q];

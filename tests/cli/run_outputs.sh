@@ -20,4 +20,13 @@ grep -qi "nan" "$WORK/bad/metrics.csv" && fail "NaN in metrics.csv"
 echo "ok: unstable -> exit 3: $(echo "$out" | grep unstable | head -1)"
 "$DECM" info table1 | grep -q "^elements *8993" || fail "info"
 "$DECM" bench table1 "${SMALL[@]}" --steps 200 --threads 1 --json | grep -q '"element_steps_per_s"' || fail "bench --json"
+# the per-phase profile and, with --scale, one line per pack size, the bytes per element and a CSV
+b=$("$DECM" bench table1 "${SMALL[@]}" --steps 50 --threads 1 --json)
+for k in neighbour_s pairs_s walls_s integrate_s diagnostics_s state_bytes_per_element; do
+  echo "$b" | grep -q "\"$k\"" || fail "bench --json: no $k"
+done
+b=$("$DECM" bench table1 --set pack.rows=4 --scale 0.25,0.5 --budget 1e5 --threads 1 --json --csv "$WORK/scaling.csv")
+[ "$(echo "$b" | grep -c '"scale"')" = 2 ] || fail "bench --scale: two sizes"
+echo "$b" | grep -q '"peak_rss_bytes_per_element"' || fail "bench --scale: peak RSS"
+[ "$(grep -vc '^#' "$WORK/scaling.csv")" = 3 ] || fail "bench --csv: header and two rows"
 echo "run outputs: all passed"
