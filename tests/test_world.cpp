@@ -1,6 +1,7 @@
 // The World as a whole: the Table 1 pack, settling, determinism across threads,
 // bitwise resume, and instability reported rather than exploding.
 #include <omp.h>
+#include <unistd.h>
 
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -59,7 +60,8 @@ TEST_CASE("a run resumed from a snapshot ends bitwise identical", "[world][resum
     Config c = small_wedge(4, 50);
     c.motion.step_m = 0.05;
     c.time.integrator = integ;
-    const auto snap = (std::filesystem::temp_directory_path() / "decm-test-resume.bin").string();
+    const auto snap =
+        (std::filesystem::temp_directory_path() / ("decm-test-resume-" + std::to_string(getpid()) + ".bin")).string();
     World a(c);
     a.run(800);  // part settling, part compression
     a.save(snap);
@@ -74,7 +76,8 @@ TEST_CASE("a run resumed from a snapshot ends bitwise identical", "[world][resum
 
 TEST_CASE("a snapshot made with another configuration is refused", "[world][resume]") {
   Config c = small_wedge(3, 20);
-  const auto snap = (std::filesystem::temp_directory_path() / "decm-test-other.bin").string();
+  const auto snap =
+      (std::filesystem::temp_directory_path() / ("decm-test-other-" + std::to_string(getpid()) + ".bin")).string();
   World a(c);
   a.run(10);
   a.save(snap);
