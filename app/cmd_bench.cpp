@@ -235,7 +235,7 @@ int cmd_bench(int argc, char** argv) {
       // with --scale: a 576k pack would take hours to settle; the cost per step is what
       // is measured)
       std::int64_t cap = settle_cap;
-      if (scaling && cap < 0) cap = std::max<std::int64_t>(200, static_cast<std::int64_t>(budget / n));
+      if (scaling && cap < 0) cap = std::max<std::int64_t>(20, static_cast<std::int64_t>(budget / n));
       while (w->phase() == Phase::Settling && (cap < 0 || w->settle_steps() < cap)) w->step();
       const bool settled = w->phase() != Phase::Settling;
       if (!settled) w->state().begin_compression();
