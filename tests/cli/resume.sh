@@ -17,10 +17,13 @@ echo "ok: stop and resume"
 # killed with SIGKILL mid-run (snapshots every 0.05 s of wall time), resumed until done
 "$DECM" run table1 "${SMALL[@]}" --set output.checkpoint_every_s=0.05 --steps $STEPS --out "$WORK/killed" --quiet &
 pid=$!
-sleep 1.5
+# kill it once a snapshot exists (a loaded machine may take long to write the first),
+# a little later still, so that it dies somewhere in the middle of a checkpoint interval
+for _ in $(seq 600); do [ -e "$WORK/killed/snapshot.bin" ] && break; kill -0 $pid 2>/dev/null || break; sleep 0.1; done
+sleep 0.3
 kill -9 $pid 2>/dev/null
 wait $pid 2>/dev/null
-[ -e "$WORK/killed/snapshot.bin" ] || fail "no snapshot after 1.5 s"
+[ -e "$WORK/killed/snapshot.bin" ] || fail "no snapshot within 60 s"
 "$DECM" run table1 "${SMALL[@]}" --set output.checkpoint_every_s=0.05 --steps $STEPS --out "$WORK/killed" --resume --quiet || fail "resume after kill"
 got=$(json_field "$WORK/killed/summary.json" state_hash)
 [ "$got" = "$want" ] || fail "hash after kill and resume $got != $want"
