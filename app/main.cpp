@@ -20,6 +20,7 @@ constexpr Command kCommands[] = {
     {"bench", decm::app::cmd_bench, "engine throughput in element-steps per second"},
     {"sweep", decm::app::cmd_sweep, "a preset over a range of values, several runs at once"},
     {"validate", decm::app::cmd_validate, "measure the paper's claims in reduced or full runs: docs/VALIDATION.md"},
+    {"accuracy", decm::app::cmd_accuracy, "speed against error: settings x perturbed packs against a reference"},
     {"render", decm::app::cmd_render, "render stored stages of a run to PNG"},
     {"movie", decm::app::cmd_movie, "make an H.264 MP4 of a run"},
     {"figure", decm::app::cmd_figure, "regenerate a figure of the paper from runs"},

@@ -1,0 +1,600 @@
+// decm accuracy: speed against error. Runs a base preset at several settings
+// (integrator, time step as a fraction of the stability limit, backstop speed), each
+// on an ensemble of slightly perturbed packs, and a reference setting on its own
+// ensemble; measures every member against the reference ensemble's mean, and the
+// reference members against their own mean (the spread that chaos alone gives). A
+// setting is acceptable when its error is within that spread.
+//
+// STUDY.toml (paths relative to the study file):
+//   preset = "../table1.toml"            # base preset (name or path)
+//   set = ["pack.bottom_row=150"]         # fixed overrides (e.g. a reduced pack)
+//   jobs = 2                              # runs at once
+//   threads = 1                           # engine threads per run
+//   perturbation = 0.005                  # pack.perturbation of every member (fraction of R)
+//   seeds = [1, 2, 3, 4]                  # one member per seed
+//   impact_dt_over_limit = [0.0122, 0.1]  # two-disc impact check (optional)
+//   [reference]                           # the converged setting
+//   integrator = "paper"
+//   dt_over_limit = 0.012247              # dt / World::stability_limit_s()
+//   speed_factor = 1.0                    # backstop speed / the base preset's
+//   seeds = [1, 2, 3, 4]                  # (optional, default: seeds)
+//   [[setting]]                           # as many as wanted
+//   integrator = "verlet"
+//   dt_over_limit = 0.3
+//   speed_factor = 1.0
+//
+// Measures, all from DIR/<run>/stages.bin so that runs made by other versions of the
+// program (--reference) are measured the same way: maximum height of the resting
+// elements (touching two or more) and ANS against convergence, the final surface
+// profile (highest resting element top in columns 2R wide) and its slope (least
+// squares from the toe to the crest, as World::metrics() does). Settling (base force
+// over weight, largest overlap) from the first row of metrics.csv.
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <numbers>
+#include <sstream>
+
+#include "app/batch.h"
+#include "app/cli.h"
+#include "app/commands.h"
+#include "app/figure_runs.h"
+#include "app/plot.h"
+#include "engine/cell_grid.h"
+#include "engine/fields.h"
+#include "engine/packing.h"
+#include "engine/preset.h"
+#include "engine/world.h"
+#include "engine/world_impl.h"
+#include "render/headless.h"
+
+namespace decm::app {
+
+namespace {
+namespace fs = std::filesystem;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+struct Setting {
+  std::string integrator;
+  double dt_over_limit = 0, speed_factor = 1;
+  std::vector<std::int64_t> seeds;
+  bool reference = false;
+  std::vector<std::string> dirs;  // member run directories
+  double dt_factor = 0;           // or: dt as a multiple of the base preset's (exact, e.g. 1)
+  std::string label() const {
+    std::ostringstream s;
+    s << integrator << "_dt";
+    if (dt_factor > 0)
+      s << 'x' << dt_factor;
+    else
+      s << dt_over_limit;
+    s << "_v" << speed_factor;
+    return s.str();
+  }
+};
+
+// What one run leaves, measured.
+struct Member {
+  bool ok = false;
+  std::string status;
+  double wall_s = kNaN, element_steps = kNaN, steps = kNaN, base_over_weight = kNaN, max_overlap = kNaN;
+  std::vector<double> conv, height, ans;  // per stage [m]
+  std::vector<double> profile;            // final surface, per column [m]
+  double slope_deg = kNaN, h0 = kNaN;
+};
+
+// Surface of the resting elements (two contacts or more, walls included: an overlap,
+// as World::metrics() counts them) in columns `col` wide from x = 0 to the backstop.
+// On a run of this program it gives metrics.csv's final max_height_m and
+// surface_slope_deg (checked: 2466.37 m and 12.7233 deg on the reduced Table 1 pack).
+std::vector<double> surface(const Frame& f, double col, double& max_height) {
+  const std::size_t n = f.size();
+  std::vector<int> touching(n, 0);
+  float rmax = 0;
+  for (float r : f.r) rmax = std::max(rmax, r);
+  for_each_close_pair(
+      std::span<const float>(f.x), std::span<const float>(f.y), 2.0 * rmax,
+      [&](std::size_t i, std::size_t j) { return double(f.r[i]) + f.r[j]; },
+      [&](std::size_t i, std::size_t j, double) { ++touching[i], ++touching[j]; });
+  const double xb = f.backstop_x_m > 0 ? f.backstop_x_m : f.length0_m;
+  const auto ncol = static_cast<std::size_t>(std::max(1.0, std::ceil(xb / col)));
+  std::vector<double> h(ncol, 0.0);
+  max_height = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double r = f.r[k];
+    touching[k] += (f.y[k] < r) + (f.x[k] < r) + (xb - f.x[k] < r);
+    if (f.x[k] < 0 || f.x[k] >= xb || touching[k] < 2) continue;
+    const auto c = std::min(ncol - 1, static_cast<std::size_t>(f.x[k] / col));
+    h[c] = std::max(h[c], double(f.y[k]) + f.r[k]);
+    max_height = std::max(max_height, double(f.y[k]) + f.r[k]);
+  }
+  return h;
+}
+
+// Slope of the wedge as World::metrics() takes it: from the toe (leftmost column of
+// the raised region joined to the crest, above h0 + R) to the crest, least squares.
+double slope_deg(const std::vector<double>& h, double col, double raised) {
+  const std::size_t ncol = h.size();
+  std::size_t crest = ncol - 1;
+  for (std::size_t c = 0; c < ncol; ++c)
+    if (h[c] > h[crest]) crest = c;
+  if (!(h[crest] > raised)) return 0.0;
+  std::size_t toe = crest;
+  while (toe > 0 && h[toe - 1] > raised) --toe;
+  if (crest < toe + 3) return 0.0;
+  double sx = 0, sy = 0, sxx = 0, sxy = 0, cnt = 0;
+  for (std::size_t c = toe; c <= crest; ++c) {
+    const double xc = (c + 0.5) * col;
+    sx += xc, sy += h[c], sxx += xc * xc, sxy += xc * h[c], cnt += 1;
+  }
+  const double s = (cnt * sxy - sx * sy) / (cnt * sxx - sx * sx);
+  return std::atan(std::abs(s)) * 180.0 / std::numbers::pi;
+}
+
+double num(const std::string& s) { return s.empty() ? kNaN : std::atof(s.c_str()); }
+
+Member measure(const std::string& dir) {
+  Member m;
+  const std::string summary = dir + "/summary.json";
+  m.status = summary_field(summary, "status");
+  if (m.status != "done") return m;
+  m.wall_s = num(summary_field(summary, "wall_s"));
+  const double n = num(summary_field(summary, "elements"));
+  m.steps = num(summary_field(summary, "total_steps"));
+  m.element_steps = n * (m.steps + num(summary_field(summary, "settle_steps")));
+  const Metrics mc = read_metrics(dir + "/metrics.csv");
+  if (const auto* b = mc.column("base_force_N"), *w = mc.column("weight_N"); b && w && !b->empty())
+    m.base_over_weight = (*b)[0] / (*w)[0];
+  if (const auto* o = mc.column("max_overlap_ratio"); o && !o->empty()) m.max_overlap = (*o)[0];
+
+  StageReader r(dir + "/stages.bin");
+  if (r.count() == 0) throw std::runtime_error(dir + "/stages.bin: no stages");
+  const auto& hd = r.header();
+  m.h0 = hd.height0_m;
+  // columns 2R wide with the preset's R (as World::metrics() has them), the largest
+  // radius if the run has no config.toml
+  float rmax = 0;
+  for (float x : hd.r) rmax = std::max(rmax, x);
+  double R = rmax;
+  try {
+    R = toml::parse_file(dir + "/config.toml")["pack"]["radius_m"].value_or(R);
+  } catch (const std::exception&) {
+  }
+  const double col = 2.0 * R;
+  const auto pairs = find_neighbours(hd.x0, hd.y0, hd.r);
+  for (std::size_t k = 0; k < r.count(); ++k) {
+    const Frame f = r.read(k);
+    if (f.settling) continue;
+    double hmax = 0;
+    auto prof = surface(f, col, hmax);
+    m.conv.push_back(f.convergence_m);
+    m.height.push_back(hmax);
+    m.ans.push_back(average_neighbour_shift(pairs, f.x, f.y));
+    if (k + 1 == r.count()) {
+      m.slope_deg = slope_deg(prof, col, m.h0 + R);
+      m.profile = std::move(prof);
+    }
+  }
+  m.ok = !m.conv.empty();
+  return m;
+}
+
+double interpolate_at(const std::vector<double>& xs, const std::vector<double>& ys, double x) {
+  if (xs.empty()) return kNaN;
+  if (x <= xs.front()) return x == xs.front() ? ys.front() : kNaN;
+  for (std::size_t k = 1; k < xs.size(); ++k)
+    if (x <= xs[k]) {
+      const double t = (x - xs[k - 1]) / (xs[k] - xs[k - 1]);
+      return ys[k - 1] + t * (ys[k] - ys[k - 1]);
+    }
+  return std::abs(x - xs.back()) < 1e-6 * std::max(1.0, x) ? ys.back() : kNaN;
+}
+
+// The reference ensemble's mean, on the convergences of its first member's stages.
+struct Mean {
+  std::vector<double> conv, height, ans, profile;
+  double slope_deg = 0, h0 = 0;
+};
+
+Mean mean_of(const std::vector<const Member*>& ms) {
+  Mean a;
+  a.conv = ms.front()->conv;
+  double last = a.conv.back();
+  std::size_t ncol = ms.front()->profile.size();
+  for (const auto* m : ms) last = std::min(last, m->conv.back()), ncol = std::min(ncol, m->profile.size());
+  while (!a.conv.empty() && a.conv.back() > last + 1e-6) a.conv.pop_back();
+  a.height.assign(a.conv.size(), 0.0);
+  a.ans.assign(a.conv.size(), 0.0);
+  a.profile.assign(ncol, 0.0);
+  const double w = 1.0 / double(ms.size());
+  for (const auto* m : ms) {
+    for (std::size_t k = 0; k < a.conv.size(); ++k) {
+      a.height[k] += w * interpolate_at(m->conv, m->height, a.conv[k]);
+      a.ans[k] += w * interpolate_at(m->conv, m->ans, a.conv[k]);
+    }
+    for (std::size_t c = 0; c < ncol; ++c) a.profile[c] += w * m->profile[c];
+    a.slope_deg += w * m->slope_deg;
+    a.h0 += w * m->h0;
+  }
+  return a;
+}
+
+// One member against the mean: RMS over convergence relative to the RMS of the mean
+// (height, ANS), RMS over columns / h0 (profile), difference (slope) [deg].
+struct Errors {
+  double height = kNaN, ans = kNaN, profile = kNaN, slope = kNaN;
+};
+
+Errors errors_of(const Member& m, const Mean& a) {
+  auto rel = [&](const std::vector<double>& ys, const std::vector<double>& ref) {
+    double d2 = 0, r2 = 0;
+    int cnt = 0;
+    for (std::size_t k = 0; k < a.conv.size(); ++k) {
+      const double y = interpolate_at(m.conv, ys, a.conv[k]);
+      if (!std::isfinite(y)) continue;
+      d2 += (y - ref[k]) * (y - ref[k]), r2 += ref[k] * ref[k], ++cnt;
+    }
+    return cnt > 0 && r2 > 0 ? std::sqrt(d2 / r2) : kNaN;
+  };
+  Errors e;
+  e.height = rel(m.height, a.height);
+  e.ans = rel(m.ans, a.ans);
+  double p2 = 0;
+  const std::size_t nc = std::min(m.profile.size(), a.profile.size());
+  for (std::size_t c = 0; c < nc; ++c) p2 += (m.profile[c] - a.profile[c]) * (m.profile[c] - a.profile[c]);
+  e.profile = nc > 0 ? std::sqrt(p2 / double(nc)) / a.h0 : kNaN;
+  e.slope = std::abs(m.slope_deg - a.slope_deg);
+  return e;
+}
+
+// RMS over members of each error.
+Errors rms(const std::vector<Errors>& es) {
+  Errors s{0, 0, 0, 0};
+  for (const auto& e : es)
+    s.height += e.height * e.height, s.ans += e.ans * e.ans, s.profile += e.profile * e.profile,
+        s.slope += e.slope * e.slope;
+  const double n = double(es.size());
+  return es.empty()
+             ? Errors{}
+             : Errors{std::sqrt(s.height / n), std::sqrt(s.ans / n), std::sqrt(s.profile / n), std::sqrt(s.slope / n)};
+}
+
+// Two discs meeting head-on at 1 m/s each, with the base preset's material: the
+// rebound against the linear spring-dashpot's exact answer (the contact ends when the
+// force, not the overlap, reaches zero: Schwager & Poeschel 2007).
+struct ImpactRow {
+  double restitution, restitution_exact, duration_s, duration_exact_s, dt_s;
+  std::int64_t steps;
+};
+ImpactRow impact(const Config& base, const std::string& integrator, double dt_over_limit) {
+  Config c;
+  c.name = "impact";
+  c.material = base.material;
+  c.pack.radius_m = base.pack.radius_m;
+  c.pack.density_kg_m2 = base.pack.density_kg_m2;
+  c.base.enabled = c.left.enabled = c.backstop.enabled = false;
+  c.time.gravity_m_s2 = 0.0;
+  c.settle.enabled = false;
+  c.motion.speed_m_s = 0.0;
+  c.time.integrator = integrator;
+  const double R = c.pack.radius_m, m = c.pack.density_kg_m2 * std::numbers::pi * R * R;
+  const double limit = 2.0 * std::sqrt(m / std::max(2.0 * c.material.kn_N_m, 6.0 * c.material.ks_N_m));
+  c.time.dt_over_period = dt_over_limit * limit / (2.0 * std::numbers::pi * std::sqrt(m / c.material.kn_N_m));
+  Pack p;
+  p.x = {0.0, 2 * R + 1e-3};
+  p.y = {500.0, 500.0};
+  p.r = {R, R};
+  p.layer = {0, 0};
+  World w(c, p);
+  auto& s = w.state();
+  s.vx[0] = 1.0;
+  s.vx[1] = -1.0;
+  std::int64_t in_contact = 0;
+  bool seen = false;
+  for (std::int64_t k = 0; k < 10'000'000; ++k) {
+    w.step();
+    const bool on = s.pairs.size() > 0 && s.pairs.fx(0) != 0.0;
+    in_contact += on;
+    seen |= on;
+    if (seen && !on) break;
+  }
+  const double k = c.material.kn_N_m, me = m / 2, cd = 2 * c.material.damping * std::sqrt(k * m);
+  const double w0 = std::sqrt(k / me), b = cd / (2 * me), wd = std::sqrt(w0 * w0 - b * b);
+  const double tc = (std::numbers::pi - std::atan(2 * b * wd / (w0 * w0 - 2 * b * b))) / wd;
+  const double e = -std::exp(-b * tc) * (std::cos(wd * tc) - b / wd * std::sin(wd * tc));
+  return {(s.vx[1] - s.vx[0]) / 2.0, e, double(in_contact) * w.dt_s(), tc, w.dt_s(), in_contact};
+}
+
+std::string g(double v) {
+  if (!std::isfinite(v)) return "";
+  std::ostringstream s;
+  s.precision(6);
+  s << v;
+  return s.str();
+}
+
+// All the digits, for overrides (a factor of 1 gives back the preset's own value).
+std::string exact(double v) {
+  std::ostringstream s;
+  s.precision(17);
+  s << v;
+  return s.str();
+}
+
+}  // namespace
+
+int cmd_accuracy(int argc, char** argv) {
+  return guarded("accuracy", [&] {
+    Args a("accuracy", "STUDY.toml --out DIR [--reference RUN_DIR]...",
+           "Speed against error: runs the study's settings and its reference setting, each on an\n"
+           "ensemble of perturbed packs, into DIR/<setting>_s<seed>/ (finished runs are skipped),\n"
+           "and writes DIR/speed_error.csv, DIR/speed_error.png and DIR/contact_error.csv.");
+    a.positional("STUDY.toml", "the study (presets/studies/)")
+        .option("out", "DIR", "where the runs and the tables go")
+        .option("reference", "RUN_DIR", "a finished run to add to the reference ensemble (repeatable)")
+        .option("no-run", "", "measure what is in DIR, start no run");
+    if (!a.parse(argc, argv)) return 0;
+    if (!a.has("out")) throw UsageError("decm accuracy: --out DIR is required");
+    const std::string file = a.pos(0), out = a.get("out");
+    toml::table t;
+    try {
+      t = toml::parse_file(file);
+    } catch (const toml::parse_error& e) {
+      throw ConfigError(file, static_cast<int>(e.source().begin.line), "",
+                        std::string("TOML syntax error: ") + std::string(e.description()));
+    } catch (const std::exception&) {
+      throw ConfigError(file, 0, "", "cannot read the study file");
+    }
+    auto line = [](const toml::node& n) { return static_cast<int>(n.source().begin.line); };
+    for (const auto& [k, v] : t) {
+      const std::string key(k.str());
+      static const char* known[] = {
+          "preset", "set", "jobs", "threads", "perturbation", "seeds", "impact_dt_over_limit", "reference", "setting"};
+      if (std::none_of(std::begin(known), std::end(known), [&](const char* s) { return key == s; }))
+        throw ConfigError(file, line(v), key,
+                          "unknown key (preset, set, jobs, threads, perturbation, seeds, impact_dt_over_limit, "
+                          "reference, setting)");
+    }
+    const auto preset_name = t["preset"].value<std::string>();
+    if (!preset_name) throw ConfigError(file, 0, "preset", "the study needs a base preset");
+    std::string preset = (fs::path(file).parent_path() / *preset_name).string();
+    if (!fs::exists(preset)) preset = resolve_preset(*preset_name);
+    const int jobs = static_cast<int>(t["jobs"].value_or<std::int64_t>(2));
+    const int threads = static_cast<int>(t["threads"].value_or<std::int64_t>(1));
+    if (jobs < 1 || threads < 1) throw ConfigError(file, 0, "jobs", "jobs and threads must be >= 1");
+    const double perturbation = t["perturbation"].value_or(0.0);
+    std::vector<std::string> fixed;
+    if (const auto* arr = t["set"].as_array())
+      for (const auto& e : *arr) fixed.push_back(e.value<std::string>().value_or(""));
+    auto seeds_of = [&](const toml::node* n, const std::string& key) {
+      std::vector<std::int64_t> s;
+      if (!n) return s;
+      const auto* arr = n->as_array();
+      if (!arr) throw ConfigError(file, line(*n), key, "must be an array of integers");
+      for (const auto& e : *arr) {
+        const auto v = e.value<std::int64_t>();
+        if (!v || *v < 0) throw ConfigError(file, line(e), key, "seeds are integers >= 0");
+        s.push_back(*v);
+      }
+      return s;
+    };
+    const auto seeds = seeds_of(t.get("seeds"), "seeds");
+    auto setting_of = [&](const toml::table& st, const std::string& key) {
+      Setting s;
+      for (const auto& [k, v] : st) {
+        const std::string kk(k.str());
+        if (kk != "integrator" && kk != "dt_over_limit" && kk != "dt_factor" && kk != "speed_factor" && kk != "seeds")
+          throw ConfigError(file, line(v), key + "." + kk,
+                            "unknown key (integrator, dt_over_limit, dt_factor, speed_factor, seeds)");
+      }
+      s.integrator = st["integrator"].value_or<std::string>("paper");
+      s.dt_over_limit = st["dt_over_limit"].value_or(0.0);
+      s.dt_factor = st["dt_factor"].value_or(0.0);
+      s.speed_factor = st["speed_factor"].value_or(1.0);
+      if ((s.dt_factor > 0) == (s.dt_over_limit > 0))
+        throw ConfigError(file, line(st), key + ".dt_over_limit", "give one of dt_over_limit and dt_factor (> 0)");
+      if (s.dt_over_limit > 1) throw ConfigError(file, line(st), key + ".dt_over_limit", "must be in (0, 1]");
+      if (!(s.speed_factor > 0)) throw ConfigError(file, line(st), key + ".speed_factor", "must be > 0");
+      s.seeds = st.contains("seeds") ? seeds_of(st.get("seeds"), key + ".seeds") : seeds;
+      return s;
+    };
+    std::vector<Setting> settings;
+    const auto* ref = t["reference"].as_table();
+    if (!ref) throw ConfigError(file, 0, "reference", "the study needs a [reference] setting");
+    settings.push_back(setting_of(*ref, "reference"));
+    settings.back().reference = true;
+    if (const auto* arr = t["setting"].as_array())
+      for (const auto& e : *arr) {
+        const auto* st = e.as_table();
+        if (!st) throw ConfigError(file, line(e), "setting", "must be [[setting]] tables");
+        settings.push_back(setting_of(*st, "setting"));
+      }
+
+    // the base preset's time step, stability limit and backstop speed
+    const Config base = load_preset(preset, fixed);
+    const World probe(base);
+    const double limit_s = probe.stability_limit_s(), dt0 = probe.dt_s(), v0 = probe.speed_m_s();
+    std::vector<BatchRun> runs;
+    for (auto& s : settings) {
+      if (s.dt_factor > 0) s.dt_over_limit = s.dt_factor * dt0 / limit_s;
+      const double ratio = s.dt_factor > 0 ? s.dt_factor : s.dt_over_limit * limit_s / dt0;  // dt / dt0
+      for (const auto seed : s.seeds) {
+        BatchRun r;
+        r.preset = preset;
+        r.name = (s.reference ? "reference_" : "") + s.label() + "_s" + std::to_string(seed);
+        r.overrides = fixed;
+        for (const std::string& o : std::vector<std::string>{
+                 "time.integrator=" + s.integrator, "time.dt_over_period=" + exact(base.time.dt_over_period * ratio),
+                 "backstop.strain_per_step=0", "backstop.speed_m_s=0",
+                 "backstop.step_m=" + exact(v0 * dt0 * s.speed_factor * ratio), "pack.perturbation=" + g(perturbation),
+                 "pack.seed=" + std::to_string(seed)})
+          r.overrides.push_back(o);
+        load_preset(preset, r.overrides);  // every configuration is checked before any run starts
+        s.dirs.push_back((fs::path(out) / r.name).string());
+        runs.push_back(std::move(r));
+      }
+    }
+    for (const auto& d : a.all("reference")) {
+      if (summary_field(d + "/summary.json", "status") != "done")
+        throw UsageError("decm accuracy: --reference " + d + " is not a finished run");
+      settings.front().dirs.push_back(d);
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    // a run that went unstable is measured as such; only an interruption stops here
+    if (!a.has("no-run") && run_batch(runs, out, jobs, threads, "decm accuracy") == 130) return 130;
+    fs::create_directories(out);
+
+    // measure: the reference ensemble first
+    std::vector<std::vector<Member>> members(settings.size());
+    for (std::size_t s = 0; s < settings.size(); ++s)
+      for (const auto& d : settings[s].dirs) members[s].push_back(measure(d));
+    std::vector<const Member*> refs;
+    for (const auto& m : members[0])
+      if (m.ok) refs.push_back(&m);
+    if (refs.empty()) throw std::runtime_error("decm accuracy: no finished reference run");
+    const Mean mean = mean_of(refs);
+    std::vector<Errors> ref_dev;
+    for (const auto* m : refs) ref_dev.push_back(errors_of(*m, mean));
+    // A member's deviation from its own ensemble's mean is on average smaller, by
+    // sqrt((N-1)/N), than an independent member's, and an independent member's
+    // distance from an N-member mean is larger, by sqrt((N+1)/N), than the member
+    // spread: the spread a setting's error is held against is the reference members'
+    // RMS deviation times sqrt((N+1)/(N-1)). Undefined for one member.
+    auto spread_of = [](const std::vector<Errors>& dev) {
+      const double n = double(dev.size()), f = n > 1 ? std::sqrt((n + 1) / (n - 1)) : kNaN;
+      const Errors r = rms(dev);
+      return Errors{r.height * f, r.ans * f, r.profile * f, r.slope * f};
+    };
+    const double nref = double(refs.size());
+    const Errors spread = spread_of(ref_dev);
+
+    std::ostringstream csv;
+    csv << "setting,integrator,dt_over_limit,dt_s,backstop_speed_m_s,backstop_step_m,members,finished,"
+           "steps,element_steps,wall_s_mean,base_force_over_weight,max_overlap_ratio,final_height_m,final_ans_m,"
+           "final_slope_deg,"
+           "height_err,height_spread,ans_err,ans_spread,profile_err,profile_spread,slope_err_deg,"
+           "slope_spread_deg,within_spread,ref_err_height,own_spread_height,ref_err_ans,own_spread_ans,"
+           "ref_err_profile,own_spread_profile,ref_err_slope_deg,own_spread_slope_deg,ref_within_own_spread\n";
+    Chart chart;
+    chart.title = "speed against error (" + base.name + ", " + std::to_string(probe.size()) + " elements)";
+    chart.x_label = "wall time per run [s]";
+    chart.y_label = "error / reference spread";
+    chart.log_x = true;
+    const char* names[] = {"max height", "ANS", "final surface", "final slope"};
+    for (const char* n : names) chart.series.push_back(Series{n, {}, {}, true});
+    double xmin = std::numeric_limits<double>::infinity(), xmax = 0;
+    for (std::size_t s = 0; s < settings.size(); ++s) {
+      const Setting& st = settings[s];
+      std::vector<Errors> es;
+      double wall = 0, esteps = 0, steps = 0, bw = 0, ov = 0, fh = 0, fa = 0, fs = 0;
+      int done = 0;
+      for (const auto& m : members[s])
+        if (m.ok) {
+          es.push_back(errors_of(m, mean));
+          wall += m.wall_s, esteps += m.element_steps, steps += m.steps, bw += m.base_over_weight, ov += m.max_overlap;
+          fh += m.height.back(), fa += m.ans.back(), fs += m.slope_deg;
+          ++done;
+        }
+      const double d = done > 0 ? 1.0 / done : kNaN;
+      const Errors e = rms(es);
+      const bool within = done == int(members[s].size()) && done > 0 && nref > 1 && e.height <= spread.height &&
+                          e.ans <= spread.ans && e.profile <= spread.profile && e.slope <= spread.slope;
+      // The other way round, which needs one reference run only: the reference members
+      // against this setting's own mean, held against this setting's own spread.
+      std::vector<const Member*> own;
+      for (const auto& m : members[s])
+        if (m.ok) own.push_back(&m);
+      Errors own_spread, ref_err;
+      bool ref_within = false;
+      if (own.size() > 1) {
+        const Mean own_mean = mean_of(own);
+        std::vector<Errors> dev, rv;
+        for (const auto* m : own) dev.push_back(errors_of(*m, own_mean));
+        for (const auto* m : refs) rv.push_back(errors_of(*m, own_mean));
+        own_spread = spread_of(dev);
+        ref_err = rms(rv);
+        ref_within = done == int(members[s].size()) && ref_err.height <= own_spread.height &&
+                     ref_err.ans <= own_spread.ans && ref_err.profile <= own_spread.profile &&
+                     ref_err.slope <= own_spread.slope;
+      }
+      bool unstable = false;
+      for (const auto& m : members[s]) unstable |= m.status == "unstable";
+      const double dt = st.dt_over_limit * limit_s;
+      csv << (st.reference ? "reference" : st.label()) << ',' << st.integrator << ',' << g(st.dt_over_limit) << ','
+          << g(dt) << ',' << g(v0 * st.speed_factor) << ',' << g(v0 * st.speed_factor * dt) << ',' << members[s].size()
+          << ',' << done << ',' << g(steps * d) << ',' << g(esteps * d) << ',' << g(wall * d) << ',' << g(bw * d) << ','
+          << g(ov * d) << ',' << g(fh * d) << ',' << g(fa * d) << ',' << g(fs * d) << ',' << g(e.height) << ','
+          << g(spread.height) << ',' << g(e.ans) << ',' << g(spread.ans) << ',' << g(e.profile) << ','
+          << g(spread.profile) << ',' << g(e.slope) << ',' << g(spread.slope) << ','
+          << (st.reference ? "reference"
+              : unstable   ? "unstable"
+              : nref < 2   ? "no spread"
+              : within     ? "yes"
+                           : "no")
+          << ',' << g(ref_err.height) << ',' << g(own_spread.height) << ',' << g(ref_err.ans) << ','
+          << g(own_spread.ans) << ',' << g(ref_err.profile) << ',' << g(own_spread.profile) << ',' << g(ref_err.slope)
+          << ',' << g(own_spread.slope) << ','
+          << (st.reference || own.size() < 2 ? ""
+              : unstable                     ? "unstable"
+              : ref_within                   ? "yes"
+                                             : "no")
+          << '\n';
+      if (done == 0 || st.reference) continue;
+      const double x = wall * d;
+      xmin = std::min(xmin, x), xmax = std::max(xmax, x);
+      // with one reference run: the reference's distance from this setting's mean over its own spread
+      const Errors& err = nref > 1 ? e : ref_err;
+      const Errors& den = nref > 1 ? spread : own_spread;
+      const double ys[] = {err.height / den.height, err.ans / den.ans, err.profile / den.profile,
+                           err.slope / den.slope};
+      for (int k = 0; k < 4; ++k) {  // markers only: a NaN between points breaks the line
+        chart.series[k].x.insert(chart.series[k].x.end(), {x, kNaN});
+        chart.series[k].y.insert(chart.series[k].y.end(), {ys[k], kNaN});
+      }
+    }
+    if (nref < 2) chart.y_label = "reference's error / the setting's own spread";
+    if (xmax > 0) chart.series.push_back(Series{"within the spread below 1", {xmin, xmax}, {1.0, 1.0}, false});
+    write_text_file((fs::path(out) / "speed_error.csv").string(), csv.str());
+    {
+      render::FrameWriter fw(1200, 800);
+      draw_chart(fw.renderer(), chart, 1200, 800);
+      const std::string png = (fs::path(out) / "speed_error.png").string();
+      if (!render::write_png(png, 1200, 800, fw.context().read_rgba_top_down()))
+        throw std::runtime_error(png + ": cannot write PNG");
+    }
+
+    // the analytic contact check: one two-disc impact per integrator and time step
+    std::vector<double> impact_dt;
+    if (const auto* arr = t["impact_dt_over_limit"].as_array())
+      for (const auto& e : *arr) {
+        const double v = e.value<double>().value_or(-1);
+        if (!(v > 0 && v <= 1)) throw ConfigError(file, line(e), "impact_dt_over_limit", "values in (0, 1]");
+        impact_dt.push_back(v);
+      }
+    else
+      for (const auto& s : settings) impact_dt.push_back(s.dt_over_limit);
+    std::sort(impact_dt.begin(), impact_dt.end());
+    impact_dt.erase(std::unique(impact_dt.begin(), impact_dt.end()), impact_dt.end());
+    std::ostringstream ic;
+    ic << "integrator,dt_over_limit,dt_s,steps_in_contact,restitution,restitution_exact,restitution_rel_err,"
+          "duration_s,duration_exact_s,duration_rel_err\n";
+    for (const char* integ : {"paper", "verlet"})
+      for (const double fr : impact_dt) {
+        const ImpactRow r = impact(base, integ, fr);
+        ic << integ << ',' << g(fr) << ',' << g(r.dt_s) << ',' << r.steps << ',' << g(r.restitution) << ','
+           << g(r.restitution_exact) << ',' << g(r.restitution / r.restitution_exact - 1) << ',' << g(r.duration_s)
+           << ',' << g(r.duration_exact_s) << ',' << g(r.duration_s / r.duration_exact_s - 1) << '\n';
+      }
+    write_text_file((fs::path(out) / "contact_error.csv").string(), ic.str());
+    std::printf("%s/speed_error.csv, speed_error.png, contact_error.csv: %zu runs in %.1f s\n", out.c_str(),
+                runs.size(), std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    return 0;
+  });
+}
+
+}  // namespace decm::app

@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# decm accuracy: a setting identical to the reference gives members bitwise equal to the
+# reference members, so its error is exactly the reference members' RMS deviation, which
+# is the spread / sqrt((N+1)/(N-1)) (sqrt(3) for N = 2); the two-disc impact with Verlet
+# at Table 1's dt rebounds within 0.2 % of the spring-dashpot's exact restitution; bad
+# study files exit 2 naming the key.
+source "$(dirname "$0")/common.sh"
+cat > "$WORK/s.toml" <<TOML
+preset = "table1-paper"
+set = ["pack.rows=4", "pack.bottom_row=40", "backstop.shortening=0.1", "output.stage_every_m=40", "output.metrics_every_m=20"]
+jobs = 2
+threads = 1
+perturbation = 0.01
+seeds = [1, 2]
+impact_dt_over_limit = [0.0122474, 0.3]
+[reference]
+integrator = "paper"
+dt_factor = 1.0
+speed_factor = 3.0
+[[setting]]
+integrator = "paper"
+dt_factor = 1.0
+speed_factor = 3.0
+[[setting]]
+integrator = "verlet"
+dt_factor = 20.0
+speed_factor = 3.0
+TOML
+"$DECM" accuracy "$WORK/s.toml" --out "$WORK/out" 2>/dev/null || fail "accuracy"
+csv="$WORK/out/speed_error.csv"
+[ "$(wc -l < "$csv")" -eq 4 ] || fail "speed_error.csv should have a header and 3 rows: $(cat "$csv")"
+[ -s "$WORK/out/speed_error.png" ] || fail "no speed_error.png"
+col() { head -1 "$csv" | tr ',' '\n' | grep -nx "$1" | cut -d: -f1; }
+same=$(grep "^paper_dtx1_v3," "$csv") || fail "no row for the setting equal to the reference: $(cat "$csv")"
+for m in height ans profile; do
+  e=$(echo "$same" | cut -d, -f"$(col ${m}_err)")
+  s=$(echo "$same" | cut -d, -f"$(col ${m}_spread)")
+  awk -v e="$e" -v s="$s" 'BEGIN { exit !(s > 0 && (e * sqrt(3) / s - 1)^2 < 1e-8) }' ||
+    fail "$m: error $e should be the spread $s / sqrt(3)"
+done
+[ "$(echo "$same" | cut -d, -f"$(col within_spread)")" = yes ] || fail "the reference setting itself is not within the spread"
+verlet=$(grep "^verlet_dtx20_v3," "$csv") || fail "no verlet row"
+e=$(echo "$verlet" | cut -d, -f"$(col height_err)")
+awk -v e="$e" 'BEGIN { exit !(e > 0) }' || fail "a different setting should differ: $e"
+ic="$WORK/out/contact_error.csv"
+[ "$(wc -l < "$ic")" -eq 5 ] || fail "contact_error.csv: $(cat "$ic")"
+r=$(grep "^verlet,0.0122474," "$ic" | cut -d, -f7)
+awk -v r="$r" 'BEGIN { exit !(r * r < 0.002 * 0.002) }' || fail "verlet restitution error $r above 0.2 %"
+r=$(grep "^paper,0.0122474," "$ic" | cut -d, -f7)
+awk -v r="$r" 'BEGIN { exit !(r > 0.005 && r < 0.02) }' || fail "the paper's scheme should heat the rebound by about 1 %: $r"
+printf 'preset = "table1"\nbogus = 1\n[reference]\ndt_factor = 1.0\n' > "$WORK/bad.toml"
+out=$("$DECM" accuracy "$WORK/bad.toml" --out "$WORK/bad" 2>&1); code=$?
+[ $code -eq 2 ] && echo "$out" | grep -q "'bogus'" || fail "bad study: $code $out"
+printf 'preset = "table1"\n[reference]\ndt_over_limit = 2.0\n' > "$WORK/bad2.toml"
+out=$("$DECM" accuracy "$WORK/bad2.toml" --out "$WORK/bad" 2>&1); code=$?
+[ $code -eq 2 ] && echo "$out" | grep -q "reference.dt_over_limit" || fail "dt above the limit: $code $out"
+echo "accuracy: all passed"
