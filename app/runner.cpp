@@ -22,21 +22,26 @@ std::string metrics_header() {
   return "step,time_s,convergence_m,max_height_m,ans_m,surface_slope_deg,toe_x_m,kinetic_energy_J,"
          "potential_energy_J,elastic_energy_J,backstop_work_J,friction_dissipation_J,damping_dissipation_J,"
          "energy_residual_J,base_force_N,weight_N,backstop_force_N,max_overlap_ratio,contacts_per_element,"
-         "shear_strain,mid_shear_stress_Pa,mid_normal_stress_Pa,bulk_friction\n";
+         "shear_strain,mid_shear_stress_Pa,mid_normal_stress_Pa,bulk_friction,h0_m,h1_m,crest_x_m,x_w_m,x_t_m,"
+         "uplift_x_m,mode,mub_crit_eq12,mub_crit_eq19,mode_predicted,basal_friction_J,internal_friction_J,"
+         "wall_friction_J\n";
 }
 
 namespace {
 
 std::string metrics_row(const Metrics& m) {
-  char b[1024];
+  char b[1536];
+  // %.5f of NaN prints "nan" (the critical frictions where the theory has no value)
   std::snprintf(b, sizeof b,
                 "%lld,%.6f,%.4f,%.4f,%.5f,%.4f,%.2f,%.9e,%.12e,%.9e,%.9e,%.9e,%.9e,%.6e,%.9e,%.9e,%.9e,%.6e,%.4f,"
-                "%.6f,%.6e,%.6e,%.5f\n",
+                "%.6f,%.6e,%.6e,%.5f,%.4f,%.4f,%.2f,%.2f,%.2f,%.2f,%d,%.5f,%.5f,%d,%.9e,%.9e,%.9e\n",
                 static_cast<long long>(m.step), m.time_s, m.convergence_m, m.max_height_m, m.ans_m, m.surface_slope_deg,
                 m.toe_x_m, m.kinetic_energy_J, m.potential_energy_J, m.elastic_energy_J, m.backstop_work_J,
                 m.friction_dissipation_J, m.damping_dissipation_J, m.energy_residual_J, m.base_force_N, m.weight_N,
                 m.backstop_force_N, m.max_overlap_ratio, m.contacts_per_element, m.shear_strain, m.mid_shear_stress_Pa,
-                m.mid_normal_stress_Pa, m.bulk_friction);
+                m.mid_normal_stress_Pa, m.bulk_friction, m.h0_m, m.h1_m, m.crest_x_m, m.x_w_m, m.x_t_m, m.uplift_x_m,
+                m.mode, m.mub_crit_eq12, m.mub_crit_eq19, m.mode_predicted, m.basal_friction_J, m.internal_friction_J,
+                m.wall_friction_J);
   return b;
 }
 
@@ -148,6 +153,19 @@ int run_experiment(const RunOptions& o) {
       << "  \"shortening\": " << json_num(world->convergence_m() / world->length0_m()) << ",\n"
       << "  \"max_height_m\": " << json_num(m.max_height_m) << ",\n  \"ans_m\": " << json_num(m.ans_m) << ",\n"
       << "  \"surface_slope_deg\": " << json_num(m.surface_slope_deg) << ",\n"
+      << "  \"toe_x_m\": " << json_num(m.toe_x_m) << ",\n  \"h0_m\": " << json_num(m.h0_m) << ",\n"
+      << "  \"h1_m\": " << json_num(m.h1_m) << ",\n  \"crest_x_m\": " << json_num(m.crest_x_m) << ",\n"
+      << "  \"x_w_m\": " << json_num(m.x_w_m) << ",\n  \"x_t_m\": " << json_num(m.x_t_m) << ",\n"
+      << "  \"uplift_x_m\": " << json_num(m.uplift_x_m) << ",\n  \"mode\": " << m.mode << ",\n"
+      << "  \"mub_crit_eq12\": " << json_num(m.mub_crit_eq12) << ",\n"
+      << "  \"mub_crit_eq19\": " << json_num(m.mub_crit_eq19) << ",\n"
+      << "  \"mode_predicted\": " << m.mode_predicted << ",\n"
+      << "  \"measure_interval_m\": " << json_num(world->measure_interval_m()) << ",\n"
+      << "  \"friction_dissipation_J\": " << json_num(m.friction_dissipation_J) << ",\n"
+      << "  \"basal_friction_J\": " << json_num(m.basal_friction_J) << ",\n"
+      << "  \"internal_friction_J\": " << json_num(m.internal_friction_J) << ",\n"
+      << "  \"wall_friction_J\": " << json_num(m.wall_friction_J) << ",\n"
+      << "  \"potential_energy_J\": " << json_num(m.potential_energy_J) << ",\n"
       << "  \"energy_residual_J\": " << json_num(m.energy_residual_J) << ",\n"
       << "  \"backstop_work_J\": " << json_num(m.backstop_work_J) << ",\n"
       << "  \"dt_s\": " << json_num(world->dt_s()) << ",\n  \"backstop_speed_m_s\": " << json_num(world->speed_m_s())
@@ -168,9 +186,13 @@ int run_experiment(const RunOptions& o) {
     world->save(snap);
     last_checkpoint = std::chrono::steady_clock::now();
   };
-  auto record = [&](bool stage_too) {
+  // regular: a row an uninterrupted run writes too (not the extra one where --steps
+  // stopped); only those become references for the measure interval, so that a resumed
+  // run measures from the same ones
+  auto record = [&](bool stage_too, bool regular) {
     const Metrics m = world->metrics();
     std::fputs(metrics_row(m).c_str(), metrics);
+    if (regular) world->keep_measure_reference();
     if (stage_too) {
       auto f = world->make_frame();
       if (!stages) open_stages(resumed);
@@ -200,7 +222,7 @@ int run_experiment(const RunOptions& o) {
         if (!o.quiet)
           std::fprintf(stderr, "settled in %lld steps: base force / weight = %.5f, largest net force %.3g of weight\n",
                        static_cast<long long>(world->settle_steps()), m.base_force_N / m.weight_N, m.max_force_ratio);
-        record(true);
+        record(true, true);
         checkpoint();
       }
     } else if (!stages && fs::exists(stages_path)) {
@@ -218,7 +240,7 @@ int run_experiment(const RunOptions& o) {
       const std::int64_t now = world->step_count();
       const bool at_metrics = now % metrics_every == 0 || world->phase() == Phase::Done || now == stop_at;
       const bool at_stage = now % stage_every == 0 || world->phase() == Phase::Done || now == stop_at;
-      if (at_metrics || at_stage) record(at_stage);
+      if (at_metrics || at_stage) record(at_stage, now % metrics_every == 0);
       char ex[96];
       std::snprintf(ex, sizeof ex, "conv %.2f km", world->convergence_m() / 1000.0);
       pr.update(now, ex);

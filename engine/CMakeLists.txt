@@ -7,6 +7,7 @@ add_library(decm_engine STATIC
   diagnostics.cpp
   fields.cpp
   faults.cpp
+  wedge.cpp
   snapshot.cpp
   stages.cpp
   validation.cpp

@@ -72,6 +72,9 @@ struct OutputConfig {
   double stage_every_m = 182.4;      // convergence between stage records [m]
   double checkpoint_every_s = 60.0;  // wall-clock time between snapshots [s]
   double shift_interval_m = 1824.0;  // live shift/uplift interval [m] (paper: ~1.8 km)
+  // convergence over which metrics.csv takes uplift (mode) and shift (faults) [m];
+  // 0: 4 x metrics_every_m (load_preset writes the resolved value)
+  double measure_interval_m = 0.0;
 };
 
 struct Config {

@@ -3,8 +3,8 @@
 // thread count.
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 
+#include "engine/wedge.h"
 #include "engine/world_impl.h"
 
 namespace decm {
@@ -79,16 +79,24 @@ Metrics World::Impl::metrics() const {
       if (walls[q].kind == WallDraw::Base) base_f += ws.fn;
       if (walls[q].kind == WallDraw::Backstop || walls[q].kind == WallDraw::UpperWall) back_f += ws.fn;
     }
-  double work = 0, fric = friction_J, damp = damping_J;
+  double work = 0, internal = friction_J, basal = 0, other_walls = 0, damp = damping_J;
   for (std::size_t p = 0; p < pairs.size(); ++p) {
-    fric += pairs.friction_J[p];
+    internal += pairs.friction_J[p];
     damp += pairs.damping_J[p];
   }
   for (std::size_t k = 0; k < n; ++k) {
     work += elem_work_J[k];
-    fric += elem_friction_J[k];
     damp += elem_damping_J[k];
   }
+  for (std::size_t q = 0; q < walls.size(); ++q) {
+    double t = 0;
+    for (std::size_t k = 0; k < n; ++k) t += wall_friction_J[q * n + k];
+    (walls[q].kind == WallDraw::Base ? basal : other_walls) += t;
+  }
+  const double fric = internal + basal + other_walls;
+  m.basal_friction_J = basal;
+  m.internal_friction_J = internal;
+  m.wall_friction_J = other_walls;
   m.kinetic_energy_J = ke;
   m.potential_energy_J = pe;
   m.elastic_energy_J = el;
@@ -127,45 +135,34 @@ Metrics World::Impl::metrics() const {
     m.bulk_friction = m.mid_normal_stress_Pa > 0 ? m.mid_shear_stress_Pa / m.mid_normal_stress_Pa : 0.0;
   }
 
-  // surface profile: highest element top in columns 2R wide between the walls
+  // the wedge: surface profile of the resting elements, toe, crest and slope
   const double R = cfg.pack.radius_m;
   double xb = length0;
   for (const auto& wa : walls)
     if (wa.kind == WallDraw::Backstop || wa.kind == WallDraw::UpperWall) xb = wa.pos;
-  const double col = 2.0 * R;
-  const auto ncol = static_cast<std::size_t>(std::max(1.0, std::ceil(xb / col)));
-  std::vector<double> h(ncol, 0.0);
-  for (std::size_t k = 0; k < n; ++k) {
-    if (x[k] < 0 || x[k] >= xb || touching[k] < 2) continue;
-    const auto c = std::min(ncol - 1, static_cast<std::size_t>(x[k] / col));
-    h[c] = std::max(h[c], y[k] + r[k]);
+  const WedgeShape ws = wedge_shape(surface_profile(x, y, r, touching, xb, R), height0, R, xb);
+  m.toe_x_m = ws.toe_x_m;
+  m.surface_slope_deg = ws.alpha_deg;
+  m.h0_m = ws.h0_m;
+  m.h1_m = ws.h1_m;
+  m.crest_x_m = ws.crest_x_m;
+  // where it uplifted over the measure interval, and the theory's critical friction
+  GrowthMode gm;
+  if (const MeasureTracker::Reference* ref = measure_reference(); ref && ref->y.size() == n) {
+    std::vector<double> up(n);
+    for (std::size_t k = 0; k < n; ++k) up[k] = y[k] - ref->y[k];
+    m.measure_interval_used_m = m.convergence_m - ref->convergence_m;
+    gm = growth_mode(x, up, r, ws.toe_x_m, xb, height0, R, m.measure_interval_used_m);
+  } else {
+    gm.x_t_m = std::max(0.0, xb - ws.toe_x_m);
   }
-  // the wedge: the uplifted region joined to the backstop (surface above h0 + R),
-  // from its toe to the crest (the highest column); slope by least squares
-  const double raised = height0 + R;
-  std::size_t crest = ncol - 1;
-  for (std::size_t c = 0; c < ncol; ++c)
-    if (h[c] > h[crest]) crest = c;
-  std::size_t toe = ncol;  // none
-  if (h[ncol - 1] > raised || h[crest] > raised) {
-    std::size_t c = crest;
-    while (c > 0 && h[c - 1] > raised) --c;
-    toe = c;
-  }
-  m.toe_x_m = toe < ncol ? toe * col : xb;
-  if (toe < crest && crest - toe >= 3) {
-    double sx = 0, sy = 0, sxx = 0, sxy = 0, cnt = 0;
-    for (std::size_t c = toe; c <= crest; ++c) {
-      const double xc = (c + 0.5) * col;
-      sx += xc;
-      sy += h[c];
-      sxx += xc * xc;
-      sxy += xc * h[c];
-      cnt += 1;
-    }
-    const double slope = (cnt * sxy - sx * sy) / (cnt * sxx - sx * sx);
-    m.surface_slope_deg = std::atan(std::abs(slope)) * 180.0 / std::numbers::pi;
-  }
+  m.x_w_m = gm.x_w_m;
+  m.x_t_m = gm.x_t_m;
+  m.uplift_x_m = gm.uplift_x_m;
+  m.mode = gm.mode;
+  m.mub_crit_eq12 = mub_crit_eq12(ws.alpha_deg, height0, ws.h1_m);
+  m.mub_crit_eq19 = mub_crit_eq19(ws.alpha_deg, height0, ws.h1_m, gm.x_w_m, gm.x_t_m);
+  m.mode_predicted = predicted_mode(cfg.base.mu, m.mub_crit_eq19);
   return m;
 }
 

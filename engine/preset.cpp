@@ -103,6 +103,8 @@ const std::vector<Key>& schema() {
        "wall time between snapshots [s]"},
       {"output.shift_interval_m", [](Config& c) -> Ref { return &c.output.shift_interval_m; }, 0, kInf, true,
        "live shift/uplift interval [m]"},
+      {"output.measure_interval_m", [](Config& c) -> Ref { return &c.output.measure_interval_m; }, 0, kInf, true,
+       "convergence over which metrics take uplift and shift [m] (default 4 x metrics_every_m)"},
   };
   return keys;
 }
@@ -312,6 +314,9 @@ Config load_preset(const std::string& path, const std::vector<std::string>& over
   for (const auto& key : schema())
     if (const Found f = lookup(layers, key.path); f.node) assign(c, key, *f.node, *f.file);
   check_config(c, layers, path);
+  // absent: four metrics rows, so that the mode is taken over a stretch of convergence
+  // long enough for a pop-up to rise well clear of the noise threshold
+  if (c.output.measure_interval_m <= 0) c.output.measure_interval_m = 4.0 * c.output.metrics_every_m;
   return c;
 }
 

@@ -23,7 +23,7 @@ namespace decm {
 
 namespace {
 constexpr char kMagic[8] = {'D', 'E', 'C', 'M', 'S', 'N', 'P', '1'};
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 2;  // 2: friction per wall, measure references
 
 // Writes or reads the same sequence of fields: one function keeps the two in step.
 struct Out {
@@ -104,7 +104,7 @@ void serialise(IO& io, S& s) {
   }
   io.vec(s.wall_shear);
   io.vec(s.elem_work_J);
-  io.vec(s.elem_friction_J);
+  io.vec(s.wall_friction_J);
   io.vec(s.elem_damping_J);
   io.vec(s.pairs.i);
   io.vec(s.pairs.j);
@@ -135,6 +135,17 @@ void serialise(IO& io, S& s) {
   io.val(s.energy0_J);
   io.val(s.last_max_force_ratio);
   io.val(s.max_disp_since_build);
+  // the measure references: part of what a resumed run must reproduce (metrics.csv)
+  std::uint64_t nref = s.measure.references().size();
+  io.val(nref);
+  auto& refs = s.measure.references();
+  refs.resize(nref);
+  for (auto& rf : refs) {
+    io.val(rf.step);
+    io.val(rf.convergence_m);
+    io.vec(rf.x);
+    io.vec(rf.y);
+  }
 }
 
 // The configuration as it bears on the state: the TOML without its comment line (which

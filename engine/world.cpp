@@ -38,7 +38,7 @@
   [[maybe_unused]] const double* __restrict INV_M = inv_m.data();      \
   [[maybe_unused]] const double* __restrict INV_I = inv_i.data();      \
   [[maybe_unused]] const double* __restrict MASS = mass.data();        \
-  [[maybe_unused]] double* __restrict E_FRIC = elem_friction_J.data(); \
+  [[maybe_unused]] double* __restrict W_FRIC = wall_friction_J.data(); \
   [[maybe_unused]] double* __restrict E_DAMP = elem_damping_J.data();  \
   [[maybe_unused]] double* __restrict E_WORK = elem_work_J.data();     \
   [[maybe_unused]] double* __restrict SCRATCH = scratch.data();        \
@@ -97,7 +97,6 @@ void World::Impl::init(const Config& c, Pack pk) {
   x0 = x;
   y0 = y;
   elem_work_J.assign(n, 0.0);
-  elem_friction_J.assign(n, 0.0);
   elem_damping_J.assign(n, 0.0);
   scratch.assign(n, 0.0);
 
@@ -130,6 +129,7 @@ void World::Impl::init(const Config& c, Pack pk) {
 
   place_walls();
   wall_shear.assign(walls.size() * n, 0.0);
+  wall_friction_J.assign(walls.size() * n, 0.0);
   wall_fx.assign(n, 0.0);
   wall_fy.assign(n, 0.0);
   wall_tq.assign(n, 0.0);
@@ -226,7 +226,7 @@ std::size_t World::Impl::bytes() const {
                         &y0,
                         &wall_shear,
                         &elem_work_J,
-                        &elem_friction_J,
+                        &wall_friction_J,
                         &elem_damping_J,
                         &scratch,
                         &wall_pos_ref,
@@ -272,11 +272,13 @@ void World::Impl::begin_compression() {
   std::fill(pairs.friction_J.begin(), pairs.friction_J.end(), 0.0);
   std::fill(pairs.damping_J.begin(), pairs.damping_J.end(), 0.0);
   std::fill(elem_work_J.begin(), elem_work_J.end(), 0.0);
-  std::fill(elem_friction_J.begin(), elem_friction_J.end(), 0.0);
+  std::fill(wall_friction_J.begin(), wall_friction_J.end(), 0.0);
   std::fill(elem_damping_J.begin(), elem_damping_J.end(), 0.0);
   time = 0;
   step = 0;
   energy0_J = mechanical_energy();
+  measure.clear();
+  measure.keep(0, 0.0, x, y, measure_interval());
 }
 
 void World::Impl::drift() {
@@ -408,10 +410,11 @@ void World::Impl::forces_and_update(bool check_settled) {
           const double along = wa.vertical ? Y[k] : X[k];
           const double across = wa.vertical ? X[k] : Y[k];
           const double dist_plane = wa.side * (across - wa.pos);
-          double& s = wshear[q * n + k];
+          const std::size_t qk = q * n + k;
+          double& s = wshear[qk];
           if (dist_plane >= RAD[k]) {  // clear of the plane, and so of its ends: most elements
             if (s != 0.0) {
-              E_FRIC[k] += 0.5 * s * s * ks_inv_w;
+              W_FRIC[qk] += 0.5 * s * s * ks_inv_w;
               s = 0.0;
             }
             continue;
@@ -436,7 +439,7 @@ void World::Impl::forces_and_update(bool check_settled) {
           }
           if (dist >= RAD[k]) {
             if (s != 0.0) {
-              E_FRIC[k] += 0.5 * s * s * ks_inv_w;
+              W_FRIC[qk] += 0.5 * s * s * ks_inv_w;
               s = 0.0;
             }
             continue;
@@ -454,7 +457,7 @@ void World::Impl::forces_and_update(bool check_settled) {
           Fx += cfx;
           Fy += cfy;
           T += dist * f.ft;
-          E_FRIC[k] += f.friction_J;
+          W_FRIC[qk] += f.friction_J;
           E_DAMP[k] += f.damping_J;
           E_WORK[k] += (cfx * wvx + cfy * wvy) * h;
           max_ratio = std::max(max_ratio, overlap / RAD[k]);
@@ -693,6 +696,19 @@ std::int64_t World::run(std::int64_t steps) {
 }
 
 Metrics World::metrics() const { return impl_->metrics(); }
+
+double World::Impl::measure_interval() const {
+  return cfg.output.measure_interval_m > 0 ? cfg.output.measure_interval_m : 4.0 * cfg.output.metrics_every_m;
+}
+const MeasureTracker::Reference* World::Impl::measure_reference() const {
+  return phase == Phase::Settling ? nullptr : measure.reference(step, speed * time, measure_interval());
+}
+void World::keep_measure_reference() {
+  Impl& s = *impl_;
+  if (s.phase != Phase::Settling) s.measure.keep(s.step, s.speed * s.time, s.x, s.y, s.measure_interval());
+}
+const MeasureTracker::Reference* World::measure_reference() const { return impl_->measure_reference(); }
+double World::measure_interval_m() const { return impl_->measure_interval(); }
 
 std::shared_ptr<Frame> World::make_frame() const {
   const Impl& s = *impl_;

@@ -13,6 +13,7 @@
 
 #include "engine/config.h"
 #include "engine/frame.h"
+#include "engine/wedge.h"
 
 namespace decm {
 
@@ -37,6 +38,21 @@ struct Metrics {
   double contacts_per_element = 0;
   double max_force_ratio = 0;  // max |net force| / weight of that element
   double toe_x_m = 0;          // leftmost point where the surface rises above h0 [m]
+  // the wedge (engine/wedge.h): its shape now, and where it uplifted over the measure
+  // interval (the last output.measure_interval_m of convergence)
+  double h0_m = 0;                     // initial pack height [m]
+  double h1_m = 0;                     // crest above h0 [m]
+  double crest_x_m = 0;                // x of the crest [m]
+  double x_w_m = 0;                    // width of the uplifting zone, from the backstop [m]
+  double x_t_m = 0;                    // width of the wedge that does not uplift [m]
+  double uplift_x_m = 0;               // uplift-weighted mean x of the positive uplift [m]
+  int mode = 0;                        // 1 frontal accretion, 2 underthrusting, 0 undetermined
+  double mub_crit_eq12 = 0;            // critical basal friction, eq. (12) (NaN if undefined)
+  double mub_crit_eq19 = 0;            // critical basal friction, eq. (19) (NaN if undefined)
+  int mode_predicted = 0;              // 2 if mu_b > mub_crit_eq19, 1 if not, 0 if undefined
+  double measure_interval_used_m = 0;  // convergence since the reference measured from [m]
+  // friction_dissipation_J split by where it was dissipated [J]
+  double basal_friction_J = 0, internal_friction_J = 0, wall_friction_J = 0;
   // shear box only: stresses on the mid plane (the right wall's cut), as in Fig. 3
   double shear_strain = 0;  // upper wall displacement / box length
   double mid_shear_stress_Pa = 0, mid_normal_stress_Pa = 0, bulk_friction = 0;
@@ -83,6 +99,14 @@ class World {
   std::int64_t run(std::int64_t n);
 
   Metrics metrics() const;
+  // Keeps the current positions as a reference for uplift and shift over the measure
+  // interval (the runner calls it at each regular metrics row; compression starts with
+  // one). No effect while settling.
+  void keep_measure_reference();
+  // The reference metrics() measures the interval from (nullptr: none yet), and the
+  // interval asked for [m] (output.measure_interval_m, or 4 x metrics_every_m).
+  const MeasureTracker::Reference* measure_reference() const;
+  double measure_interval_m() const;
   // A frame with positions, radii, walls and speed/force fields; shift and uplift empty.
   std::shared_ptr<Frame> make_frame() const;
   const StepProfile& profile() const;

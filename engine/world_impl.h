@@ -47,10 +47,11 @@ struct World::Impl {
   std::vector<NeighbourPair> initial_pairs;  // neighbours at the start of compression (ANS)
   // walls and their per-element contact history and tallies
   std::vector<Wall> walls;
-  std::vector<double> wall_shear;                       // [wall * n + element] elastic shear force [N]
-  std::vector<double> elem_work_J;                      // work done on the element by moving walls / top stress [J]
-  std::vector<double> elem_friction_J, elem_damping_J;  // wall-contact tallies [J]
-  std::vector<double> scratch;                          // per-element scratch (force ratios while settling)
+  std::vector<double> wall_shear;       // [wall * n + element] elastic shear force [N]
+  std::vector<double> elem_work_J;      // work done on the element by moving walls / top stress [J]
+  std::vector<double> wall_friction_J;  // [wall * n + element] friction at walls [J]
+  std::vector<double> elem_damping_J;   // wall-contact damping [J]
+  std::vector<double> scratch;          // per-element scratch (force ratios while settling)
   NeighbourList pairs;
   // walls each element may touch before the next rebuild (bit q: wall q), and where the
   // walls were at that rebuild [m]
@@ -81,6 +82,7 @@ struct World::Impl {
   double last_max_force_ratio = 0;
   double max_disp_since_build = 0;
   StepProfile profile;
+  MeasureTracker measure;  // positions at past metrics rows (diagnostics, saved)
 
   // phases of a step (world.cpp)
   void init(const Config& c);
@@ -102,6 +104,8 @@ struct World::Impl {
   // diagnostics (diagnostics.cpp)
   Metrics metrics() const;
   double mechanical_energy() const;  // kinetic + potential + elastic [J]
+  double measure_interval() const;   // [m]
+  const MeasureTracker::Reference* measure_reference() const;
 };
 
 }  // namespace decm

@@ -11,6 +11,7 @@ add_executable(decm_tests
   test_preset.cpp
   test_world.cpp
   test_validation.cpp
+  test_wedge.cpp
 )
 target_include_directories(decm_tests PRIVATE ${CMAKE_SOURCE_DIR})
 target_link_libraries(decm_tests PRIVATE decm_engine Catch2::Catch2)

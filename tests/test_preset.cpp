@@ -94,6 +94,12 @@ TEST_CASE("bad presets name the file, the line and the key", "[preset][errors]")
     const auto p = write_temp("decm-bad-speed.toml", "[backstop]\nstep_m = 0.01\nspeed_m_s = 3\n");
     CHECK_THAT(error_of(p), Catch::Contains("'backstop.speed_m_s'"));
   }
+  SECTION("a measure interval that is not positive") {
+    const auto p =
+        write_temp("decm-bad-interval.toml", "[backstop]\nstep_m = 0.01\n[output]\nmeasure_interval_m = 0\n");
+    CHECK_THAT(error_of(p), Catch::Contains(p + ":4") && Catch::Contains("'output.measure_interval_m'"));
+    CHECK_THAT(error_of(p, {"output.measure_interval_m=-5"}), Catch::Contains("'output.measure_interval_m'"));
+  }
   SECTION("extends a preset that is not there") {
     const auto p = write_temp("decm-bad-extends.toml", "extends = \"nope.toml\"\n");
     CHECK_THAT(error_of(p), Catch::Contains(p + ":1") && Catch::Contains("'extends'"));
@@ -112,4 +118,12 @@ TEST_CASE("a preset extends another and overrides its keys; to_toml round-trips"
   CHECK(to_toml(d).substr(to_toml(d).find('\n')) == to_toml(c).substr(to_toml(c).find('\n')));
   (void)dir;
   (void)base;
+}
+
+TEST_CASE("output.measure_interval_m: four metrics rows unless given", "[preset]") {
+  const auto p = write_temp("decm-interval.toml", "[backstop]\nstep_m = 0.01\n[output]\nmetrics_every_m = 50\n");
+  CHECK(load_preset(p).output.measure_interval_m == 200.0);
+  CHECK(load_preset(p, {"output.measure_interval_m=120"}).output.measure_interval_m == 120.0);
+  // the resolved value is written out, so a run directory's config.toml says what ran
+  CHECK_THAT(to_toml(load_preset(p)), Catch::Contains("measure_interval_m = 200"));
 }
