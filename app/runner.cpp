@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "app/progress.h"
+#include "engine/faults.h"
 #include "engine/preset.h"
 #include "engine/stages.h"
 #include "engine/world.h"
@@ -24,29 +25,30 @@ std::string metrics_header() {
          "energy_residual_J,base_force_N,weight_N,backstop_force_N,max_overlap_ratio,contacts_per_element,"
          "shear_strain,mid_shear_stress_Pa,mid_normal_stress_Pa,bulk_friction,h0_m,h1_m,crest_x_m,x_w_m,x_t_m,"
          "uplift_x_m,mode,mub_crit_eq12,mub_crit_eq19,mode_predicted,basal_friction_J,internal_friction_J,"
-         "wall_friction_J\n";
+         "wall_friction_J,faults,pro_thrusts,retro_thrusts,normal_faults,pro_dip_deg,retro_dip_deg\n";
 }
 
 namespace {
 
-std::string metrics_row(const Metrics& m) {
+std::string metrics_row(const Metrics& m, const FaultCounts& fc) {
   char b[1536];
   // %.5f of NaN prints "nan" (the critical frictions where the theory has no value)
-  std::snprintf(b, sizeof b,
-                "%lld,%.6f,%.4f,%.4f,%.5f,%.4f,%.2f,%.9e,%.12e,%.9e,%.9e,%.9e,%.9e,%.6e,%.9e,%.9e,%.9e,%.6e,%.4f,"
-                "%.6f,%.6e,%.6e,%.5f,%.4f,%.4f,%.2f,%.2f,%.2f,%.2f,%d,%.5f,%.5f,%d,%.9e,%.9e,%.9e\n",
-                static_cast<long long>(m.step), m.time_s, m.convergence_m, m.max_height_m, m.ans_m, m.surface_slope_deg,
-                m.toe_x_m, m.kinetic_energy_J, m.potential_energy_J, m.elastic_energy_J, m.backstop_work_J,
-                m.friction_dissipation_J, m.damping_dissipation_J, m.energy_residual_J, m.base_force_N, m.weight_N,
-                m.backstop_force_N, m.max_overlap_ratio, m.contacts_per_element, m.shear_strain, m.mid_shear_stress_Pa,
-                m.mid_normal_stress_Pa, m.bulk_friction, m.h0_m, m.h1_m, m.crest_x_m, m.x_w_m, m.x_t_m, m.uplift_x_m,
-                m.mode, m.mub_crit_eq12, m.mub_crit_eq19, m.mode_predicted, m.basal_friction_J, m.internal_friction_J,
-                m.wall_friction_J);
+  std::snprintf(
+      b, sizeof b,
+      "%lld,%.6f,%.4f,%.4f,%.5f,%.4f,%.2f,%.9e,%.12e,%.9e,%.9e,%.9e,%.9e,%.6e,%.9e,%.9e,%.9e,%.6e,%.4f,"
+      "%.6f,%.6e,%.6e,%.5f,%.4f,%.4f,%.2f,%.2f,%.2f,%.2f,%d,%.5f,%.5f,%d,%.9e,%.9e,%.9e,%d,%d,%d,%d,%.2f,%.2f\n",
+      static_cast<long long>(m.step), m.time_s, m.convergence_m, m.max_height_m, m.ans_m, m.surface_slope_deg,
+      m.toe_x_m, m.kinetic_energy_J, m.potential_energy_J, m.elastic_energy_J, m.backstop_work_J,
+      m.friction_dissipation_J, m.damping_dissipation_J, m.energy_residual_J, m.base_force_N, m.weight_N,
+      m.backstop_force_N, m.max_overlap_ratio, m.contacts_per_element, m.shear_strain, m.mid_shear_stress_Pa,
+      m.mid_normal_stress_Pa, m.bulk_friction, m.h0_m, m.h1_m, m.crest_x_m, m.x_w_m, m.x_t_m, m.uplift_x_m, m.mode,
+      m.mub_crit_eq12, m.mub_crit_eq19, m.mode_predicted, m.basal_friction_J, m.internal_friction_J, m.wall_friction_J,
+      fc.faults, fc.pro_thrusts, fc.retro_thrusts, fc.normal_faults, fc.pro_dip_deg, fc.retro_dip_deg);
   return b;
 }
 
 // Keeps the header and the rows with step <= keep (none if keep < 0).
-void truncate_metrics(const std::string& path, std::int64_t keep) {
+void truncate_csv(const std::string& path, const std::string& header, std::int64_t keep) {
   std::ifstream in(path);
   std::string line, out;
   bool first = true;
@@ -60,7 +62,7 @@ void truncate_metrics(const std::string& path, std::int64_t keep) {
     if (keep >= 0 && s <= keep) out += line + "\n";
   }
   std::ofstream o(path, std::ios::trunc);
-  o << metrics_header() << out;
+  o << header << out;
 }
 
 void write_text_atomic(const std::string& path, const std::string& text) {
@@ -80,6 +82,25 @@ std::string json_num(double v) {
   return b;
 }
 
+// The active faults over the measure interval: from the World's reference (positions
+// at the metrics row an interval back) to now. None before the first reference.
+std::vector<FaultSegment> active_faults(const World& w) {
+  const MeasureTracker::Reference* ref = w.measure_reference();
+  const std::size_t n = w.size();
+  if (!ref || ref->x.size() != n) return {};
+  std::vector<float> x0(n), y0(n), x(n), y(n), r(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    x0[k] = static_cast<float>(ref->x[k]);
+    y0[k] = static_cast<float>(ref->y[k]);
+    x[k] = static_cast<float>(w.x()[k]);
+    y[k] = static_cast<float>(w.y()[k]);
+    r[k] = static_cast<float>(w.radius()[k]);
+  }
+  // the backstop moves left from L0 at constant speed
+  return faults_between(x0, y0, x, y, r, w.convergence_m() - ref->convergence_m, w.height0_m(),
+                        w.length0_m() - w.convergence_m());
+}
+
 }  // namespace
 
 int run_experiment(const RunOptions& o) {
@@ -92,6 +113,7 @@ int run_experiment(const RunOptions& o) {
   const std::string snap = (fs::path(o.out_dir) / "snapshot.bin").string();
   const std::string metrics_path = (fs::path(o.out_dir) / "metrics.csv").string();
   const std::string stages_path = (fs::path(o.out_dir) / "stages.bin").string();
+  const std::string faults_path = (fs::path(o.out_dir) / "faults.csv").string();
   const std::string summary_path = (fs::path(o.out_dir) / "summary.json").string();
 
   std::unique_ptr<World> world;
@@ -122,12 +144,17 @@ int run_experiment(const RunOptions& o) {
   const std::int64_t at = was_compressing ? world->step_count() : -1;
   const auto kept = [&](std::int64_t every_steps) { return at < 0 || at % every_steps == 0 ? at : at - 1; };
   const std::int64_t keep = kept(stage_every);
-  if (resumed)
-    truncate_metrics(metrics_path, kept(metrics_every));
-  else
+  if (resumed) {
+    truncate_csv(metrics_path, metrics_header(), kept(metrics_every));
+    truncate_csv(faults_path, faults_csv_header(), kept(metrics_every));
+  } else {
     write_text_atomic(metrics_path, metrics_header());
+    write_text_atomic(faults_path, faults_csv_header());
+  }
   std::FILE* metrics = std::fopen(metrics_path.c_str(), "ab");
   if (!metrics) throw std::runtime_error(metrics_path + ": cannot open");
+  std::FILE* faults = std::fopen(faults_path.c_str(), "ab");
+  if (!faults) throw std::runtime_error(faults_path + ": cannot open");
 
   std::unique_ptr<StageWriter> stages;
   auto open_stages = [&](bool append) {
@@ -182,6 +209,7 @@ int run_experiment(const RunOptions& o) {
   };
   auto checkpoint = [&]() {
     std::fflush(metrics);
+    std::fflush(faults);
     if (stages) stages->flush();
     world->save(snap);
     last_checkpoint = std::chrono::steady_clock::now();
@@ -191,7 +219,9 @@ int run_experiment(const RunOptions& o) {
   // run measures from the same ones
   auto record = [&](bool stage_too, bool regular) {
     const Metrics m = world->metrics();
-    std::fputs(metrics_row(m).c_str(), metrics);
+    const std::vector<FaultSegment> segments = active_faults(*world);
+    std::fputs(metrics_row(m, count_faults(segments)).c_str(), metrics);
+    std::fputs(faults_csv_rows(m.step, m.convergence_m, segments).c_str(), faults);
     if (regular) world->keep_measure_reference();
     if (stage_too) {
       auto f = world->make_frame();
@@ -261,6 +291,7 @@ int run_experiment(const RunOptions& o) {
   } catch (const Unstable& e) {
     // keep the last good snapshot: do not overwrite it with the broken state
     std::fflush(metrics);
+    std::fflush(faults);
     if (stages) stages->flush();
     unstable_msg = e.what();
     std::fprintf(stderr, "\ndecm run: %s: the run went unstable: %s\n", cfg.name.c_str(), e.what());
@@ -269,6 +300,7 @@ int run_experiment(const RunOptions& o) {
     status_text = "unstable";
   }
   std::fclose(metrics);
+  std::fclose(faults);
   write_summary(status_text);
   return status;
 }

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # A run interrupted (cleanly, or killed with SIGKILL at an arbitrary moment) and resumed
-# ends bitwise identical to one never interrupted: same state hash, same metrics.csv.
+# ends bitwise identical to one never interrupted: same state hash, same metrics.csv,
+# stages.bin and faults.csv.
 source "$(dirname "$0")/common.sh"
 STEPS=6000
 "$DECM" run table1 "${SMALL[@]}" --steps $STEPS --out "$WORK/straight" --quiet || fail "straight run"
@@ -13,6 +14,7 @@ got=$(json_field "$WORK/split/summary.json" state_hash)
 [ "$got" = "$want" ] || fail "resumed hash $got != $want"
 cmp -s "$WORK/straight/metrics.csv" "$WORK/split/metrics.csv" || fail "metrics.csv differs after resume"
 cmp -s "$WORK/straight/stages.bin" "$WORK/split/stages.bin" || fail "stages.bin differs after resume"
+cmp -s "$WORK/straight/faults.csv" "$WORK/split/faults.csv" || fail "faults.csv differs after resume"
 echo "ok: stop and resume"
 # killed with SIGKILL mid-run (snapshots every 0.05 s of wall time), resumed until done
 "$DECM" run table1 "${SMALL[@]}" --set output.checkpoint_every_s=0.05 --steps $STEPS --out "$WORK/killed" --quiet &
@@ -28,6 +30,7 @@ wait $pid 2>/dev/null
 got=$(json_field "$WORK/killed/summary.json" state_hash)
 [ "$got" = "$want" ] || fail "hash after kill and resume $got != $want"
 cmp -s "$WORK/straight/metrics.csv" "$WORK/killed/metrics.csv" || fail "metrics.csv differs after kill and resume"
+cmp -s "$WORK/straight/faults.csv" "$WORK/killed/faults.csv" || fail "faults.csv differs after kill and resume"
 echo "ok: killed and resumed"
 # thread count does not change the result
 "$DECM" run table1 "${SMALL[@]}" --steps $STEPS --threads 1 --out "$WORK/one" --quiet || fail "1 thread"

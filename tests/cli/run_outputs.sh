@@ -5,6 +5,8 @@ source "$(dirname "$0")/common.sh"
 "$DECM" run table1 "${SMALL[@]}" --steps 0 --out "$WORK/s0" --quiet || fail "settle only"
 [ "$(wc -l < "$WORK/s0/metrics.csv")" -eq 2 ] || fail "settle-only metrics.csv should have a header and one row"
 head -1 "$WORK/s0/metrics.csv" | grep -q "step,time_s,convergence_m,max_height_m,ans_m,surface_slope_deg" || fail "header"
+head -1 "$WORK/s0/metrics.csv" | grep -q "faults,pro_thrusts,retro_thrusts,normal_faults,pro_dip_deg,retro_dip_deg" || fail "fault columns"
+[ "$(cat "$WORK/s0/faults.csv")" = "step,convergence_m,kind,x_m,y_m,length_m,dip_deg,shift_m" ] || fail "faults.csv: a header and no segment before compression"
 for k in elements steps convergence_m wall_s state_hash; do
   [ -n "$(json_field "$WORK/s0/summary.json" $k)" ] || fail "summary.json lacks $k"
 done
