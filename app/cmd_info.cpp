@@ -4,12 +4,14 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <numbers>
 
 #include "app/cli.h"
 #include "app/commands.h"
 #include "app/progress.h"
 #include "engine/preset.h"
+#include "engine/stages.h"
 #include "engine/world.h"
 
 namespace decm::app {
@@ -17,7 +19,7 @@ namespace decm::app {
 int cmd_info(int argc, char** argv) {
   return guarded("info", [&] {
     Args a("info", "PRESET [options]", "Prints what a preset describes and what running it costs.");
-    a.positional("PRESET", "a preset file or name")
+    a.positional("PRESET", "a preset file or name, or a run's stages.bin (records, non-finite values)")
         .option("set", "KEY=VALUE", "override a preset key (repeatable)")
         .option("config", "", "print the complete configuration as TOML")
         .option("list", "", "list the presets found");
@@ -25,6 +27,27 @@ int cmd_info(int argc, char** argv) {
     if (a.pos(0) == "list" || a.has("list")) {
       for (const auto& n : list_presets()) std::printf("%s\n", n.c_str());
       return 0;
+    }
+    // a run's stage file: what it holds, and whether every stored value is finite (the
+    // hard-case tests check that no run writes NaN or inf, tests/cli/hard_cases.sh)
+    if (const std::string& f = a.pos(0); f.size() > 4 && f.ends_with(".bin") && std::filesystem::exists(f)) {
+      const StageReader st(f);
+      const StageHeader& h = st.header();
+      long long bad = 0;
+      auto count = [&](const std::vector<float>& v) {
+        for (float q : v) bad += !std::isfinite(q);
+      };
+      count(h.r);
+      count(h.x0);
+      count(h.y0);
+      for (std::size_t k = 0; k < st.count(); ++k) {
+        const Frame fr = st.read(k);
+        bad += !std::isfinite(fr.time_s) + !std::isfinite(fr.convergence_m) + !std::isfinite(fr.backstop_x_m);
+        for (const auto* v : {&fr.x, &fr.y, &fr.theta, &fr.speed, &fr.force}) count(*v);
+      }
+      std::printf("stages %s: %zu records of %zu elements, last at %.1f m of convergence, %lld non-finite values\n",
+                  f.c_str(), st.count(), h.size(), st.count() ? st.convergence().back() : 0.0, bad);
+      return bad == 0 ? 0 : 1;
     }
     const std::string path = resolve_preset(a.pos(0));
     const Config c = load_preset(path, a.all("set"));
@@ -50,8 +73,11 @@ int cmd_info(int argc, char** argv) {
     std::printf("element           R = %g m, mass %.6g kg per metre of thickness\n", c.pack.radius_m, m);
     std::printf("friction          mu_e = %g, mu_b = %g (left wall %g, backstop %g)\n", c.material.mu, c.base.mu,
                 c.left.mu, c.backstop.mu);
-    std::printf("time step         %.6g s = %.6g of the oscillator period, %.4g of the stability limit (%.4g s)\n",
-                w.dt_s(), w.dt_s() / period, w.dt_s() / w.stability_limit_s(), w.stability_limit_s());
+    std::printf(
+        "time step         %.6g s = %.6g of the oscillator period, %.4g of the %s integrator's stability limit "
+        "for this pack (%.4g s)\n",
+        w.dt_s(), w.dt_s() / period, w.dt_s() / w.stability_limit_s(), c.time.integrator.c_str(),
+        w.stability_limit_s());
     if (c.time.integrator == "paper")
       std::printf(
           "                  paper scheme: stable against numerical heating while dt < 4 zeta sqrt(m/k) = %.4g s"

@@ -2,6 +2,8 @@
 // Config: one experiment, completely, as plain data. Made by engine/preset.cpp from a
 // TOML preset (plus --set overrides); read by the World when it is built. Units SI, per
 // metre of thickness (2-D).
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -90,5 +92,35 @@ struct Config {
   SettleConfig settle;
   OutputConfig output;
 };
+
+// The largest stable time step of the integrator for a pack of these elements [s]; the
+// preset loader refuses a larger one (exit 2) and the World reports dt against it.
+// - Velocity Verlet (central differences) is stable while dt < (2 / omega_max)
+//   (sqrt(1 + z^2) - z), z the damping ratio of the fastest mode. In a pack that mode is
+//   not a single contact's (omega^2 = 6 ks/m, translation and rotation of a pair) but
+//   the spin of an element with six contacts (the most an element of equal discs has),
+//   all turning one way: each contact slips by R (theta_i + theta_j), so omega^2 =
+//   4 * 6 * ks / m; translation is bounded (Gershgorin) by 2 * 3 (kn + ks) / m. The
+//   contact dashpots are stiffness-proportional, so that mode's damping ratio is
+//   zeta omega_max / omega_0, and the settling drag adds gamma / (2 omega_max).
+//   Measured (docs/PERFORMANCE.md, "Hard cases"): just above this limit the classroom
+//   pack buzzes under the settling drag and never settles.
+// - The paper's scheme (A8-A13) multiplies an oscillator's energy by
+//   1 - 2 zeta omega dt + (omega dt)^2 / 2 per step: with dashpots of a fixed fraction
+//   zeta of critical it is stable only while dt < 4 zeta sqrt(m/k) for every mode of the
+//   pack (= 2 c/k), and never without damping.
+// m is the mass of the smallest element (radius_spread shrinks radii by up to that
+// fraction).
+inline double stability_limit_s(const Config& c) {
+  const double r_min = c.pack.radius_m * (1.0 - std::clamp(c.pack.radius_spread, 0.0, 1.0));
+  const double m = c.pack.density_kg_m2 * 3.141592653589793 * r_min * r_min;
+  const double kn = c.material.kn_N_m, ks = c.material.ks_N_m, k = std::max(kn, ks);
+  const double omega = std::sqrt(std::max(24.0 * ks, 6.0 * (kn + ks)) / m);
+  const double z = c.material.damping * omega / std::sqrt(k / m) +
+                   (c.settle.enabled ? c.settle.damping * std::sqrt(kn / m) / (2.0 * omega) : 0.0);
+  const double verlet = 2.0 / omega * (std::sqrt(1.0 + z * z) - z);
+  if (c.time.integrator == "verlet") return verlet;
+  return std::min(verlet, 4.0 * c.material.damping * std::sqrt(m / k));
+}
 
 }  // namespace decm

@@ -262,11 +262,19 @@ void check_config(const Config& c, const std::vector<Layer>& layers, const std::
   const double R = c.pack.radius_m;
   const double m = c.pack.density_kg_m2 * std::numbers::pi * R * R;
   const double dt = c.time.dt_over_period * 2.0 * std::numbers::pi * std::sqrt(m / c.material.kn_N_m);
-  const double limit = 2.0 * std::sqrt(m / std::max(2.0 * c.material.kn_N_m, 6.0 * c.material.ks_N_m));
+  // Above the limit the fastest mode grows at every step: refused rather than started,
+  // since a run past it either explodes or, while settling with the extra damping, buzzes
+  // without ever settling (measured, docs/PERFORMANCE.md "Hard cases").
+  const double limit = stability_limit_s(c);
+  if (c.time.integrator == "paper" && !(c.material.damping > 0))
+    fail_key("time.dt_over_period",
+             "the paper's scheme gains energy at every step without contact damping (material.damping = 0): "
+             "use time.integrator = \"verlet\" or damping > 0");
   if (dt > limit)
     fail_key("time.dt_over_period",
-             "time step " + fmt(dt) + " s is above the stability limit " + fmt(limit) +
-                 " s of one contact (dt_over_period <= " + fmt(c.time.dt_over_period * limit / dt) + ")");
+             "time step " + fmt(dt) + " s is above the stability limit " + fmt(limit) + " s of the " +
+                 c.time.integrator +
+                 " integrator for this pack (dt_over_period <= " + fmt(c.time.dt_over_period * limit / dt) + ")");
   if (!c.pack.layer_steps.empty() && c.pack.layer_steps.size() > static_cast<std::size_t>(c.pack.bottom_row))
     fail_key("pack.layer_steps", "more segments than discs in the bottom row");
   const double lattice = 2.0 * R * c.pack.bottom_row;

@@ -51,6 +51,39 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// What most likely drove an overlap past its limit at element k, for the Unstable message
+// (rare path): each hard case of docs/PERFORMANCE.md "Hard cases" has its own cause.
+std::string overlap_cause(const World::Impl& w, std::size_t k) {
+  const Config& c = w.cfg;
+  const double R = c.pack.radius_m;
+  const double m = c.pack.density_kg_m2 * std::numbers::pi * R * R;
+  const double wave = 2.0 * R * std::sqrt(c.material.kn_N_m / m);  // one element's width per response time [m/s]
+  char b[400];
+  if (w.phase == Phase::Settling) {
+    std::snprintf(b, sizeof b,
+                  "while settling: the pile's own weight (%d rows) presses the elements together by too large a "
+                  "fraction of R for kn = %.3g N/m (material.kn_N_m), or the time step is too large",
+                  c.pack.rows, c.material.kn_N_m);
+    return b;
+  }
+  if (w.speed > 0.05 * wave) {
+    std::snprintf(b, sizeof b,
+                  "the backstop moves at %.4g m/s, %.2g of the speed 2R sqrt(kn/m) = %.4g m/s at which the pack "
+                  "responds: it strikes faster than the pack can get out of the way (backstop.step_m)",
+                  w.speed, w.speed / wave, wave);
+    return b;
+  }
+  for (const Wall& wa : w.walls)
+    if (wa.vertical && wa.speed != 0 && std::abs(w.x[k] - wa.pos) < 4.0 * R && w.y[k] < 3.0 * R) {
+      std::snprintf(b, sizeof b,
+                    "the element is jammed in the corner of the base (mu %.3g) and the backstop (mu %.3g), which "
+                    "hands the friction of the column above it down to it (base.mu, backstop.mu)",
+                    c.base.mu, c.backstop.mu);
+      return b;
+    }
+  return "the time step is too large for this stiffness, the backstop too fast, or elements jammed against a wall";
+}
 }  // namespace
 
 // Dashpots: a fraction of the critical value 2 sqrt(k m) of an element of radius R; for
@@ -548,12 +581,12 @@ void World::Impl::forces_and_update(bool check_settled) {
       }
     }
     const auto a = static_cast<std::size_t>(pi[worst]), b = static_cast<std::size_t>(pj[worst]);
-    char msg[512];
+    char msg[1024];
     std::snprintf(msg, sizeof msg,
                   "overlap of elements %zu and %zu is %.3g of the radius (limit %.3g) at step %lld (t = %.4g s), "
-                  "near x = %.1f m, y = %.1f m: the time step is too large for this stiffness or the backstop too fast",
+                  "near x = %.1f m, y = %.1f m: %s",
                   a, b, wr, max_overlap_limit, static_cast<long long>(phase == Phase::Settling ? settle_steps : step),
-                  time, X[a], Y[a]);
+                  time, X[a], Y[a], overlap_cause(*this, a).c_str());
     throw Unstable(msg);
   }
   max_disp_since_build = maxd2;
@@ -586,12 +619,13 @@ void World::Impl::forces_and_update(bool check_settled) {
           worst_wall = q;
         }
       }
-    char msg[512];
+    char msg[1024];
     std::snprintf(msg, sizeof msg,
                   "element %zu is pressed %.3g of its radius into wall %zu (limit %.3g) at step %lld (t = %.4g s), "
-                  "near x = %.1f m, y = %.1f m: the time step is too large for this stiffness or the backstop too fast",
+                  "near x = %.1f m, y = %.1f m: %s",
                   worst, wr, worst_wall, wall_overlap_limit,
-                  static_cast<long long>(phase == Phase::Settling ? settle_steps : step), time, x[worst], y[worst]);
+                  static_cast<long long>(phase == Phase::Settling ? settle_steps : step), time, x[worst], y[worst],
+                  overlap_cause(*this, worst).c_str());
     throw Unstable(msg);
   }
   if (check_settled) {
@@ -637,8 +671,10 @@ Phase World::Impl::step_once() {
     } else if (settle_steps >= cfg.settle.max_steps) {
       char msg[256];
       std::snprintf(msg, sizeof msg,
-                    "the pack did not settle in %lld steps (largest net force %.3g of the weight, criterion %.3g)",
-                    static_cast<long long>(settle_steps), last_max_force_ratio, cfg.settle.force_ratio);
+                    "the pack did not settle in %lld steps (largest net force %.3g of the weight, criterion %.3g; "
+                    "dt is %.3g of the %s integrator's stability limit)",
+                    static_cast<long long>(settle_steps), last_max_force_ratio, cfg.settle.force_ratio,
+                    dt / decm::stability_limit_s(cfg), cfg.time.integrator.c_str());
       throw Unstable(msg);
     }
   } else {
@@ -668,13 +704,7 @@ double World::element_mass_kg() const {
   const double R = impl_->cfg.pack.radius_m;
   return impl_->cfg.pack.density_kg_m2 * std::numbers::pi * R * R;
 }
-double World::stability_limit_s() const {
-  // single contact, no damping: a pair's tangential mode couples translation and
-  // rotation (1/m_eff = 2/m + 2 R^2/I = 6/m), its normal mode has m_eff = m/2
-  const double m = element_mass_kg();
-  const double k = std::max(2.0 * impl_->cfg.material.kn_N_m, 6.0 * impl_->cfg.material.ks_N_m);
-  return 2.0 * std::sqrt(m / k);
-}
+double World::stability_limit_s() const { return decm::stability_limit_s(impl_->cfg); }
 std::int64_t World::step_count() const { return impl_->step; }
 std::int64_t World::settle_steps() const { return impl_->settle_steps; }
 std::int64_t World::total_steps() const { return impl_->total_steps; }

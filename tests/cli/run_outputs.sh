@@ -14,7 +14,7 @@ done
 [ -s "$WORK/s0/config.toml" ] && [ -s "$WORK/s0/snapshot.bin" ] && [ -s "$WORK/s0/stages.bin" ] || fail "missing outputs"
 "$DECM" run "$WORK/s0/config.toml" --steps 0 --out "$WORK/s0b" --quiet || fail "config.toml is itself a preset"
 echo "ok: settle only"
-out=$("$DECM" run table1 "${SMALL[@]}" --set time.integrator=verlet --set time.dt_over_period=0.12 --set settle.max_steps=20000 --out "$WORK/bad" 2>&1); code=$?
+out=$("$DECM" run table1 "${SMALL[@]}" --set backstop.step_m=2 --out "$WORK/bad" 2>&1); code=$?
 [ $code -eq 3 ] || fail "unstable run: exit $code, expected 3: $out"
 echo "$out" | grep -q "unstable" || fail "no message: $out"
 grep -qi "nan" "$WORK/bad/metrics.csv" && fail "NaN in metrics.csv"
