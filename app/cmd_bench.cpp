@@ -186,6 +186,41 @@ void print_human(const Result& r, double base_rate) {
       static_cast<long long>(p.rebuilds), 100 * p.pairs_s / tot, 100 * p.walls_s / tot, 100 * p.integrate_s / tot,
       100 * r.diagnostics_s / tot, 100 * other / tot);
 }
+// DECM against LAMMPS over a short compression (app/lammps.h), printed as text or JSON.
+void print_comparison(const World& settled, const std::string& dir, double conv, bool json) {
+  const ShortCompression r = compare_short_compression(settled, dir, conv, 20);
+  const double fd = r.force_decm.back(), fl = r.force_lammps.empty() ? NAN : r.force_lammps.back();
+  const double td = r.top_decm.back(), tl = r.top_lammps.empty() ? NAN : r.top_lammps.back();
+  if (json) {
+    std::printf(
+        "{\"comparison\":\"lammps\",\"convergence_m\":%.3f,\"steps\":%lld,\"backstop_force_decm_N\":%.6e,"
+        "\"backstop_force_lammps_N\":%.6e,\"force_diff_lammps\":%.4f,\"force_diff_no_history\":%.4f,"
+        "\"top_decm_m\":%.3f,\"top_lammps_m\":%.3f,\"ans_decm_m\":%.4f,\"ans_lammps_m\":%.4f,"
+        "\"ans_no_history_m\":%.4f,\"rms_displacement_m\":%.4f,\"rms_diff_lammps_m\":%.4f,"
+        "\"rms_diff_no_history_m\":%.4f,\"decm_s\":%.3f,\"lammps_s\":%.3f}\n",
+        r.convergence_m, r.steps, fd, fl, r.force_diff_lammps, r.force_diff_fresh, td, tl, r.ans_decm, r.ans_lammps,
+        r.ans_fresh, r.rms_disp_decm, r.rms_diff_lammps, r.rms_diff_fresh, r.decm_s, r.lammps_s);
+    return;
+  }
+  std::printf("short compression, %.0f m in %lld steps from DECM's settled pack (LAMMPS without shear history):\n",
+              r.convergence_m, r.steps);
+  std::printf("  %10s %16s %16s %12s %12s\n", "conv [m]", "F DECM [N]", "F LAMMPS [N]", "top DECM", "top LAMMPS");
+  for (std::size_t k = 0; k < r.conv_m.size(); k += std::max<std::size_t>(1, r.conv_m.size() / 5))
+    std::printf("  %10.1f %16.5e %16.5e %12.2f %12.2f\n", r.conv_m[k], r.force_decm[k],
+                k < r.force_lammps.size() ? r.force_lammps[k] : NAN, r.top_decm[k],
+                k < r.top_lammps.size() ? r.top_lammps[k] : NAN);
+  std::printf("  backstop force, mean |F - F_DECM| / mean F_DECM: LAMMPS %.3f, DECM without history %.3f\n",
+              r.force_diff_lammps, r.force_diff_fresh);
+  std::printf("  highest centre + R at the end: DECM %.2f m, LAMMPS %.2f m\n", td, tl);
+  std::printf("  ANS at the end: DECM %.4f m, LAMMPS %.4f m, DECM without history %.4f m\n", r.ans_decm, r.ans_lammps,
+              r.ans_fresh);
+  std::printf(
+      "  element positions at the end, RMS difference from DECM's: LAMMPS %.4f m, DECM without history %.4f m "
+      "(RMS displacement %.4f m)\n",
+      r.rms_diff_lammps, r.rms_diff_fresh, r.rms_disp_decm);
+  std::printf("  wall time: DECM %.2f s, LAMMPS %.2f s\n", r.decm_s, r.lammps_s);
+  std::fflush(stdout);
+}
 }  // namespace
 
 int cmd_bench(int argc, char** argv) {
@@ -201,6 +236,10 @@ int cmd_bench(int argc, char** argv) {
         .option("threads", "T[,T...]", "thread counts to measure", "1,2")
         .option("json", "", "one JSON object per line")
         .option("lammps", "DIR", "also run LAMMPS on the same pack and work in DIR, 1 rank per thread")
+        .option("compare-m", "M",
+                "with --lammps: convergence [m] over which DECM and LAMMPS are compared from DECM's settled pack "
+                "(0: none)",
+                "300")
         .option("scale", "S[,S...]",
                 "scaling with N: the pack at S times the resolution (radius R/S, S times the rows and the row "
                 "length); steps and settling bounded by --budget")
@@ -349,6 +388,7 @@ int cmd_bench(int argc, char** argv) {
         }
         std::fflush(stdout);
       }
+      if (const double conv = a.get_double("compare-m"); conv > 0) print_comparison(w, a.get("lammps"), conv, json);
     }
     return 0;
   });
