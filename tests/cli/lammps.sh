@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# decm bench --lammps on a tiny pack: LAMMPS's input is accepted, the settled base force
+# agrees, and over 20 m of compression from DECM's settled pack LAMMPS stays within a
+# third of the RMS displacement of DECM's positions. Skipped when LAMMPS (`lmp`) is not
+# installed (it is not part of CI).
+source "$(dirname "$0")/common.sh"
+command -v lmp > /dev/null || { echo "skip: no lmp (apt-get install lammps)"; exit 0; }
+out=$("$DECM" bench table1 "${SMALL[@]}" --steps 100 --threads 1 --lammps "$WORK/lmp" --compare-m 20 --json 2>&1) ||
+  fail "bench --lammps: $out"
+line=$(echo "$out" | grep '"comparison":"lammps"') || fail "no comparison in: $out"
+field() { echo "$line" | sed -n "s/.*\"$1\":\([^,}]*\).*/\1/p"; }
+rms=$(field rms_displacement_m) diff=$(field rms_diff_lammps_m)
+awk -v d="$diff" -v r="$rms" 'BEGIN { exit !(r > 0 && d < r / 3) }' || fail "positions differ by $diff m of $rms m: $line"
+base=$(echo "$out" | grep '"engine":"lammps"' | sed -n 's/.*"settled_base_over_weight":\([^,}]*\).*/\1/p')
+awk -v b="$base" 'BEGIN { exit !(b > 0.98 && b < 1.02) }' || fail "LAMMPS settled base force / weight $base"
+echo "ok: LAMMPS against DECM over 20 m: RMS difference $diff m of $rms m displacement; base force / weight $base"
