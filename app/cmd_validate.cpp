@@ -39,6 +39,7 @@
 #include "engine/fields.h"
 #include "engine/preset.h"
 #include "engine/stages.h"
+#include "engine/wedge.h"
 #include "engine/validation.h"
 
 namespace decm::app {
@@ -181,7 +182,6 @@ struct RunResult {
   std::string dir, status;
   double wall_s = kNaN, convergence_m = kNaN, length0_m = kNaN;
   std::int64_t steps = 0, elements = 0;
-  bool mode_from_column = false;
   std::vector<int> mode;  // per metrics row: 0 undetermined, 1 frontal, 2 underthrusting
   double mode2_fraction = kNaN;
   double ans_m = kNaN;              // final average neighbour shift [m]
@@ -282,21 +282,11 @@ void measure_wedge(RunResult& r, const Metrics& m, const std::string& csv, const
     r.sqrt_r2 = f.r2_sqrt;
   }
 
-  // mode per row: the wedge engineer's column when it is there, else from the stages
-  r.mode.assign(rows, 0);
-  if (const auto* mc = m.column("mode")) {
-    r.mode_from_column = true;
-    for (std::size_t k = 0; k < rows; ++k) r.mode[k] = std::isfinite((*mc)[k]) ? static_cast<int>((*mc)[k]) : 0;
-  } else {
-    std::vector<int> smode(st.count(), 0);
-    for (std::size_t k = 1; k < st.count(); ++k) {
-      const std::size_t j = st.nearest(st.convergence()[k] - cfg.measure_interval_m);
-      if (j >= k) continue;
-      const Frame then = st.read(j), now = st.read(k);
-      smode[k] = uplift_mode(then, now, toe[nearest_row(conv, now.convergence_m)], r.h0_m,
-                             now.convergence_m - then.convergence_m);
-    }
-    for (std::size_t k = 0; k < rows; ++k) r.mode[k] = smode[st.nearest(conv[k])];
+  // mode per row: the engine's rule (engine/wedge.h, growth_mode), as metrics.csv has it
+  {
+    const auto& mc = need(m, "mode", csv);
+    r.mode.assign(rows, 0);
+    for (std::size_t k = 0; k < rows; ++k) r.mode[k] = std::isfinite(mc[k]) ? static_cast<int>(mc[k]) : 0;
   }
   {
     int n2 = 0, nd = 0;
@@ -483,12 +473,7 @@ std::string write_report(const std::vector<RunResult>& rs, const std::vector<std
     if (r.spec.group == "mub" && std::find(mubs.begin(), mubs.end(), r.spec.mu_b) == mubs.end())
       mubs.push_back(r.spec.mu_b);
   std::sort(mubs.begin(), mubs.end());
-  const bool mode_col = std::all_of(rs.begin(), rs.end(), [](const RunResult& r) {
-    return r.spec.group == "shear" || r.spec.group == "fig17" || r.mode_from_column;
-  });
-  const std::string mode_src = mode_col ? "the `mode` column of metrics.csv"
-                                        : "the uplift position over the measure interval (stages.bin; metrics.csv has "
-                                          "no `mode` column yet)";
+  const std::string mode_src = "the `mode` column of metrics.csv";
 
   // C1, C2: mode-2 fraction against mu_b
   std::vector<Stat> f2, ansm;
@@ -783,8 +768,8 @@ std::string write_report(const std::vector<RunResult>& rs, const std::vector<std
       c.verdict = "not measured";
       c.measured = "no bulk friction from the shear box";
     } else {
-      const double a_peak = dahlen_taper_deg(sb->bulk_peak, 0.2, 0.0);
-      const double a_res = dahlen_taper_deg(sb->bulk_residual, 0.2, 0.0);
+      const double a_peak = critical_taper_deg(sb->bulk_peak, 0.2);
+      const double a_res = critical_taper_deg(sb->bulk_residual, 0.2);
       const double phi_peak = std::atan(sb->bulk_peak) * 180 / kPi, phi_res = std::atan(sb->bulk_residual) * 180 / kPi;
       c.measured = "bulk friction peak " + num(sb->bulk_peak) + ", residual " + num(sb->bulk_residual) +
                    ". Weak base (mu_b = 0.2): critical taper " + num(a_peak, 1) + " deg (peak), " + num(a_res, 1) +
@@ -897,11 +882,10 @@ std::string write_report(const std::vector<RunResult>& rs, const std::vector<std
   md << "\n## How each claim is measured\n\n"
      << "- **Mode** (C1, C2, C8, C11, C12): per metrics row, from " << mode_src
      << ". 1 = frontal accretion, 2 = underthrusting, 0 = undetermined (rows with 0 are left out). "
-     << (mode_col ? ""
-                  : "Provisional rule: the uplift-weighted mean x of the positive uplift over the measure interval "
-                    "(output.measure_interval_m, default 4 metrics rows), as a fraction of the way from the backstop "
-                    "to the toe: under 1/2 is mode 2; undetermined when the positive uplift lifts under a quarter "
-                    "of the area the shortening brings in (interval x h0). ")
+     << "The rule (engine/wedge.h, README): uplift above R/4 over the measure interval counts; mode 1 when "
+        "its centre lies ahead of the toe or less than h0 behind it, mode 2 when it lies further behind and "
+        "reaches within h0 of the backstop, 0 when the uplifted area is under h0 x (the interval's convergence) "
+        "/ 4. "
      << "The mode fraction of a run is the share of its determined rows in mode 2; an ensemble gives its mean and "
         "sample standard deviation.\n"
      << "- **Transition** (C2): the mu_b at which the ensemble-mean mode-2 fraction first reaches 1/2, linear "

@@ -30,20 +30,28 @@ std::string metrics_header() {
 
 namespace {
 
+// A measure with no value (a critical friction where the theory has none) is an empty
+// field: readers of CSV take it as missing, and "nan" in the output is kept for a run
+// gone wrong (the tests look for it).
+std::string optional_num(double v) {
+  char b[32] = "";
+  if (std::isfinite(v)) std::snprintf(b, sizeof b, "%.5f", v);
+  return b;
+}
+
 std::string metrics_row(const Metrics& m, const FaultCounts& fc) {
   char b[1536];
-  // %.5f of NaN prints "nan" (the critical frictions where the theory has no value)
-  std::snprintf(
-      b, sizeof b,
-      "%lld,%.6f,%.4f,%.4f,%.5f,%.4f,%.2f,%.9e,%.12e,%.9e,%.9e,%.9e,%.9e,%.6e,%.9e,%.9e,%.9e,%.6e,%.4f,"
-      "%.6f,%.6e,%.6e,%.5f,%.4f,%.4f,%.2f,%.2f,%.2f,%.2f,%d,%.5f,%.5f,%d,%.9e,%.9e,%.9e,%d,%d,%d,%d,%.2f,%.2f\n",
-      static_cast<long long>(m.step), m.time_s, m.convergence_m, m.max_height_m, m.ans_m, m.surface_slope_deg,
-      m.toe_x_m, m.kinetic_energy_J, m.potential_energy_J, m.elastic_energy_J, m.backstop_work_J,
-      m.friction_dissipation_J, m.damping_dissipation_J, m.energy_residual_J, m.base_force_N, m.weight_N,
-      m.backstop_force_N, m.max_overlap_ratio, m.contacts_per_element, m.shear_strain, m.mid_shear_stress_Pa,
-      m.mid_normal_stress_Pa, m.bulk_friction, m.h0_m, m.h1_m, m.crest_x_m, m.x_w_m, m.x_t_m, m.uplift_x_m, m.mode,
-      m.mub_crit_eq12, m.mub_crit_eq19, m.mode_predicted, m.basal_friction_J, m.internal_friction_J, m.wall_friction_J,
-      fc.faults, fc.pro_thrusts, fc.retro_thrusts, fc.normal_faults, fc.pro_dip_deg, fc.retro_dip_deg);
+  std::snprintf(b, sizeof b,
+                "%lld,%.6f,%.4f,%.4f,%.5f,%.4f,%.2f,%.9e,%.12e,%.9e,%.9e,%.9e,%.9e,%.6e,%.9e,%.9e,%.9e,%.6e,%.4f,"
+                "%.6f,%.6e,%.6e,%.5f,%.4f,%.4f,%.2f,%.2f,%.2f,%.2f,%d,%s,%s,%d,%.9e,%.9e,%.9e,%d,%d,%d,%d,%.2f,%.2f\n",
+                static_cast<long long>(m.step), m.time_s, m.convergence_m, m.max_height_m, m.ans_m, m.surface_slope_deg,
+                m.toe_x_m, m.kinetic_energy_J, m.potential_energy_J, m.elastic_energy_J, m.backstop_work_J,
+                m.friction_dissipation_J, m.damping_dissipation_J, m.energy_residual_J, m.base_force_N, m.weight_N,
+                m.backstop_force_N, m.max_overlap_ratio, m.contacts_per_element, m.shear_strain, m.mid_shear_stress_Pa,
+                m.mid_normal_stress_Pa, m.bulk_friction, m.h0_m, m.h1_m, m.crest_x_m, m.x_w_m, m.x_t_m, m.uplift_x_m,
+                m.mode, optional_num(m.mub_crit_eq12).c_str(), optional_num(m.mub_crit_eq19).c_str(), m.mode_predicted,
+                m.basal_friction_J, m.internal_friction_J, m.wall_friction_J, fc.faults, fc.pro_thrusts,
+                fc.retro_thrusts, fc.normal_faults, fc.pro_dip_deg, fc.retro_dip_deg);
   return b;
 }
 

@@ -94,20 +94,6 @@ double overlap(const std::vector<std::size_t>& a, const std::vector<std::size_t>
   return any > 0 ? both.size() / any : kNaN;
 }
 
-int uplift_mode(const Frame& then, const Frame& now, double toe_x_m, double h0_m, double interval_m) {
-  double sum = 0, sx = 0;
-  for (std::size_t i = 0; i < now.size(); ++i) {
-    const double u = double(now.y[i]) - then.y[i];
-    if (u <= 0) continue;
-    const double a = 2.0 * std::sqrt(3.0) * double(now.r[i]) * now.r[i];  // lattice area per disc [m^2]
-    sum += u * a;
-    sx += u * a * now.x[i];
-  }
-  if (!(sum >= 0.25 * interval_m * h0_m) || !(now.backstop_x_m > toe_x_m)) return 0;
-  const double s = (now.backstop_x_m - sx / sum) / (now.backstop_x_m - toe_x_m);
-  return s < 0.5 ? 2 : 1;
-}
-
 std::vector<double> uplift_zone_centres(const Frame& then, const Frame& now, double bin_m) {
   std::vector<double> out;
   const auto nb = static_cast<std::size_t>(std::ceil(now.backstop_x_m / bin_m));
@@ -134,25 +120,6 @@ std::vector<double> uplift_zone_centres(const Frame& then, const Frame& now, dou
     if (b0 > 1 && b < nb - 1) out.push_back(sux / su);
   }
   return out;
-}
-
-double dahlen_taper_deg(double mu, double mu_b, double beta_deg) {
-  if (!(mu > 0) || !(mu_b >= 0) || mu_b >= mu) return kNaN;
-  const double phi = std::atan(mu), phib = std::atan(mu_b), beta = beta_deg * kPi / 180;
-  const double psib = 0.5 * std::asin(std::sin(phib) / std::sin(phi)) - 0.5 * phib;
-  // f(alpha) = alpha + beta - psi_b + psi_0(alpha) rises monotonically on [-phi, phi]
-  // (f' = 1/2 + cos(alpha) / (2 sin(phi) sqrt(1 - sin^2 alpha / sin^2 phi)) > 0), so the
-  // principal branch has one root; bisection (a fixed-point iteration diverges for small phi).
-  const auto f = [&](double a) {
-    return a + beta - psib + 0.5 * std::asin(std::clamp(std::sin(a) / std::sin(phi), -1.0, 1.0)) - 0.5 * a;
-  };
-  double lo = -phi, hi = phi;
-  if (f(lo) > 0 || f(hi) < 0) return kNaN;
-  for (int it = 0; it < 200 && hi - lo > 1e-15; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    (f(mid) < 0 ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi) * 180 / kPi;
 }
 
 }  // namespace decm

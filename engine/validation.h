@@ -41,24 +41,10 @@ double top_share(std::vector<double> values, double fraction);
 std::vector<std::size_t> top_indices(const std::vector<double>& values, std::size_t count);
 double overlap(const std::vector<std::size_t>& a, const std::vector<std::size_t>& b);
 
-// Mode from the uplift between two frames: the uplift-weighted mean x of the positive
-// uplift as a fraction s of the way from the backstop to the toe (toe_x_m); s < 1/2 is
-// uplift near the backstop: 2 (underthrusting), else 1 (frontal accretion). 0 when the
-// positive uplift times the lattice area per disc (2 sqrt(3) r^2) is under a quarter of
-// interval_m x h0_m, the area the shortening brings in [m^2].
-int uplift_mode(const Frame& then, const Frame& now, double toe_x_m, double h0_m, double interval_m);
-
 // Uplift zones between two frames: the positive uplift summed in x bins of bin_m [m]
 // from 0 to now.backstop_x_m; runs of bins at or above a quarter of the largest bin are
 // zones; the uplift-weighted x centres [m] of those that come no closer than one bin to
 // the left wall (start after bin 1) or the backstop (end before the last two bins).
 std::vector<double> uplift_zone_centres(const Frame& then, const Frame& now, double bin_m);
-
-// Dahlen (1984): the critical taper [deg] of a dry, non-cohesive Coulomb wedge with
-// internal friction mu on a base of friction mu_b, base dipping beta_deg [deg]:
-// alpha + beta = psi_b - psi_0 with psi_b = (asin(sin phi_b / sin phi) - phi_b) / 2 and
-// psi_0 = (asin(sin alpha / sin phi) - alpha) / 2 (phi = atan mu, phi_b = atan mu_b), principal
-// branches (the compressive critical taper). NaN when mu_b >= mu: the base is no weaker than the wedge.
-double dahlen_taper_deg(double mu, double mu_b, double beta_deg);
 
 }  // namespace decm

@@ -86,23 +86,6 @@ TEST_CASE("top indices and their overlap from one interval to the next", "[valid
   CHECK(std::isnan(overlap({}, {})));
 }
 
-TEST_CASE("uplift mode: uplift at the backstop is 2, near the toe 1, too little 0", "[validation]") {
-  const Frame then = lattice(4, 100);  // 7,638 m long, backstop at 7,638 m
-  const double toe = 0.0, h0 = 2 * 38 + 3 * 38 * std::sqrt(3.0), interval = 100;
-  const double need = 0.25 * interval * h0 / (2 * std::sqrt(3.0) * 38 * 38);  // summed uplift [m]
-  auto lifted = [&](double x_lo, double x_hi, double total) {
-    Frame f = then;
-    int n = 0;
-    for (std::size_t i = 0; i < f.size(); ++i) n += f.x[i] >= x_lo && f.x[i] < x_hi;
-    for (std::size_t i = 0; i < f.size(); ++i)
-      if (f.x[i] >= x_lo && f.x[i] < x_hi) f.y[i] += static_cast<float>(total / n);
-    return f;
-  };
-  CHECK(uplift_mode(then, lifted(6500, 7700, 2 * need), toe, h0, interval) == 2);
-  CHECK(uplift_mode(then, lifted(500, 1500, 2 * need), toe, h0, interval) == 1);
-  CHECK(uplift_mode(then, lifted(6500, 7700, 0.5 * need), toe, h0, interval) == 0);
-}
-
 TEST_CASE("uplift zones: the centre of a pop-up, none at the walls", "[validation]") {
   const Frame then = lattice(3, 100);
   Frame now = then;
@@ -114,24 +97,4 @@ TEST_CASE("uplift zones: the centre of a pop-up, none at the walls", "[validatio
   const auto c = uplift_zone_centres(then, now, 4 * 38.0);
   REQUIRE(c.size() == 1);
   CHECK(c[0] == Approx(3000).margin(40));
-}
-
-TEST_CASE("Dahlen's critical taper solves its equation and has its limits", "[validation]") {
-  const double pi = 3.14159265358979323846, d = pi / 180;
-  const double mu = 0.6, mub = 0.2;
-  const double a = dahlen_taper_deg(mu, mub, 0.0);
-  const double phi = std::atan(mu), phib = std::atan(mub);
-  const double psib = 0.5 * std::asin(std::sin(phib) / std::sin(phi)) - 0.5 * phib;
-  const double psi0 = 0.5 * std::asin(std::sin(a * d) / std::sin(phi)) - 0.5 * a * d;
-  CHECK(a * d == Approx(psib - psi0).margin(1e-12));
-  CHECK(a > 3.5);  // by hand: the iteration from 0 passes 4.27, 3.52 deg
-  CHECK(a < 4.3);
-  CHECK(dahlen_taper_deg(mu, 0.0, 0.0) == Approx(0.0).margin(1e-9));  // frictionless base: flat
-  const double ab = dahlen_taper_deg(mu, mub, 2.0);  // a base dipping 2 deg: alpha + beta = psi_b - psi_0
-  CHECK(ab * d + 2 * d ==
-        Approx(psib - (0.5 * std::asin(std::sin(ab * d) / std::sin(phi)) - 0.5 * ab * d)).margin(1e-12));
-  CHECK(ab < a);
-  CHECK(dahlen_taper_deg(mu, 0.3, 0.0) > a);           // stronger base, steeper wedge
-  CHECK(dahlen_taper_deg(0.2, 0.1, 0.0) > 0);          // small phi: still solved
-  CHECK(std::isnan(dahlen_taper_deg(0.5, 0.8, 0.0)));  // base stronger than the wedge
 }

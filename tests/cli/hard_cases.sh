@@ -34,7 +34,9 @@ case_() {
   if [ "$want" -ne 0 ]; then echo "$out" | grep -q -- "$pattern" || fail "$name: no '$pattern' in: $out"; fi
   if [ "$want" -ne 2 ]; then
     grep -qiE 'nan|inf' "$WORK/$name/metrics.csv" && fail "$name: non-finite value in metrics.csv"
-    grep -v '"message"' "$WORK/$name/summary.json" | grep -qiE 'nan|inf|null' &&
+    # (null is JSON's "no value": allowed only for the theory's critical frictions,
+    # which have none for some wedge shapes; anything else null came from a NaN)
+    grep -vE '"message"|"mub_crit_eq(12|19)": null' "$WORK/$name/summary.json" | grep -qiE 'nan|inf|null' &&
       fail "$name: non-finite value in summary.json"
     # (a run that stops while settling has written no stage)
     if [ -f "$WORK/$name/stages.bin" ]; then

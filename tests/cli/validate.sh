@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # decm validate --tiny: the report is written by the command with every claim, each with a
 # verdict and finite numbers; a second call skips the finished runs; the wedge and fault
-# columns are used when metrics.csv has them; a run whose
+# columns of metrics.csv are used; a run whose
 # metrics.csv lacks a column it needs fails naming the file and the column; bad options exit 2.
 source "$(dirname "$0")/common.sh"
 V=(validate --tiny --out "$WORK/v" --report "$WORK/V.md" --jobs 2)
@@ -29,21 +29,11 @@ sleep 1
 [ "$(stat -c %Y "$WORK/v/mue0.5-mub0.2-s1/summary.json")" = "$before" ] || fail "a finished run was run again"
 grep -q starting "$WORK/err2" && fail "second call started runs: $(cat "$WORK/err2")"
 echo "ok: finished runs skipped"
-# the wedge and fault columns, read by name: hand-made ones appended to every wedge
-# run (mode in blocks 1,1,1,1,2,2,2,2,...; a normal fault on the first row of each mode-2
-# block; basal friction growing 10x faster in mode 2; eq. 19 always right) make C8, C11
-# and C12 measured and agreeing
-for f in "$WORK"/v/mue*/metrics.csv; do
-  awk -F, 'NR == 1 { print $0 ",mode,normal_faults,basal_friction_J,internal_friction_J,mode_predicted"; next }
-           { k = NR - 2; m = int(k / 4) % 2 + 1; b += (m == 2 ? 10 : 1); i += 1
-             print $0 "," m "," ((m == 2 && k % 4 == 0) ? 1 : 0) "," b "," i "," m }' "$f" > "$f.new" && mv "$f.new" "$f"
-done
-"$DECM" "${V[@]}" 2>"$WORK/err3" || fail "validate with the wedge columns: $(tail -3 "$WORK/err3")"
-grep "^| C8 |" "$WORK/V.md" | grep -q '\*\*agrees\*\*' || fail "C8 with hand-made normal faults: $(grep '^| C8 |' "$WORK/V.md")"
-grep "^| C11 |" "$WORK/V.md" | grep -q '\*\*agrees\*\*' || fail "C11 with a hand-made friction split: $(grep '^| C11 |' "$WORK/V.md")"
-grep "^| C12 |" "$WORK/V.md" | grep -q '1.00 of' || fail "C12 with mode_predicted = mode: $(grep '^| C12 |' "$WORK/V.md")"
+# the engine's own wedge columns are what the report reads: the mode and the friction
+# split (C11 measured from basal_friction_J / internal_friction_J)
 grep -q "from the \`mode\` column" "$WORK/V.md" || fail "the mode column was not used"
-echo "ok: wedge and fault columns read by name"
+grep "^| C11 |" "$WORK/V.md" | grep -q 'not measured' && fail "C11 not measured: $(grep '^| C11 |' "$WORK/V.md")"
+echo "ok: wedge columns read by name"
 # a metrics.csv without the ANS column: the command fails and names file and column
 sed -i '1s/,ans_m,/,ans_renamed,/' "$WORK/v/mue0.5-mub0.8-s2/metrics.csv"
 out=$("$DECM" "${V[@]}" 2>&1); code=$?
