@@ -49,6 +49,7 @@
 #include "engine/fields.h"
 #include "engine/packing.h"
 #include "engine/preset.h"
+#include "engine/toml_file.h"
 #include "engine/world.h"
 #include "engine/world_impl.h"
 #include "render/headless.h"
@@ -341,15 +342,7 @@ int cmd_accuracy(int argc, char** argv) {
     if (!a.parse(argc, argv)) return 0;
     if (!a.has("out")) throw UsageError("decm accuracy: --out DIR is required");
     const std::string file = a.pos(0), out = a.get("out");
-    toml::table t;
-    try {
-      t = toml::parse_file(file);
-    } catch (const toml::parse_error& e) {
-      throw ConfigError(file, static_cast<int>(e.source().begin.line), "",
-                        std::string("TOML syntax error: ") + std::string(e.description()));
-    } catch (const std::exception&) {
-      throw ConfigError(file, 0, "", "cannot read the study file");
-    }
+    const toml::table t = parse_toml_file(file, "study file");
     auto line = [](const toml::node& n) { return static_cast<int>(n.source().begin.line); };
     for (const auto& [k, v] : t) {
       const std::string key(k.str());

@@ -29,6 +29,7 @@
 #include "app/commands.h"
 #include "app/runner.h"
 #include "engine/preset.h"
+#include "engine/toml_file.h"
 
 namespace decm::app {
 
@@ -65,15 +66,7 @@ int cmd_sweep(int argc, char** argv) {
     if (!a.parse(argc, argv)) return 0;
     if (!a.has("out")) throw UsageError("decm sweep: --out DIR is required");
     const std::string file = a.pos(0), out = a.get("out");
-    toml::table t;
-    try {
-      t = toml::parse_file(file);
-    } catch (const toml::parse_error& e) {
-      throw ConfigError(file, static_cast<int>(e.source().begin.line), "",
-                        std::string("TOML syntax error: ") + std::string(e.description()));
-    } catch (const std::exception&) {
-      throw ConfigError(file, 0, "", "cannot read the sweep file");
-    }
+    const toml::table t = parse_toml_file(file, "sweep file");
     for (const auto& [k, v] : t) {
       const std::string key(k.str());
       if (key != "preset" && key != "jobs" && key != "threads" && key != "steps" && key != "set" && key != "vary")

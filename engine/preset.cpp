@@ -16,6 +16,8 @@
 #include <sstream>
 #include <variant>
 
+#include "engine/toml_file.h"
+
 namespace decm {
 
 namespace fs = std::filesystem;
@@ -151,14 +153,7 @@ struct Layer {
 
 void parse_layers(const std::string& path, int depth, std::vector<Layer>& layers) {
   if (depth > 8) throw ConfigError(path, 0, "extends", "presets inherit too deeply (a cycle?)");
-  toml::table t;
-  try {
-    t = toml::parse_file(path);
-  } catch (const toml::parse_error& e) {
-    const auto& src = e.source();
-    throw ConfigError(path, static_cast<int>(src.begin.line), "",
-                      std::string("TOML syntax error: ") + std::string(e.description()));
-  }
+  toml::table t = parse_toml_file(path, "preset file");
   if (auto b = t["extends"]) {
     const auto* s = b.as_string();
     if (!s) fail(*b.node(), path, "extends", "must be a string naming another preset file");
