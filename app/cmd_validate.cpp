@@ -39,8 +39,8 @@
 #include "engine/fields.h"
 #include "engine/preset.h"
 #include "engine/stages.h"
-#include "engine/wedge.h"
 #include "engine/validation.h"
+#include "engine/wedge.h"
 
 namespace decm::app {
 
@@ -789,7 +789,9 @@ std::string write_report(const std::vector<RunResult>& rs, const std::vector<std
   // C11: work by mode
   {
     Claim c{"C11",
-            "Work minimisation: underthrusting spends more on basal sliding, frontal accretion less",
+            "Work minimisation: in frontal accretion the wedge slides on its base (basal friction, eqs 7-8), in "
+            "underthrusting the work lifts the wedge (eqs 5-6): a larger share to basal sliding in mode 1, to "
+            "uplift in mode 2",
             "Sec. 4.1 (eqs 5-19)",
             "",
             "",
@@ -819,8 +821,11 @@ std::string write_report(const std::vector<RunResult>& rs, const std::vector<std
         c.verdict = "not measured";
         c.why = "one mode never occurred at intermediate mu_b";
       } else {
-        c.verdict = b2 > b1 ? "agrees" : "disagrees";
-        if (b2 <= b1) c.why = "basal sliding takes no larger share of the work during underthrusting";
+        const double u1 = share(upl, 1), u2 = share(upl, 2);
+        const bool basal_ok = b1 > b2, uplift_ok = u2 > u1;
+        c.verdict = basal_ok && uplift_ok ? "agrees" : (basal_ok || uplift_ok) ? "partly" : "disagrees";
+        if (!basal_ok) c.why = "basal sliding takes no larger share of the work during frontal accretion. ";
+        if (!uplift_ok) c.why += "uplift takes no larger share of the work during underthrusting.";
       }
     } else {
       c.measured =
