@@ -434,6 +434,21 @@ void measure_shear(RunResult& r, const Metrics& m, const std::string& csv) {
 // ---------------------------------------------------------------- the report
 struct Claim {
   std::string id, claim, figure, measured, verdict, why;
+  // A value the paper gives as a band: agrees inside [lo, hi], partly inside the wider
+  // [lo2, hi2], else disagrees; `what` names the value in the reason ("the slope").
+  void judge_band(double v, double lo, double hi, double lo2, double hi2, const std::string& what,
+                  const std::string& unit) {
+    auto range = [&](double a, double b) { return num(a, 1) + "-" + num(b, 1) + unit; };
+    if (v >= lo && v <= hi) {
+      verdict = "agrees";
+    } else if (v >= lo2 && v <= hi2) {
+      verdict = "partly";
+      why = what + " is outside " + range(lo, hi) + " but within " + range(lo2, hi2);
+    } else {
+      verdict = "disagrees";
+      why = what + " is outside " + range(lo2, hi2);
+    }
+  }
 };
 
 std::string load_text() {
@@ -583,17 +598,10 @@ std::string write_report(const std::vector<RunResult>& rs, const std::vector<std
         ""};
     c.measured = "surface slope over the second half of the run, mu_b >= 0.8, mu_e = 0.5, all members: " + pm(sl, 1) +
                  " deg (n = " + std::to_string(sl.n) + "); largest row value " + pm(smax, 1) + " deg";
-    if (sl.n == 0) {
+    if (sl.n == 0)
       c.verdict = "not measured";
-    } else if (sl.mean >= 15 && sl.mean <= 25) {
-      c.verdict = "agrees";
-    } else if (sl.mean >= 10 && sl.mean <= 30) {
-      c.verdict = "partly";
-      c.why = "the slope is outside 15-25 deg but within 10-30 deg";
-    } else {
-      c.verdict = "disagrees";
-      c.why = "the slope is outside 10-30 deg";
-    }
+    else
+      c.judge_band(sl.mean, 15, 25, 10, 30, "the slope", " deg");
     claims.push_back(c);
     const Stat p = over(strong, [](const RunResult& r) { return r.height_exponent; });
     const Stat r2 = over(strong, [](const RunResult& r) { return r.sqrt_r2; });
@@ -604,14 +612,8 @@ std::string write_report(const std::vector<RunResult>& rs, const std::vector<std
     if (p.n == 0) {
       h.verdict = "not measured";
       h.why = "the wedge never stood a radius above the pack";
-    } else if (p.mean >= 0.4 && p.mean <= 0.6) {
-      h.verdict = "agrees";
-    } else if (p.mean >= 0.3 && p.mean <= 0.7) {
-      h.verdict = "partly";
-      h.why = "the exponent is outside 0.4-0.6 but within 0.3-0.7";
     } else {
-      h.verdict = "disagrees";
-      h.why = "the exponent is outside 0.3-0.7";
+      h.judge_band(p.mean, 0.4, 0.6, 0.3, 0.7, "the exponent", "");
     }
     claims.push_back(h);
   }
