@@ -3,7 +3,9 @@
 // on an ensemble of slightly perturbed packs, and a reference setting on its own
 // ensemble; measures every member against the reference ensemble's mean, and the
 // reference members against their own mean (the spread that chaos alone gives). A
-// setting is acceptable when its error is within that spread.
+// setting is acceptable when its bias, the distance of its ensemble's mean from the
+// reference ensemble's mean, is within the spread of one reference member: the setting
+// changes the answer by less than a 0.1 % change of the pack does.
 //
 // STUDY.toml (paths relative to the study file):
 //   preset = "../table1.toml"            # base preset (name or path)
@@ -481,6 +483,13 @@ int cmd_accuracy(int argc, char** argv) {
     };
     const double nref = double(refs.size());
     const Errors spread = spread_of(ref_dev);
+    // One member's standard deviation about the ensemble's mean (the sample's, N - 1).
+    auto sd_of = [](const std::vector<Errors>& dev) {
+      const double n = double(dev.size()), f = n > 1 ? std::sqrt(n / (n - 1)) : kNaN;
+      const Errors r = rms(dev);
+      return Errors{r.height * f, r.ans * f, r.profile * f, r.slope * f};
+    };
+    const Errors ref_sd = sd_of(ref_dev);
 
     std::ostringstream csv;
     csv << "setting,integrator,dt_over_limit,dt_s,backstop_speed_m_s,backstop_step_m,members,finished,"
@@ -488,11 +497,13 @@ int cmd_accuracy(int argc, char** argv) {
            "final_slope_deg,"
            "height_err,height_spread,ans_err,ans_spread,profile_err,profile_spread,slope_err_deg,"
            "slope_spread_deg,within_spread,ref_err_height,own_spread_height,ref_err_ans,own_spread_ans,"
-           "ref_err_profile,own_spread_profile,ref_err_slope_deg,own_spread_slope_deg,ref_within_own_spread\n";
+           "ref_err_profile,own_spread_profile,ref_err_slope_deg,own_spread_slope_deg,ref_within_own_spread,"
+           "height_bias,height_sd,height_bias_noise,ans_bias,ans_sd,ans_bias_noise,profile_bias,profile_sd,"
+           "profile_bias_noise,slope_bias_deg,slope_sd_deg,slope_bias_noise_deg,members_within_spread\n";
     Chart chart;
     chart.title = "speed against error (" + base.name + ", " + std::to_string(probe.size()) + " elements)";
     chart.x_label = "wall time per run [s]";
-    chart.y_label = "error / reference spread";
+    chart.y_label = "bias / one reference member's spread";
     chart.log_x = true;
     const char* names[] = {"max height", "ANS", "final surface", "final slope"};
     for (const char* n : names) chart.series.push_back(Series{n, {}, {}, true});
@@ -511,26 +522,44 @@ int cmd_accuracy(int argc, char** argv) {
         }
       const double d = done > 0 ? 1.0 / done : kNaN;
       const Errors e = rms(es);
-      const bool within = done == int(members[s].size()) && done > 0 && nref > 1 && e.height <= spread.height &&
-                          e.ans <= spread.ans && e.profile <= spread.profile && e.slope <= spread.slope;
+      // The old rule, every member's RMS error within the spread: a setting that gives the
+      // reference's answer passes it on each measure only about half the time (its members'
+      // error is on average the spread itself), so it is kept as information only.
+      const bool members_within = done == int(members[s].size()) && done > 0 && nref > 1 && e.height <= spread.height &&
+                                  e.ans <= spread.ans && e.profile <= spread.profile && e.slope <= spread.slope;
       // The other way round, which needs one reference run only: the reference members
       // against this setting's own mean, held against this setting's own spread.
       std::vector<const Member*> own;
       for (const auto& m : members[s])
         if (m.ok) own.push_back(&m);
-      Errors own_spread, ref_err;
+      Errors own_spread, ref_err, bias, noise;
       bool ref_within = false;
-      if (own.size() > 1) {
+      if (!own.empty()) {
+        // The bias: this setting's ensemble mean measured as a member against the
+        // reference's mean. Chaos alone leaves sqrt(sd^2/N + sd_ref^2/N_ref) of it (noise).
         const Mean own_mean = mean_of(own);
+        Member as_member;
+        as_member.conv = own_mean.conv, as_member.height = own_mean.height, as_member.ans = own_mean.ans;
+        as_member.profile = own_mean.profile, as_member.slope_deg = own_mean.slope_deg;
+        bias = errors_of(as_member, mean);
         std::vector<Errors> dev, rv;
         for (const auto* m : own) dev.push_back(errors_of(*m, own_mean));
         for (const auto* m : refs) rv.push_back(errors_of(*m, own_mean));
-        own_spread = spread_of(dev);
-        ref_err = rms(rv);
-        ref_within = done == int(members[s].size()) && ref_err.height <= own_spread.height &&
-                     ref_err.ans <= own_spread.ans && ref_err.profile <= own_spread.profile &&
-                     ref_err.slope <= own_spread.slope;
+        if (own.size() > 1) {
+          own_spread = spread_of(dev);
+          ref_err = rms(rv);
+          ref_within = done == int(members[s].size()) && ref_err.height <= own_spread.height &&
+                       ref_err.ans <= own_spread.ans && ref_err.profile <= own_spread.profile &&
+                       ref_err.slope <= own_spread.slope;
+          const Errors sd = sd_of(dev);
+          const double ns = double(own.size());
+          auto nz = [&](double u, double v) { return std::sqrt(u * u / ns + v * v / nref); };
+          noise = Errors{nz(sd.height, ref_sd.height), nz(sd.ans, ref_sd.ans), nz(sd.profile, ref_sd.profile),
+                         nz(sd.slope, ref_sd.slope)};
+        }
       }
+      const bool within = done == int(members[s].size()) && done > 0 && nref > 1 && bias.height <= ref_sd.height &&
+                          bias.ans <= ref_sd.ans && bias.profile <= ref_sd.profile && bias.slope <= ref_sd.slope;
       bool unstable = false;
       for (const auto& m : members[s]) unstable |= m.status == "unstable";
       const double dt = st.dt_over_limit * limit_of(st.integrator);
@@ -552,13 +581,19 @@ int cmd_accuracy(int argc, char** argv) {
               : unstable                     ? "unstable"
               : ref_within                   ? "yes"
                                              : "no")
+          << ',' << g(bias.height) << ',' << g(ref_sd.height) << ',' << g(noise.height) << ',' << g(bias.ans) << ','
+          << g(ref_sd.ans) << ',' << g(noise.ans) << ',' << g(bias.profile) << ',' << g(ref_sd.profile) << ','
+          << g(noise.profile) << ',' << g(bias.slope) << ',' << g(ref_sd.slope) << ',' << g(noise.slope) << ','
+          << (st.reference     ? ""
+              : members_within ? "yes"
+                               : "no")
           << '\n';
       if (done == 0 || st.reference) continue;
       const double x = wall * d;
       xmin = std::min(xmin, x), xmax = std::max(xmax, x);
       // with one reference run: the reference's distance from this setting's mean over its own spread
-      const Errors& err = nref > 1 ? e : ref_err;
-      const Errors& den = nref > 1 ? spread : own_spread;
+      const Errors& err = nref > 1 ? bias : ref_err;
+      const Errors& den = nref > 1 ? ref_sd : own_spread;
       const double ys[] = {err.height / den.height, err.ans / den.ans, err.profile / den.profile,
                            err.slope / den.slope};
       for (int k = 0; k < 4; ++k) {  // markers only: a NaN between points breaks the line

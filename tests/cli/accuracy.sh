@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # decm accuracy: a setting identical to the reference gives members bitwise equal to the
 # reference members, so its error is exactly the reference members' RMS deviation, which
-# is the spread / sqrt((N+1)/(N-1)) (sqrt(3) for N = 2); the two-disc impact with Verlet
+# is the spread / sqrt((N+1)/(N-1)) (sqrt(3) for N = 2), its bias (its mean against the
+# reference's mean) is zero, one member's standard deviation is the spread * sqrt(N/(N+1)),
+# and the bias that chaos alone leaves, sqrt(sd^2/N + sd^2/N), is that sd; the two-disc impact with Verlet
 # at Table 1's dt rebounds within 0.2 % of the spring-dashpot's exact restitution; the
 # time step is a fraction of each integrator's own limit (engine/config.h,
 # stability_limit_s), so Table 1's dt = 0.01 sqrt(m/k) = 3.36766e-4 s is 0.25 of the paper
@@ -40,10 +42,20 @@ for m in height ans profile; do
   awk -v e="$e" -v s="$s" 'BEGIN { exit !(s > 0 && (e * sqrt(3) / s - 1)^2 < 1e-8) }' ||
     fail "$m: error $e should be the spread $s / sqrt(3)"
 done
+for m in height ans profile; do  # (the pack is too small for a wedge slope)
+  s=$(echo "$same" | cut -d, -f"$(col ${m}_spread)")
+  b=$(echo "$same" | cut -d, -f"$(col ${m}_bias)")
+  sd=$(echo "$same" | cut -d, -f"$(col ${m}_sd)")
+  nz=$(echo "$same" | cut -d, -f"$(col ${m}_bias_noise)")
+  awk -v b="$b" -v s="$s" -v sd="$sd" -v nz="$nz" 'BEGIN { exit !(b == 0 && s > 0 && (sd / (s * sqrt(2 / 3)) - 1)^2 < 1e-8 && (nz / sd - 1)^2 < 1e-8) }' ||
+    fail "$m: bias $b should be 0, sd $sd the spread $s * sqrt(2/3), noise $nz the sd"
+done
 [ "$(echo "$same" | cut -d, -f"$(col within_spread)")" = yes ] || fail "the reference setting itself is not within the spread"
 verlet=$(grep "^verlet_dtx20_v3," "$csv") || fail "no verlet row"
 e=$(echo "$verlet" | cut -d, -f"$(col height_err)")
 awk -v e="$e" 'BEGIN { exit !(e > 0) }' || fail "a different setting should differ: $e"
+b=$(echo "$verlet" | cut -d, -f"$(col height_bias)")
+awk -v b="$b" 'BEGIN { exit !(b > 0) }' || fail "a different setting should have a bias: $b"
 ic="$WORK/out/contact_error.csv"
 [ "$(wc -l < "$ic")" -eq 5 ] || fail "contact_error.csv: $(cat "$ic")"
 # the same dt for both at their own fraction of their own limit
