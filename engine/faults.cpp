@@ -1,8 +1,10 @@
 #include "engine/faults.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numbers>
 #include <numeric>
 
@@ -77,30 +79,80 @@ struct UnionFind {
 };
 
 // Hough search over directions 0..177 deg in steps of 3 deg (a band two diameters wide
-// and twenty long fits a line within 6 deg; the PCA that follows sets the direction):
-// the band of half-width h holding the most
-// points not yet used. Returns the number of such points and the band's line.
-int best_band(const std::vector<Pt>& pts, const std::vector<char>& used, double h, Line& out) {
-  int best = 0;
-  std::vector<std::pair<double, int>> rho(pts.size());
-  for (int deg = 0; deg < 180; deg += 3) {
-    const double a = deg * std::numbers::pi / 180.0;
+// and twenty long fits a line within 6 deg; the PCA that follows sets the direction).
+constexpr int kBandAngles = 60;
+
+// The cluster's points in order of their offset across the line at each direction, with
+// the offsets: the order does not depend on which points are used, so it is sorted once
+// per cluster rather than once per pass (a cluster takes up to 16 passes; the sorts were
+// 60-90 % of the fault finder, callgrind, docs/PERFORMANCE.md). Points of equal offset
+// may come in any order: best_band's answer does not depend on it (below).
+struct BandOrder {
+  std::vector<double> rho;        // [angle * n + rank] offset across the line [m]
+  std::vector<std::int32_t> idx;  // [angle * n + rank] the point
+  std::size_t n = 0;
+};
+BandOrder band_order(const std::vector<Pt>& pts) {
+  BandOrder b;
+  b.n = pts.size();
+  b.rho.resize(kBandAngles * b.n);
+  b.idx.resize(kBandAngles * b.n);
+  std::vector<std::pair<double, std::int32_t>> tmp(b.n);
+  for (int q = 0; q < kBandAngles; ++q) {
+    const double a = (3 * q) * std::numbers::pi / 180.0;
     const Line l{0, 0, std::cos(a), std::sin(a)};
-    for (std::size_t k = 0; k < pts.size(); ++k) rho[k] = {l.across(pts[k]), used[k] ? 0 : 1};
-    std::sort(rho.begin(), rho.end());
+    for (std::size_t k = 0; k < b.n; ++k) tmp[k] = {l.across(pts[k]), static_cast<std::int32_t>(k)};
+    std::sort(tmp.begin(), tmp.end());
+    for (std::size_t k = 0; k < b.n; ++k) {
+      b.rho[static_cast<std::size_t>(q) * b.n + k] = tmp[k].first;
+      b.idx[static_cast<std::size_t>(q) * b.n + k] = tmp[k].second;
+    }
+  }
+  return b;
+}
+
+// The band of half-width h holding the most points not yet used. Returns the number of
+// such points and the band's line: the first direction, and in it the lowest offset,
+// where the window [rho[lo], rho[lo] + 2h] holds that many. Within a run of equal
+// offsets the window's far end is the same for each, so the count is largest at the run's
+// first member and is the sum over the same members whatever their order: the answer is
+// that of a sort with any tie order (the earlier code sorted by (offset, unused)).
+// bound[q] is at least the largest count at direction q (INT_MAX before the first pass):
+// points only ever become used, so the largest count found at q in one pass bounds it in
+// every later pass. Directions are scanned from the largest bound down and one whose
+// bound cannot beat the best so far (ties go to the earlier direction) is skipped: the
+// answer is that of scanning every direction in order, at a fraction of the cost.
+int best_band(const BandOrder& b, const std::vector<char>& used, double h, std::vector<int>& bound, Line& out) {
+  int best = 0, best_q = kBandAngles;
+  std::array<int, kBandAngles> by_bound;
+  std::iota(by_bound.begin(), by_bound.end(), 0);
+  std::stable_sort(by_bound.begin(), by_bound.end(), [&](int p, int q) {
+    return bound[static_cast<std::size_t>(p)] > bound[static_cast<std::size_t>(q)];
+  });
+  for (const int q : by_bound) {
+    const int ub = bound[static_cast<std::size_t>(q)];
+    if (ub < best || (ub == best && q > best_q)) continue;
+    const double a = (3 * q) * std::numbers::pi / 180.0;
+    const Line l{0, 0, std::cos(a), std::sin(a)};
+    const double* rho = b.rho.data() + static_cast<std::size_t>(q) * b.n;
+    const std::int32_t* idx = b.idx.data() + static_cast<std::size_t>(q) * b.n;
     // sliding window [rho[lo], rho[lo] + 2h]
-    int count = 0;
+    int count = 0, most = 0;
     std::size_t hi = 0;
-    for (std::size_t lo = 0; lo < rho.size(); ++lo) {
-      while (hi < rho.size() && rho[hi].first <= rho[lo].first + 2.0 * h) count += rho[hi++].second;
-      if (count > best) {
+    for (std::size_t lo = 0; lo < b.n; ++lo) {
+      while (hi < b.n && rho[hi] <= rho[lo] + 2.0 * h) count += used[static_cast<std::size_t>(idx[hi++])] ? 0 : 1;
+      most = std::max(most, count);
+      // the first window of the best count in (direction, offset) order
+      if (count > best || (count == best && count > 0 && q < best_q)) {
         best = count;
-        const double mid = rho[lo].first + h;  // the band's centre line, offset along the normal
+        best_q = q;
+        const double mid = rho[lo] + h;  // the band's centre line, offset along the normal
         out = {-mid * l.ty, mid * l.tx, l.tx, l.ty};
         if (out.tx < 0) out = {out.cx, out.cy, -out.tx, -out.ty};
       }
-      count -= rho[lo].second;
+      count -= used[static_cast<std::size_t>(idx[lo])] ? 0 : 1;
     }
+    bound[static_cast<std::size_t>(q)] = most;
   }
   return best;
 }
@@ -228,16 +280,21 @@ std::vector<FaultSegment> find_faults(const FaultInput& in, const FaultOptions& 
   const double h = opt.band_halfwidth * d, gap = opt.max_gap * d;
   const double min_len = std::max(opt.min_length * d, opt.min_length_h0 * in.h0_m);
   const double side = opt.side_width * d;
-  for (const auto& cl : clusters) {
-    if (static_cast<int>(cl.size()) < opt.min_elements) continue;
+  // The clusters are independent: each on its own OpenMP thread (dynamic: their sizes
+  // differ by orders of magnitude), their segments joined in cluster order, so the result
+  // is the same for any thread count.
+  const auto segments_of = [&](const std::vector<std::size_t>& cl) {
+    std::vector<FaultSegment> found;
     std::vector<Pt> pts(cl.size());
     for (std::size_t q = 0; q < cl.size(); ++q) pts[q] = {in.x[cl[q]], in.y[cl[q]]};
     std::vector<char> used(cl.size(), 0);
+    const BandOrder order = band_order(pts);
+    std::vector<int> bound(kBandAngles, std::numeric_limits<int>::max());
     // each pass uses at least min_elements points, so the loop ends; the cap bounds the
     // cost of a large chaotic cluster
     for (int pass = 0; pass < 16; ++pass) {
       Line band{0, 0, 1, 0};
-      if (best_band(pts, used, h, band) < opt.min_elements) break;
+      if (best_band(order, used, h, bound, band) < opt.min_elements) break;
       std::vector<std::size_t> run = best_run(pts, used, band, h, gap);
       int fresh = 0;
       for (std::size_t q : run) fresh += used[q] ? 0 : 1;
@@ -323,9 +380,18 @@ std::vector<FaultSegment> find_faults(const FaultInput& in, const FaultOptions& 
       } else {
         s.kind = s.dip_direction > 0 ? FaultSegment::Pro : FaultSegment::Retro;
       }
-      out.push_back(s);
+      found.push_back(s);
     }
+    return found;
+  };
+  std::vector<std::vector<FaultSegment>> per_cluster(clusters.size());
+  const auto nclusters = static_cast<std::int64_t>(clusters.size());
+#pragma omp parallel for schedule(dynamic, 1)
+  for (std::int64_t c = 0; c < nclusters; ++c) {
+    const auto& cl = clusters[static_cast<std::size_t>(c)];
+    if (static_cast<int>(cl.size()) >= opt.min_elements) per_cluster[static_cast<std::size_t>(c)] = segments_of(cl);
   }
+  for (const auto& f : per_cluster) out.insert(out.end(), f.begin(), f.end());
   std::sort(out.begin(), out.end(), [](const FaultSegment& a, const FaultSegment& b) {
     return a.x_m != b.x_m ? a.x_m < b.x_m : a.y_m < b.y_m;
   });
