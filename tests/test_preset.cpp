@@ -45,6 +45,22 @@ TEST_CASE("the reference preset is Table 1", "[preset]") {
   CHECK(c.motion.shortening == 0.5);
 }
 
+TEST_CASE("table1 runs velocity Verlet at 33 times Table 1's time step and Table 1's backstop speed; "
+          "table1-paper is the paper's setting",
+          "[preset]") {
+  // the fastest setting within the paper-exact ensemble's spread (docs/PERFORMANCE.md,
+  // "Speed against error")
+  const Config fast = load_preset(resolve_preset("table1"));
+  const Config paper = load_preset(resolve_preset("table1-paper"));
+  CHECK(paper.time.integrator == "paper");
+  CHECK(paper.time.dt_over_period == Approx(0.01 / (2 * 3.14159265358979323846)).epsilon(1e-15));
+  CHECK(paper.motion.step_m == 0.018);
+  CHECK(fast.time.integrator == "verlet");
+  CHECK(fast.time.dt_over_period / paper.time.dt_over_period == Approx(33.0).epsilon(1e-12));
+  // the same speed in m/s: the step grows with the time step
+  CHECK(fast.motion.step_m / fast.time.dt_over_period == Approx(paper.motion.step_m / paper.time.dt_over_period).epsilon(1e-12));
+}
+
 TEST_CASE("overrides (--set) reach any key and are checked like the file", "[preset]") {
   const std::string t1 = resolve_preset("table1");
   const Config c = load_preset(t1, {"base.mu=0.3", "time.integrator=verlet", "pack.rows=5"});

@@ -20,7 +20,7 @@ using namespace std::chrono_literals;
 namespace {
 decm::Config small_pack() {
   // Table 1's material on a pack of 4 rows of 20 (78 discs): settles in well under a second.
-  return decm::load_preset(decm::resolve_preset("table1"), {"pack.rows=4", "pack.bottom_row=20"});
+  return decm::load_preset(decm::resolve_preset("table1-paper"), {"pack.rows=4", "pack.bottom_row=20"});
 }
 
 // Waits (up to 60 s) for a snapshot that satisfies pred; returns it or null.
@@ -82,7 +82,7 @@ TEST_CASE("engine thread: runs to --run-steps, pauses, single-steps, inspects, r
 
 TEST_CASE("engine thread: the snapshot's metrics measure over the run's measure interval, as a run's rows do") {
   // references every 0.9 m of convergence (50 steps of 0.018 m), interval 3.6 m
-  decm::Config c = decm::load_preset(decm::resolve_preset("table1"),
+  decm::Config c = decm::load_preset(decm::resolve_preset("table1-paper"),
                                      {"pack.rows=4", "pack.bottom_row=20", "output.metrics_every_m=0.9"});
   EngineThread::Options o;
   o.threads = 1;

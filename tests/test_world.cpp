@@ -14,7 +14,7 @@ using namespace decm;
 using namespace decm::test;
 
 TEST_CASE("the Table 1 pack has 8,993 elements and is about 998 m high", "[world][pack]") {
-  const Config c = load_preset(resolve_preset("table1"));
+  const Config c = load_preset(resolve_preset("table1-paper"));
   const Pack p = make_pack(c);
   CHECK(p.x.size() == 8993);
   CHECK(p.height_m == Approx(2 * 38 + 14 * 38 * std::sqrt(3.0)).epsilon(1e-12));

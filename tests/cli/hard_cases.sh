@@ -55,29 +55,29 @@ o=$(max_overlap "$WORK/mue10") && below "$o" 0.3 || fail "mue10: overlap $o R"
 case_ mub100 3 "jammed in the corner" mue0.5-mub100 "${S[@]}" "${C[@]}" --steps 3000
 
 # frictionless base: the settled base force is the weight (no wall friction to hold any)
-case_ mub0 0 "" table1 "${S[@]}" "${C[@]}" --set base.mu=0 --set left.mu=0 --steps 3000
+case_ mub0 0 "" table1-paper "${S[@]}" "${C[@]}" --set base.mu=0 --set left.mu=0 --steps 3000
 b=$(awk -v f="$(first "$WORK/mub0" 15)" -v w="$(first "$WORK/mub0" 16)" 'BEGIN { d = f / w - 1; print d < 0 ? -d : d }')
 below "$b" 0.01 || fail "mub0: settled base force differs from the weight by $b of it"
 r=$(residual_over_work "$WORK/mub0") && below "$r" 0.02 || fail "mub0: energy residual $r of the backstop work"
 
 # a backstop 10 and 100 times the preset's step: it strikes faster than the pack responds
-case_ fast10 3 "strikes faster" table1 "${S[@]}" --set backstop.step_m=0.18 --steps 3000
-case_ fast100 3 "strikes faster" table1 "${S[@]}" --set backstop.step_m=1.8 --steps 3000
+case_ fast10 3 "strikes faster" table1-paper "${S[@]}" --set backstop.step_m=0.18 --steps 3000
+case_ fast100 3 "strikes faster" table1-paper "${S[@]}" --set backstop.step_m=1.8 --steps 3000
 
 # time steps against the integrators' limits: below, bounded; above, refused
 for f in 0.5 0.95; do
-  case_ "verlet$f" 0 "" table1 "${S[@]}" --set time.integrator=verlet --set backstop.step_m=0.5 --steps 2000 \
+  case_ "verlet$f" 0 "" table1-paper "${S[@]}" --set time.integrator=verlet --set backstop.step_m=0.5 --steps 2000 \
     --set time.dt_over_period="$(awk -v f=$f -v l=$VL 'BEGIN { print f * l }')"
   r=$(residual_over_work "$WORK/verlet$f") && below "$r" 0.15 || fail "verlet $f: energy residual $r of the work"
 done
-case_ verlet1.2 2 "'time.dt_over_period'" table1 "${S[@]}" --set time.integrator=verlet \
+case_ verlet1.2 2 "'time.dt_over_period'" table1-paper "${S[@]}" --set time.integrator=verlet \
   --set time.dt_over_period="$(awk -v l=$VL 'BEGIN { print 1.2 * l }')"
 for f in 0.5 1.0; do
-  case_ "paper$f" 0 "" table1 "${S[@]}" --set backstop.step_m=0.05 --steps 3000 \
+  case_ "paper$f" 0 "" table1-paper "${S[@]}" --set backstop.step_m=0.05 --steps 3000 \
     --set time.dt_over_period="$(awk -v f=$f -v l=$PL 'BEGIN { print f * l * 0.9999 }')"
   r=$(residual_over_work "$WORK/paper$f") && below "$r" 0.05 || fail "paper $f: energy residual $r of the work"
 done
-case_ paper1.2 2 "'time.dt_over_period'" table1 "${S[@]}" \
+case_ paper1.2 2 "'time.dt_over_period'" table1-paper "${S[@]}" \
   --set time.dt_over_period="$(awk -v l=$PL 'BEGIN { print 1.2 * l }')"
 
 # a deep pile (40 layers) of soft elements: the settled overlap at the bottom is the
@@ -86,10 +86,10 @@ case_ paper1.2 2 "'time.dt_over_period'" table1 "${S[@]}" \
 # (the backstop at 0.02 m per step, 0.026 of the soft pack's response speed)
 D=(--threads 1 --quiet --set pack.rows=40 --set pack.bottom_row=30 --set output.metrics_every_m=20
   --set output.stage_every_m=40 --set backstop.step_m=0.02)
-case_ deep 0 "" table1 "${D[@]}" --set material.kn_N_m=1e9 --set material.ks_N_m=1e9 --steps 1000
+case_ deep 0 "" table1-paper "${D[@]}" --set material.kn_N_m=1e9 --set material.ks_N_m=1e9 --steps 1000
 o=$(first "$WORK/deep" 18)
 below 0.09 "$o" && below "$o" 0.14 || fail "deep pile: settled overlap $o R, expected about 0.117 R"
-case_ deep_soft 3 "while settling" table1 "${D[@]}" --set material.kn_N_m=1e8 --set material.ks_N_m=1e8
+case_ deep_soft 3 "while settling" table1-paper "${D[@]}" --set material.kn_N_m=1e8 --set material.ks_N_m=1e8
 # the corner crush: the classroom's strong base (mu 1.0) with a backstop of mu 1.0 instead
 # of 0.5 presses the corner element 0.9 R into the base within about 0.5 km
 case_ corner 3 "jammed in the corner" classroom-strong-base --threads 1 --quiet --set backstop.mu=1.0 --steps 8000

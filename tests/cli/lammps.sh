@@ -5,7 +5,7 @@
 # installed (it is not part of CI).
 source "$(dirname "$0")/common.sh"
 command -v lmp > /dev/null || { echo "skip: no lmp (apt-get install lammps)"; exit 0; }
-out=$("$DECM" bench table1 "${SMALL[@]}" --steps 100 --threads 1 --lammps "$WORK/lmp" --compare-m 20 --json 2>&1) ||
+out=$("$DECM" bench table1-paper "${SMALL[@]}" --steps 100 --threads 1 --lammps "$WORK/lmp" --compare-m 20 --json 2>&1) ||
   fail "bench --lammps: $out"
 line=$(echo "$out" | grep '"comparison":"lammps"') || fail "no comparison in: $out"
 field() { echo "$line" | sed -n "s/.*\"$1\":\([^,}]*\).*/\1/p"; }

@@ -2,7 +2,7 @@
 # `decm run --steps 0` settles, writes its metrics row and stops; outputs are complete;
 # an unstable run stops with exit code 3, a message, its last good snapshot, and no NaN.
 source "$(dirname "$0")/common.sh"
-"$DECM" run table1 "${SMALL[@]}" --steps 0 --out "$WORK/s0" --quiet || fail "settle only"
+"$DECM" run table1-paper "${SMALL[@]}" --steps 0 --out "$WORK/s0" --quiet || fail "settle only"
 [ "$(wc -l < "$WORK/s0/metrics.csv")" -eq 2 ] || fail "settle-only metrics.csv should have a header and one row"
 head -1 "$WORK/s0/metrics.csv" | grep -q "step,time_s,convergence_m,max_height_m,ans_m,surface_slope_deg" || fail "header"
 head -1 "$WORK/s0/metrics.csv" | grep -q "faults,pro_thrusts,retro_thrusts,normal_faults,pro_dip_deg,retro_dip_deg" || fail "fault columns"
@@ -14,20 +14,20 @@ done
 [ -s "$WORK/s0/config.toml" ] && [ -s "$WORK/s0/snapshot.bin" ] && [ -s "$WORK/s0/stages.bin" ] || fail "missing outputs"
 "$DECM" run "$WORK/s0/config.toml" --steps 0 --out "$WORK/s0b" --quiet || fail "config.toml is itself a preset"
 echo "ok: settle only"
-out=$("$DECM" run table1 "${SMALL[@]}" --set backstop.step_m=2 --out "$WORK/bad" 2>&1); code=$?
+out=$("$DECM" run table1-paper "${SMALL[@]}" --set backstop.step_m=2 --out "$WORK/bad" 2>&1); code=$?
 [ $code -eq 3 ] || fail "unstable run: exit $code, expected 3: $out"
 echo "$out" | grep -q "unstable" || fail "no message: $out"
 grep -qi "nan" "$WORK/bad/metrics.csv" && fail "NaN in metrics.csv"
 [ "$(json_field "$WORK/bad/summary.json" status)" = unstable ] || fail "summary status"
 echo "ok: unstable -> exit 3: $(echo "$out" | grep unstable | head -1)"
 "$DECM" info table1 | grep -q "^elements *8993" || fail "info"
-"$DECM" bench table1 "${SMALL[@]}" --steps 200 --threads 1 --json | grep -q '"element_steps_per_s"' || fail "bench --json"
+"$DECM" bench table1-paper "${SMALL[@]}" --steps 200 --threads 1 --json | grep -q '"element_steps_per_s"' || fail "bench --json"
 # the per-phase profile and, with --scale, one line per pack size, the bytes per element and a CSV
-b=$("$DECM" bench table1 "${SMALL[@]}" --steps 50 --threads 1 --json)
+b=$("$DECM" bench table1-paper "${SMALL[@]}" --steps 50 --threads 1 --json)
 for k in neighbour_s pairs_s walls_s integrate_s diagnostics_s state_bytes_per_element; do
   echo "$b" | grep -q "\"$k\"" || fail "bench --json: no $k"
 done
-b=$("$DECM" bench table1 --set pack.rows=4 --scale 0.25,0.5 --budget 1e5 --threads 1 --json --csv "$WORK/scaling.csv")
+b=$("$DECM" bench table1-paper --set pack.rows=4 --scale 0.25,0.5 --budget 1e5 --threads 1 --json --csv "$WORK/scaling.csv")
 [ "$(echo "$b" | grep -c '"scale"')" = 2 ] || fail "bench --scale: two sizes"
 echo "$b" | grep -q '"peak_rss_bytes_per_element"' || fail "bench --scale: peak RSS"
 [ "$(grep -vc '^#' "$WORK/scaling.csv")" = 3 ] || fail "bench --csv: header and two rows"

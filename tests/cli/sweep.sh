@@ -3,7 +3,7 @@
 # run, a second call skips what is finished, and a bad sweep file exits 2 naming the key.
 source "$(dirname "$0")/common.sh"
 cat > "$WORK/s.toml" <<TOML
-preset = "table1"
+preset = "table1-paper"
 jobs = 2
 threads = 1
 steps = 1000
