@@ -10,42 +10,51 @@
 
 namespace decm {
 
-// Calls pair(i, j, d2) for every i < j whose centres are closer than reach(i, j)
-// (squared distance d2), ordered by i and then by j. `cell` must be >= every reach.
-template <class T, class Reach, class Pair>
-void for_each_close_pair(std::span<const T> x, std::span<const T> y, double cell, Reach&& reach, Pair&& pair) {
-  const std::size_t n = x.size();
-  if (n == 0) return;
-  double xmin = x[0], xmax = x[0], ymin = y[0], ymax = y[0];
-  for (std::size_t k = 0; k < n; ++k) {
-    xmin = std::min<double>(xmin, x[k]);
-    xmax = std::max<double>(xmax, x[k]);
-    ymin = std::min<double>(ymin, y[k]);
-    ymax = std::max<double>(ymax, y[k]);
-  }
-  cell = std::max(cell, 1e-9);
-  const auto nx = static_cast<std::int64_t>((xmax - xmin) / cell) + 1;
-  const auto ny = static_cast<std::int64_t>((ymax - ymin) / cell) + 1;
-  std::vector<std::int32_t> start(static_cast<std::size_t>(nx * ny) + 1, 0), order(n);
-  std::vector<std::int64_t> cell_of(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    const auto cx = std::clamp<std::int64_t>(static_cast<std::int64_t>((x[k] - xmin) / cell), 0, nx - 1);
-    const auto cy = std::clamp<std::int64_t>(static_cast<std::int64_t>((y[k] - ymin) / cell), 0, ny - 1);
-    cell_of[k] = cy * nx + cx;
-    ++start[static_cast<std::size_t>(cell_of[k]) + 1];
-  }
-  for (std::size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
-  {
+// The grid: elements bucketed by cell. Built once, then queried per element (from any
+// number of threads: queries only read it).
+template <class T>
+struct CellGrid {
+  std::span<const T> x, y;
+  double cell = 0;
+  std::int64_t nx = 0, ny = 0;
+  std::vector<std::int32_t> start, order;
+  std::vector<std::int64_t> cell_of;
+
+  CellGrid(std::span<const T> xs, std::span<const T> ys, double cell_size) : x(xs), y(ys) {
+    const std::size_t n = x.size();
+    if (n == 0) return;
+    double xmin = x[0], xmax = x[0], ymin = y[0], ymax = y[0];
+    for (std::size_t k = 0; k < n; ++k) {
+      xmin = std::min<double>(xmin, x[k]);
+      xmax = std::max<double>(xmax, x[k]);
+      ymin = std::min<double>(ymin, y[k]);
+      ymax = std::max<double>(ymax, y[k]);
+    }
+    cell = std::max(cell_size, 1e-9);
+    nx = static_cast<std::int64_t>((xmax - xmin) / cell) + 1;
+    ny = static_cast<std::int64_t>((ymax - ymin) / cell) + 1;
+    start.assign(static_cast<std::size_t>(nx * ny) + 1, 0);
+    order.resize(n);
+    cell_of.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const auto cx = std::clamp<std::int64_t>(static_cast<std::int64_t>((x[k] - xmin) / cell), 0, nx - 1);
+      const auto cy = std::clamp<std::int64_t>(static_cast<std::int64_t>((y[k] - ymin) / cell), 0, ny - 1);
+      cell_of[k] = cy * nx + cx;
+      ++start[static_cast<std::size_t>(cell_of[k]) + 1];
+    }
+    for (std::size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
     std::vector<std::int32_t> fill(start.begin(), start.end() - 1);
     for (std::size_t k = 0; k < n; ++k)
       order[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell_of[k])]++)] = static_cast<std::int32_t>(k);
   }
+
   struct Near {
     std::int32_t j;
     double d2;
   };
-  std::vector<Near> mine;
-  for (std::size_t a = 0; a < n; ++a) {
+  // The elements b > a closer to a than reach(a, b), ordered by b, into `mine` (cleared).
+  template <class Reach>
+  void close_to(std::size_t a, Reach&& reach, std::vector<Near>& mine) const {
     const std::int64_t cx = cell_of[a] % nx, cy = cell_of[a] / nx;
     mine.clear();
     for (std::int64_t oy = std::max<std::int64_t>(cy - 1, 0); oy <= std::min(cy + 1, ny - 1); ++oy)
@@ -60,6 +69,19 @@ void for_each_close_pair(std::span<const T> x, std::span<const T> y, double cell
         }
       }
     std::sort(mine.begin(), mine.end(), [](const Near& p, const Near& q) { return p.j < q.j; });
+  }
+};
+
+// Calls pair(i, j, d2) for every i < j whose centres are closer than reach(i, j)
+// (squared distance d2), ordered by i and then by j. `cell` must be >= every reach.
+template <class T, class Reach, class Pair>
+void for_each_close_pair(std::span<const T> x, std::span<const T> y, double cell, Reach&& reach, Pair&& pair) {
+  const std::size_t n = x.size();
+  if (n == 0) return;
+  const CellGrid<T> grid(x, y, cell);
+  std::vector<typename CellGrid<T>::Near> mine;
+  for (std::size_t a = 0; a < n; ++a) {
+    grid.close_to(a, reach, mine);
     for (const auto& m : mine) pair(a, static_cast<std::size_t>(m.j), m.d2);
   }
 }

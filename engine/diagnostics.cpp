@@ -1,6 +1,8 @@
 // Diagnostics: what metrics.csv reports, computed on request from the state (never in
-// the step loop). Serial and in a fixed order, so the numbers are the same for any
-// thread count.
+// the step loop). The costly terms (a square root per contact, the walls' geometry) are
+// computed on the OpenMP threads into per-contact arrays; every sum is then taken on
+// one thread in the same fixed order as before, so the numbers are the same bits for
+// any thread count (and the same as the serial code's).
 #include <algorithm>
 #include <cmath>
 
@@ -10,6 +12,15 @@
 namespace decm {
 
 namespace {
+// Per-contact and per-element terms of one metrics() call, kept between calls so that a
+// row allocates nothing. One per thread that asks for metrics (each World is measured
+// by the thread that steps it).
+struct MetricsScratch {
+  std::vector<double> ratio, el;                  // per pair: overlap / smaller radius (-1: none), elastic energy [J]
+  std::vector<double> wall_ov, wall_fn, wall_el;  // per element, one wall at a time: overlap [m], force [N], energy [J]
+};
+thread_local MetricsScratch scratch_tls;
+
 // Elastic energy and normal force of element k against wall q, from the current state.
 struct WallState {
   double overlap = 0, fn = 0;
@@ -55,32 +66,65 @@ Metrics World::Impl::metrics() const {
   std::vector<std::uint8_t> touching(n, 0);
   double max_ov = 0, sum_ov = 0;
   std::size_t contacts = 0;
-  for (std::size_t p = 0; p < pairs.size(); ++p) {
-    const auto a = static_cast<std::size_t>(pairs.i[p]), b = static_cast<std::size_t>(pairs.j[p]);
-    const double ov = r[a] + r[b] - std::hypot(x[b] - x[a], y[b] - y[a]);
-    if (ov > 0) {
+  MetricsScratch& sc = scratch_tls;
+  const std::size_t np = pairs.size();
+  sc.ratio.resize(np);
+  sc.el.resize(np);
+  {
+    double* ratio = sc.ratio.data();
+    double* elp = sc.el.data();
+    const auto snp = static_cast<std::int64_t>(np);
+#pragma omp parallel for schedule(static) if (np >= 4096)
+    for (std::int64_t sp = 0; sp < snp; ++sp) {
+      const auto p = static_cast<std::size_t>(sp);
+      const auto a = static_cast<std::size_t>(pairs.i[p]), b = static_cast<std::size_t>(pairs.j[p]);
+      const double ov = r[a] + r[b] - std::hypot(x[b] - x[a], y[b] - y[a]);
+      ratio[p] = ov > 0 ? ov / std::min(r[a], r[b]) : -1.0;
+      elp[p] = contact_elastic_energy(pair_law, std::max(ov, 0.0), pairs.shear[p]);
+    }
+  }
+  for (std::size_t p = 0; p < np; ++p) {
+    if (sc.ratio[p] >= 0) {
+      const auto a = static_cast<std::size_t>(pairs.i[p]), b = static_cast<std::size_t>(pairs.j[p]);
       ++contacts;
-      max_ov = std::max(max_ov, ov / std::min(r[a], r[b]));
-      sum_ov += ov / std::min(r[a], r[b]);
+      max_ov = std::max(max_ov, sc.ratio[p]);
+      sum_ov += sc.ratio[p];
       touching[a] = static_cast<std::uint8_t>(std::min(touching[a] + 1, 2));
       touching[b] = static_cast<std::uint8_t>(std::min(touching[b] + 1, 2));
     }
-    el += contact_elastic_energy(pair_law, std::max(ov, 0.0), pairs.shear[p]);
+    el += sc.el[p];
   }
   double base_f = 0, back_f = 0;
   std::size_t wall_contacts = 0;
-  for (std::size_t q = 0; q < walls.size(); ++q)
+  sc.wall_ov.resize(n);
+  sc.wall_fn.resize(n);
+  sc.wall_el.resize(n);
+  for (std::size_t q = 0; q < walls.size(); ++q) {
+    {
+      double *wov = sc.wall_ov.data(), *wfn = sc.wall_fn.data(), *wel = sc.wall_el.data();
+      const auto sn = static_cast<std::int64_t>(n);
+#pragma omp parallel for schedule(static) if (n >= 4096)
+      for (std::int64_t sk = 0; sk < sn; ++sk) {
+        const auto k = static_cast<std::size_t>(sk);
+        const WallState ws = wall_state(*this, q, k);
+        wov[k] = ws.overlap;
+        if (ws.overlap <= 0) continue;
+        wfn[k] = ws.fn;
+        wel[k] = contact_elastic_energy(walls[q].law, ws.overlap, wall_shear[q * n + k]);
+      }
+    }
     for (std::size_t k = 0; k < n; ++k) {
-      const WallState ws = wall_state(*this, q, k);
-      if (ws.overlap <= 0) continue;
+      const double ov = sc.wall_ov[k];
+      if (ov <= 0) continue;
       ++wall_contacts;
       touching[k] = static_cast<std::uint8_t>(std::min(touching[k] + 1, 2));
-      max_ov = std::max(max_ov, ws.overlap / r[k]);
-      sum_ov += ws.overlap / r[k];
-      el += contact_elastic_energy(walls[q].law, ws.overlap, wall_shear[q * n + k]);
-      if (walls[q].kind == WallDraw::Base) base_f += ws.fn;
-      if (walls[q].kind == WallDraw::Backstop || walls[q].kind == WallDraw::UpperWall) back_f += ws.fn;
+      max_ov = std::max(max_ov, ov / r[k]);
+      sum_ov += ov / r[k];
+      el += sc.wall_el[k];
+      if (walls[q].kind == WallDraw::Base) base_f += sc.wall_fn[k];
+      if (walls[q].kind == WallDraw::Backstop || walls[q].kind == WallDraw::UpperWall) back_f += sc.wall_fn[k];
     }
+  }
   double work = 0, internal = friction_J, basal = 0, other_walls = 0, damp = damping_J;
   for (std::size_t p = 0; p < pairs.size(); ++p) {
     internal += pairs.friction_J[p];

@@ -1,5 +1,7 @@
 #include "engine/fields.h"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -11,14 +13,39 @@ namespace decm {
 
 std::vector<NeighbourPair> find_neighbours(std::span<const float> x, std::span<const float> y, std::span<const float> r,
                                            double factor) {
-  std::vector<NeighbourPair> out;
+  const std::size_t n = x.size();
+  if (n == 0) return {};
   float rmax = 0;
   for (float v : r) rmax = std::max(rmax, v);
-  for_each_close_pair(
-      x, y, factor * 2.0 * rmax, [&](std::size_t a, std::size_t b) { return factor * (double(r[a]) + r[b]); },
-      [&](std::size_t a, std::size_t b, double d2) {
-        out.push_back({static_cast<std::int32_t>(a), static_cast<std::int32_t>(b), static_cast<float>(std::sqrt(d2))});
-      });
+  const CellGrid<float> grid(x, y, factor * 2.0 * rmax);
+  const auto reach = [&](std::size_t a, std::size_t b) { return factor * (double(r[a]) + r[b]); };
+  // Each OpenMP thread takes a contiguous block of elements and its pairs are joined in
+  // block order, so the list is the same (sorted by (i, j)) for any thread count. A
+  // run's fault finder calls this at every metrics row (callgrind: 8.5 M instructions at
+  // 8,993 elements, a third of the row's cost before it ran on the threads).
+  std::vector<std::vector<NeighbourPair>> part;
+#pragma omp parallel if (n >= 1024)
+  {
+    const auto nt = static_cast<std::size_t>(omp_get_num_threads()),
+               me = static_cast<std::size_t>(omp_get_thread_num());
+#pragma omp single
+    part.resize(nt);
+    const std::size_t lo = n * me / nt, hi = n * (me + 1) / nt;
+    std::vector<CellGrid<float>::Near> mine;
+    std::vector<NeighbourPair>& out = part[me];
+    out.reserve(4 * (hi - lo));
+    for (std::size_t a = lo; a < hi; ++a) {
+      grid.close_to(a, reach, mine);
+      for (const auto& m : mine)
+        out.push_back({static_cast<std::int32_t>(a), m.j, static_cast<float>(std::sqrt(m.d2))});
+    }
+  }
+  if (part.size() == 1) return std::move(part[0]);
+  std::size_t total = 0;
+  for (const auto& p : part) total += p.size();
+  std::vector<NeighbourPair> out;
+  out.reserve(total);
+  for (const auto& p : part) out.insert(out.end(), p.begin(), p.end());
   return out;
 }
 
@@ -44,15 +71,24 @@ std::vector<float> uplift(std::span<const float> y_then, std::span<const float> 
   return u;
 }
 
+// The terms (a square root each) on the OpenMP threads, their sum on one thread in pair
+// order: the same bits for any thread count. The terms' buffer is kept per thread.
 template <class T>
 static double ans_impl(std::span<const NeighbourPair> pairs, std::span<const T> x, std::span<const T> y) {
   if (pairs.empty()) return 0.0;
-  double sum = 0;
-  for (const auto& p : pairs) {
+  thread_local std::vector<double> terms;
+  terms.resize(pairs.size());
+  double* t = terms.data();
+  const auto np = static_cast<std::int64_t>(pairs.size());
+#pragma omp parallel for schedule(static) if (np >= 4096)
+  for (std::int64_t q = 0; q < np; ++q) {
+    const NeighbourPair& p = pairs[static_cast<std::size_t>(q)];
     const auto i = static_cast<std::size_t>(p.i), j = static_cast<std::size_t>(p.j);
     const double dx = double(x[j]) - double(x[i]), dy = double(y[j]) - double(y[i]);
-    sum += std::abs(std::sqrt(dx * dx + dy * dy) - double(p.d0));
+    t[q] = std::abs(std::sqrt(dx * dx + dy * dy) - double(p.d0));
   }
+  double sum = 0;
+  for (std::int64_t q = 0; q < np; ++q) sum += t[q];
   return sum / double(pairs.size());
 }
 double average_neighbour_shift(std::span<const NeighbourPair> pairs, std::span<const float> x,

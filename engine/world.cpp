@@ -808,21 +808,40 @@ std::shared_ptr<Frame> World::make_frame() const {
   f->x0.resize(n);
   f->y0.resize(n);
   f->speed.resize(n);
-  f->force.assign(n, 0.0f);
+  f->force.resize(n);
   f->layer = s.layer;
-  for (std::size_t k = 0; k < n; ++k) {
-    f->x[k] = static_cast<float>(s.x[k]);
-    f->y[k] = static_cast<float>(s.y[k]);
-    f->r[k] = static_cast<float>(s.r[k]);
-    f->theta[k] = static_cast<float>(s.th[k]);
-    f->x0[k] = static_cast<float>(s.x0[k]);
-    f->y0[k] = static_cast<float>(s.y0[k]);
-    f->speed[k] = static_cast<float>(std::hypot(s.vx[k], s.vy[k]));
-  }
-  for (std::size_t p = 0; p < s.pairs.size(); ++p) {
-    const auto fm = static_cast<float>(std::hypot(s.pairs.fx(p), s.pairs.fy(p)));
-    f->force[static_cast<std::size_t>(s.pairs.i[p])] += fm;
-    f->force[static_cast<std::size_t>(s.pairs.j[p])] += fm;
+  // On the OpenMP threads (a frame is made at every stage of a run). The force on an
+  // element is summed over its pairs in pair order (its incidence range lists them so),
+  // as the serial loop over the pairs did: the same bits for any thread count.
+  const std::size_t np = s.pairs.size();
+  thread_local std::vector<float> pair_force;  // |force| of each pair [N]
+  pair_force.resize(np);
+  float* pf = pair_force.data();
+  const auto snp = static_cast<std::int64_t>(np), sn = static_cast<std::int64_t>(n);
+  // (no incidence before the first neighbour-list build: then there are no pairs either)
+  const bool have_incidence = s.pairs.inc_start.size() == n + 1 && s.pairs.inc.size() == 2 * np;
+#pragma omp parallel if (n >= 1024)
+  {
+#pragma omp for schedule(static)
+    for (std::int64_t p = 0; p < snp; ++p)
+      pf[p] = static_cast<float>(
+          std::hypot(s.pairs.fx(static_cast<std::size_t>(p)), s.pairs.fy(static_cast<std::size_t>(p))));
+#pragma omp for schedule(static)
+    for (std::int64_t sk = 0; sk < sn; ++sk) {
+      const auto k = static_cast<std::size_t>(sk);
+      f->x[k] = static_cast<float>(s.x[k]);
+      f->y[k] = static_cast<float>(s.y[k]);
+      f->r[k] = static_cast<float>(s.r[k]);
+      f->theta[k] = static_cast<float>(s.th[k]);
+      f->x0[k] = static_cast<float>(s.x0[k]);
+      f->y0[k] = static_cast<float>(s.y0[k]);
+      f->speed[k] = static_cast<float>(std::hypot(s.vx[k], s.vy[k]));
+      float sum = 0.0f;
+      if (have_incidence)
+        for (auto e = s.pairs.inc_start[k]; e < s.pairs.inc_start[k + 1]; ++e)
+          sum += pf[s.pairs.inc[static_cast<std::size_t>(e)] >> 1];
+      f->force[k] = sum;
+    }
   }
   return f;
 }
