@@ -12,12 +12,14 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <numeric>
 #include <sstream>
 #include <string>
 
 #include "app/cli.h"
 #include "app/commands.h"
 #include "app/lammps.h"
+#include "app/runner.h"
 #include "engine/pair_kernel.h"
 #include "engine/preset.h"
 #include "engine/world.h"
@@ -86,9 +88,12 @@ struct Result {
   bool settled = true;
   std::int64_t steps = 0;
   double wall_s = 0, rate = 0;
-  StepProfile prof;          // of the timed steps only
-  double diagnostics_s = 0;  // metrics() and make_frame() at the preset's intervals, amortised over the steps [s]
-  double metrics_call_s = 0, frame_call_s = 0;
+  StepProfile prof;  // of the timed steps only
+  // what a run's outputs cost at the preset's intervals, amortised over the steps [s]: a
+  // metrics row (metrics() and the fault finder) at every metrics or stage step, a frame
+  // at every stage
+  double diagnostics_s = 0;
+  double metrics_call_s = 0, faults_call_s = 0, frame_call_s = 0;
   std::int64_t metrics_every = 0, stage_every = 0;
   std::size_t state_bytes = 0;
   double dt_s = 0;
@@ -146,9 +151,17 @@ std::vector<Result> time_threads(const Config& c, const std::string& snap, const
     r.metrics_every = every(c.output.metrics_every_m);
     r.stage_every = every(c.output.stage_every_m);
     r.metrics_call_s = time_call([&] { (void)b.metrics(); });
+    // the faults over the bench's measure interval (from the start of compression, the
+    // only reference it keeps): a short window holds fewer and smaller faults than a grown
+    // wedge, whose rows cost more (docs/PERFORMANCE.md)
+    r.faults_call_s = time_call([&] { (void)active_faults(b); });
     r.frame_call_s = time_call([&] { (void)b.make_frame(); });
-    r.diagnostics_s = double(r.steps) * (r.metrics_call_s / double(r.metrics_every) +
-                                         (r.metrics_call_s + r.frame_call_s) / double(r.stage_every));
+    // the runner writes a row at every step that is a metrics or a stage step (once where
+    // both fall), and a frame at every stage
+    const double rows_per_step = 1.0 / double(r.metrics_every) + 1.0 / double(r.stage_every) -
+                                 1.0 / double(std::lcm(r.metrics_every, r.stage_every));
+    r.diagnostics_s = double(r.steps) *
+                      (rows_per_step * (r.metrics_call_s + r.faults_call_s) + r.frame_call_s / double(r.stage_every));
     r.state_bytes = b.state().bytes();
     r.dt_s = b.dt_s();
     // the engine's own rate (comparable with LAMMPS's loop time); the diagnostics are
@@ -165,13 +178,14 @@ void print_json(const Config& c, const Result& r, const std::string& machine) {
       "{\"preset\":\"%s\",\"scale\":%g,\"elements\":%zu,\"threads\":%d,\"steps\":%lld,\"settle_steps\":%lld,"
       "\"settled\":%s,\"wall_s\":%.6f,\"steps_per_s\":%.2f,\"element_steps_per_s\":%.1f,"
       "\"ns_per_element_step\":%.3f,\"neighbour_s\":%.6f,\"pairs_s\":%.6f,\"walls_s\":%.6f,\"integrate_s\":%.6f,"
-      "\"elements_walls_s\":%.6f,\"diagnostics_s\":%.6f,\"metrics_call_s\":%.6f,\"frame_call_s\":%.6f,"
+      "\"elements_walls_s\":%.6f,\"diagnostics_s\":%.6f,\"metrics_call_s\":%.6f,\"faults_call_s\":%.6f,"
+      "\"frame_call_s\":%.6f,"
       "\"rebuilds\":%lld,\"state_bytes_per_element\":%.1f,\"integrator\":\"%s\",\"dt_s\":%.6g,"
       "\"load_average\":%.2f,\"machine\":\"%s\",\"pair_kernel\":\"%s\"}\n",
       c.name.c_str(), r.scale, r.elements, r.threads, static_cast<long long>(r.steps),
       static_cast<long long>(r.settle_steps), r.settled ? "true" : "false", r.wall_s, double(r.steps) / r.wall_s,
       r.rate, 1e9 / r.rate, p.neighbour_s, p.pairs_s, p.walls_s, p.integrate_s, p.walls_s + p.integrate_s,
-      r.diagnostics_s, r.metrics_call_s, r.frame_call_s, static_cast<long long>(p.rebuilds),
+      r.diagnostics_s, r.metrics_call_s, r.faults_call_s, r.frame_call_s, static_cast<long long>(p.rebuilds),
       double(r.state_bytes) / double(r.elements), c.time.integrator.c_str(), r.dt_s, r.load, machine.c_str(),
       pair_kernel_name());
 }
@@ -316,9 +330,10 @@ int cmd_bench(int argc, char** argv) {
       if (!json) {
         const Result& r = rs.front();
         std::printf(
-            "  state: %.0f bytes per element (arrays' capacity); diagnostics: metrics() %.3g ms every %lld steps, "
-            "a frame %.3g ms every %lld steps\n",
-            double(r.state_bytes) / double(r.elements), 1e3 * r.metrics_call_s, static_cast<long long>(r.metrics_every),
+            "  state: %.0f bytes per element (arrays' capacity); diagnostics: a metrics row %.3g ms (metrics() %.3g, "
+            "faults %.3g) every %lld steps, a frame %.3g ms every %lld steps\n",
+            double(r.state_bytes) / double(r.elements), 1e3 * (r.metrics_call_s + r.faults_call_s),
+            1e3 * r.metrics_call_s, 1e3 * r.faults_call_s, static_cast<long long>(r.metrics_every),
             1e3 * r.frame_call_s, static_cast<long long>(r.stage_every));
       }
       std::fflush(stdout);

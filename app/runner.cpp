@@ -25,7 +25,8 @@ std::string metrics_header() {
          "energy_residual_J,base_force_N,weight_N,backstop_force_N,max_overlap_ratio,contacts_per_element,"
          "shear_strain,mid_shear_stress_Pa,mid_normal_stress_Pa,bulk_friction,h0_m,h1_m,crest_x_m,x_w_m,x_t_m,"
          "uplift_x_m,mode,mub_crit_eq12,mub_crit_eq19,mode_predicted,basal_friction_J,internal_friction_J,"
-         "wall_friction_J,faults,pro_thrusts,retro_thrusts,normal_faults,pro_dip_deg,retro_dip_deg,mean_overlap_ratio\n";
+         "wall_friction_J,faults,pro_thrusts,retro_thrusts,normal_faults,pro_dip_deg,retro_dip_deg,mean_overlap_"
+         "ratio\n";
 }
 
 namespace {
@@ -41,17 +42,18 @@ std::string optional_num(double v) {
 
 std::string metrics_row(const Metrics& m, const FaultCounts& fc) {
   char b[1536];
-  std::snprintf(b, sizeof b,
-                "%lld,%.6f,%.4f,%.4f,%.5f,%.4f,%.2f,%.9e,%.12e,%.9e,%.9e,%.9e,%.9e,%.6e,%.9e,%.9e,%.9e,%.6e,%.4f,"
-                "%.6f,%.6e,%.6e,%.5f,%.4f,%.4f,%.2f,%.2f,%.2f,%.2f,%d,%s,%s,%d,%.9e,%.9e,%.9e,%d,%d,%d,%d,%.2f,%.2f,%.6e\n",
-                static_cast<long long>(m.step), m.time_s, m.convergence_m, m.max_height_m, m.ans_m, m.surface_slope_deg,
-                m.toe_x_m, m.kinetic_energy_J, m.potential_energy_J, m.elastic_energy_J, m.backstop_work_J,
-                m.friction_dissipation_J, m.damping_dissipation_J, m.energy_residual_J, m.base_force_N, m.weight_N,
-                m.backstop_force_N, m.max_overlap_ratio, m.contacts_per_element, m.shear_strain, m.mid_shear_stress_Pa,
-                m.mid_normal_stress_Pa, m.bulk_friction, m.h0_m, m.h1_m, m.crest_x_m, m.x_w_m, m.x_t_m, m.uplift_x_m,
-                m.mode, optional_num(m.mub_crit_eq12).c_str(), optional_num(m.mub_crit_eq19).c_str(), m.mode_predicted,
-                m.basal_friction_J, m.internal_friction_J, m.wall_friction_J, fc.faults, fc.pro_thrusts,
-                fc.retro_thrusts, fc.normal_faults, fc.pro_dip_deg, fc.retro_dip_deg, m.mean_overlap_ratio);
+  std::snprintf(
+      b, sizeof b,
+      "%lld,%.6f,%.4f,%.4f,%.5f,%.4f,%.2f,%.9e,%.12e,%.9e,%.9e,%.9e,%.9e,%.6e,%.9e,%.9e,%.9e,%.6e,%.4f,"
+      "%.6f,%.6e,%.6e,%.5f,%.4f,%.4f,%.2f,%.2f,%.2f,%.2f,%d,%s,%s,%d,%.9e,%.9e,%.9e,%d,%d,%d,%d,%.2f,%.2f,%.6e\n",
+      static_cast<long long>(m.step), m.time_s, m.convergence_m, m.max_height_m, m.ans_m, m.surface_slope_deg,
+      m.toe_x_m, m.kinetic_energy_J, m.potential_energy_J, m.elastic_energy_J, m.backstop_work_J,
+      m.friction_dissipation_J, m.damping_dissipation_J, m.energy_residual_J, m.base_force_N, m.weight_N,
+      m.backstop_force_N, m.max_overlap_ratio, m.contacts_per_element, m.shear_strain, m.mid_shear_stress_Pa,
+      m.mid_normal_stress_Pa, m.bulk_friction, m.h0_m, m.h1_m, m.crest_x_m, m.x_w_m, m.x_t_m, m.uplift_x_m, m.mode,
+      optional_num(m.mub_crit_eq12).c_str(), optional_num(m.mub_crit_eq19).c_str(), m.mode_predicted,
+      m.basal_friction_J, m.internal_friction_J, m.wall_friction_J, fc.faults, fc.pro_thrusts, fc.retro_thrusts,
+      fc.normal_faults, fc.pro_dip_deg, fc.retro_dip_deg, m.mean_overlap_ratio);
   return b;
 }
 
@@ -90,8 +92,8 @@ std::string json_num(double v) {
   return b;
 }
 
-// The active faults over the measure interval: from the World's reference (positions
-// at the metrics row an interval back) to now. None before the first reference.
+}  // namespace
+
 std::vector<FaultSegment> active_faults(const World& w) {
   const MeasureTracker::Reference* ref = w.measure_reference();
   const std::size_t n = w.size();
@@ -108,8 +110,6 @@ std::vector<FaultSegment> active_faults(const World& w) {
   return faults_between(x0, y0, x, y, r, w.convergence_m() - ref->convergence_m, w.height0_m(),
                         w.length0_m() - w.convergence_m());
 }
-
-}  // namespace
 
 int run_experiment(const RunOptions& o) {
   const auto wall0 = std::chrono::steady_clock::now();

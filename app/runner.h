@@ -8,9 +8,12 @@
 #include <string>
 #include <vector>
 
+#include "engine/faults.h"
+
 namespace decm {
 struct Frame;
-}
+class World;
+}  // namespace decm
 
 namespace decm::app {
 
@@ -32,5 +35,11 @@ int run_experiment(const RunOptions& o);
 
 // metrics.csv columns (header) and one row.
 std::string metrics_header();
+
+// The active faults over the measure interval: from the World's reference (positions at
+// the metrics row an interval back) to now; none before the first reference. A run
+// finds them at every metrics row (faults.csv and the fault columns of metrics.csv), and
+// `decm bench` charges them with the row.
+std::vector<FaultSegment> active_faults(const World& w);
 
 }  // namespace decm::app

@@ -103,7 +103,7 @@ Metrics World::Impl::metrics() const {
     {
       double *wov = sc.wall_ov.data(), *wfn = sc.wall_fn.data(), *wel = sc.wall_el.data();
       const auto sn = static_cast<std::int64_t>(n);
-#pragma omp parallel for schedule(static) if (n >= 4096)
+#pragma omp parallel for schedule(static) if (n >= 1024)
       for (std::int64_t sk = 0; sk < sn; ++sk) {
         const auto k = static_cast<std::size_t>(sk);
         const WallState ws = wall_state(*this, q, k);

@@ -1,6 +1,8 @@
 // Fault detection (engine/faults.h) on hand-made fields: a Table 1 lattice cut by straight
 // faults of known dip whose hanging walls are moved along them, the shift and uplift
 // computed by the real engine/fields functions.
+#include <omp.h>
+
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -260,4 +262,55 @@ TEST_CASE("a surface layer sliding down a 20 deg slope is not a normal fault", "
       CHECK(count_faults(faults_between(sc.x0, sc.y0, sc.x, sc.y, sc.r, kInterval, sc.h0_m, sc.length_m, old))
                 .normal_faults >= 1);
   }
+}
+
+TEST_CASE("neighbour pairs and segments are the same for 1 and 2 threads", "[faults][fields][determinism]") {
+  // a pop-up and, behind it, a pro-thrust: several clusters, 2,400 elements (the pair
+  // search takes its OpenMP path from 1,024)
+  Scene sc;
+  const Plane pro{6350.0, 30.0, true}, retro{4650.0, 30.0, false}, back{10500.0, 35.0, true};
+  for (const Plane& p : {pro, retro, back}) {
+    const auto u = p.up_dip();
+    sc.move([&](double x, double y) { return p.above(x, y); }, 80.0 * u[0], 80.0 * u[1]);
+  }
+  REQUIRE(sc.x.size() >= 1024);
+  // the pairs by brute force: every i < j within 1.5 (ri + rj), in (i, j) order
+  std::vector<NeighbourPair> want;
+  for (std::size_t i = 0; i < sc.x0.size(); ++i)
+    for (std::size_t j = i + 1; j < sc.x0.size(); ++j) {
+      const double dx = double(sc.x0[j]) - double(sc.x0[i]), dy = double(sc.y0[j]) - double(sc.y0[i]);
+      const double reach = 1.5 * (double(sc.r[i]) + sc.r[j]);
+      if (dx * dx + dy * dy < reach * reach)
+        want.push_back({static_cast<std::int32_t>(i), static_cast<std::int32_t>(j),
+                        static_cast<float>(std::sqrt(dx * dx + dy * dy))});
+    }
+  for (int threads : {1, 2}) {
+    omp_set_num_threads(threads);
+    const auto got = find_neighbours(sc.x0, sc.y0, sc.r);
+    INFO(threads << " threads");
+    REQUIRE(got.size() == want.size());
+    bool same = true;
+    for (std::size_t q = 0; q < got.size(); ++q)
+      same = same && got[q].i == want[q].i && got[q].j == want[q].j && got[q].d0 == want[q].d0;
+    CHECK(same);
+  }
+  omp_set_num_threads(1);
+  const auto f1 = sc.faults();
+  omp_set_num_threads(2);
+  const auto f2 = sc.faults();
+  omp_set_num_threads(omp_get_num_procs());
+  REQUIRE(f1.size() == 3);
+  REQUIRE(f2.size() == f1.size());
+  for (std::size_t q = 0; q < f1.size(); ++q) {
+    CHECK(f1[q].kind == f2[q].kind);
+    CHECK(f1[q].x_m == f2[q].x_m);
+    CHECK(f1[q].y_m == f2[q].y_m);
+    CHECK(f1[q].length_m == f2[q].length_m);
+    CHECK(f1[q].dip_deg == f2[q].dip_deg);
+    CHECK(f1[q].shift_m == f2[q].shift_m);
+    CHECK(f1[q].throw_m == f2[q].throw_m);
+  }
+  const FaultCounts c = count_faults(f2);
+  CHECK(c.pro_thrusts == 2);
+  CHECK(c.retro_thrusts == 1);
 }

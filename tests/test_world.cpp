@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "engine/preset.h"
+#include "engine/world_impl.h"
 #include "tests/scenes.h"
 
 using namespace decm;
@@ -137,4 +138,65 @@ TEST_CASE("mean and max overlap over the contacts of a hand-made scene", "[world
   CHECK(m.max_overlap_ratio == Approx(0.01).epsilon(1e-9));
   CHECK(m.mean_overlap_ratio == Approx((2 * 0.01 / 38 + 0.01) / 3).epsilon(1e-9));
   CHECK(m.contacts_per_element == Approx(4.0 / 3.0).epsilon(1e-12));
+}
+
+TEST_CASE("metrics and frames are the same bits for 1 and 2 threads; a frame's force sums each element's pairs",
+          "[world][metrics][determinism]") {
+  // a classroom-size pack (2,995 elements, over 4,096 pairs: metrics() and the frame take
+  // their OpenMP paths) compressed fast enough to have contacts at the walls and a wedge
+  Config c = small_wedge(10, 300);
+  c.motion.step_m = 0.05;
+  omp_set_num_threads(2);
+  World w(c);
+  while (w.phase() == Phase::Settling) w.step();
+  w.run(1500);
+  w.keep_measure_reference();
+  w.run(500);
+  const World::Impl& s = w.state();
+  REQUIRE(s.pairs.size() >= 4096);
+  omp_set_num_threads(1);
+  const Metrics m1 = w.metrics();
+  const auto f1 = w.make_frame();
+  omp_set_num_threads(2);
+  const Metrics m2 = w.metrics();
+  const auto f2 = w.make_frame();
+  omp_set_num_threads(omp_get_num_procs());
+  const std::vector<std::pair<double, double>> same{{m1.kinetic_energy_J, m2.kinetic_energy_J},
+                                                    {m1.potential_energy_J, m2.potential_energy_J},
+                                                    {m1.elastic_energy_J, m2.elastic_energy_J},
+                                                    {m1.energy_residual_J, m2.energy_residual_J},
+                                                    {m1.base_force_N, m2.base_force_N},
+                                                    {m1.backstop_force_N, m2.backstop_force_N},
+                                                    {m1.max_overlap_ratio, m2.max_overlap_ratio},
+                                                    {m1.mean_overlap_ratio, m2.mean_overlap_ratio},
+                                                    {m1.contacts_per_element, m2.contacts_per_element},
+                                                    {m1.ans_m, m2.ans_m},
+                                                    {m1.max_height_m, m2.max_height_m},
+                                                    {m1.surface_slope_deg, m2.surface_slope_deg},
+                                                    {m1.uplift_x_m, m2.uplift_x_m}};
+  for (std::size_t q = 0; q < same.size(); ++q) {
+    INFO("field " << q);
+    CHECK(same[q].first == same[q].second);
+  }
+  CHECK(m1.backstop_force_N > 0);
+  CHECK(m1.base_force_N > 0);
+  CHECK(f1->force == f2->force);
+  CHECK(f1->speed == f2->speed);
+  CHECK(f1->x == f2->x);
+  // the force on an element: |force| of each of its pairs, added in pair order
+  std::vector<float> force(w.size(), 0.0f);
+  for (std::size_t p = 0; p < s.pairs.size(); ++p) {
+    const auto fm = static_cast<float>(std::hypot(s.pairs.fx(p), s.pairs.fy(p)));
+    force[static_cast<std::size_t>(s.pairs.i[p])] += fm;
+    force[static_cast<std::size_t>(s.pairs.j[p])] += fm;
+  }
+  CHECK(f2->force == force);
+  // ANS: the mean over the initial neighbour pairs of |separation now - then|, in pair order
+  double sum = 0;
+  for (const auto& p : s.initial_pairs)
+    sum += std::abs(std::hypot(s.x[static_cast<std::size_t>(p.j)] - s.x[static_cast<std::size_t>(p.i)],
+                               s.y[static_cast<std::size_t>(p.j)] - s.y[static_cast<std::size_t>(p.i)]) -
+                    double(p.d0));
+  CHECK(m2.ans_m == Approx(sum / double(s.initial_pairs.size())).epsilon(1e-12));
+  CHECK(m2.ans_m > 0);
 }
