@@ -293,6 +293,7 @@ std::size_t World::Impl::bytes() const {
        {&layer, &wall_cand, &pairs.i, &pairs.j, &pairs.slot_i, &pairs.slot_j, &pairs.inc_start, &pairs.inc})
     add(*v);
   add(initial_pairs);
+  add(packed);
   add(wall_mask);
   add(walls);
   return b;
@@ -415,11 +416,21 @@ void World::Impl::forces_and_update(bool check_settled) {
   kargs.dy = DY;
   kargs.dth = DTH;
   kargs.r = RAD;
+  const bool pack = pair_kernel_reads_packed();
+  if (pack) packed.resize(static_cast<std::size_t>(kPackedStride) * n);
+  kargs.packed = pack ? packed.data() : nullptr;
   const auto t0 = Clock::now();
   // One region per step: a fork costs as much as a barrier, and the walls need none of
   // their own, since each thread does the walls of its own elements just before them.
 #pragma omp parallel reduction(max : maxd2, max_ratio) reduction(| : runaway)
   {
+    if (pack) {
+      // each thread packs its own elements (the split of schedule(static)); every pair
+      // may read any element, so all wait
+      const int nt = omp_get_num_threads(), id = omp_get_thread_num();
+      pack_elements(kargs, packed.data(), N * id / nt, N * (id + 1) / nt);
+#pragma omp barrier
+    }
 #pragma omp for schedule(static) reduction(max : pair_excess)
     for (std::int64_t b = 0; b < pair_blocks; ++b)
       pair_excess = std::max(pair_excess, pair_forces(kargs, b * kPairBlock, std::min(P, (b + 1) * kPairBlock)));

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,22 @@ struct Wall {
   ContactLaw law{};
 };
 
+// The standard allocator aligned to a 64-byte cache line, for an array read a line at a
+// time (the pair kernel's packed element records).
+template <class T>
+struct CacheLineAllocator {
+  using value_type = T;
+  CacheLineAllocator() = default;
+  template <class U>
+  CacheLineAllocator(const CacheLineAllocator<U>&) {}
+  T* allocate(std::size_t k) { return static_cast<T*>(::operator new (k * sizeof(T), std::align_val_t{64})); }
+  void deallocate(T* p, std::size_t) { ::operator delete (p, std::align_val_t{64}); }
+  template <class U>
+  bool operator==(const CacheLineAllocator<U>&) const {
+    return true;
+  }
+};
+
 struct World::Impl {
   Config cfg;
   std::size_t n = 0;
@@ -53,6 +70,10 @@ struct World::Impl {
   std::vector<double> elem_damping_J;   // wall-contact damping [J]
   std::vector<double> scratch;          // per-element scratch (force ratios while settling)
   NeighbourList pairs;
+  // the element state the pair kernel reads, interleaved (PairKernelArgs::packed):
+  // copied from the arrays above at the start of every force evaluation when the kernel
+  // path reads it, so it is never stale and never saved
+  std::vector<double, CacheLineAllocator<double>> packed;
   // walls each element may touch before the next rebuild (bit q: wall q), and where the
   // walls were at that rebuild [m]
   std::vector<std::uint8_t> wall_mask;
@@ -84,8 +105,8 @@ struct World::Impl {
   // contacts to 0.3-0.5 R at 4 x Table 1's kn (docs/validation-notes.md, "Stiffness").
   double max_overlap_limit = 0.9;   // between elements
   double wall_overlap_limit = 0.9;  // into a wall
-  double speed_limit = 0;                // runaway above this [m/s]
-  double backstop_fraction = 0;          // backstop speed / the pack's response speed 2R sqrt(kn/m)
+  double speed_limit = 0;           // runaway above this [m/s]
+  double backstop_fraction = 0;     // backstop speed / the pack's response speed 2R sqrt(kn/m)
   double last_max_force_ratio = 0;
   double max_disp_since_build = 0;
   StepProfile profile;

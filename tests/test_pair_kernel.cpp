@@ -122,7 +122,9 @@ Out reference(const Scene& s, std::int64_t p0, std::int64_t p1, double limit, in
   return o;
 }
 
-Out run_kernel(const Scene& s, std::int64_t p0, std::int64_t p1, double limit) {
+// packed: hand the kernel the interleaved copy of the element state (as the World does
+// when the path reads it), or not (the path must then read the plain arrays).
+Out run_kernel(const Scene& s, std::int64_t p0, std::int64_t p1, double limit, bool packed) {
   Out o{s.shear,
         s.fric,
         s.damp,
@@ -154,6 +156,13 @@ Out run_kernel(const Scene& s, std::int64_t p0, std::int64_t p1, double limit) {
   a.ks_inv = 1.0 / s.law.ks;
   a.dt = s.dt;
   a.limit = limit;
+  // 64-byte aligned, as the World's copy
+  const auto n = s.x.size();
+  std::vector<double> store(kPackedStride * n + 8);
+  double* pk = store.data();
+  while (reinterpret_cast<std::uintptr_t>(pk) % 64 != 0) ++pk;
+  pack_elements(a, pk, 0, static_cast<std::int64_t>(n));
+  a.packed = packed ? pk : nullptr;
   o.excess = pair_forces(a, p0, p1);
   return o;
 }
@@ -161,7 +170,7 @@ Out run_kernel(const Scene& s, std::int64_t p0, std::int64_t p1, double limit) {
 // Every path this CPU can run, the portable one first.
 std::vector<std::string> runnable_paths() {
   std::vector<std::string> v;
-  for (const char* name : {"generic", "avx2", "avx512"})
+  for (const char* name : {"generic", "avx2", "avx2-gather", "avx512"})
     if (set_pair_kernel(name)) v.push_back(name);
   set_pair_kernel("");
   return v;
@@ -192,38 +201,46 @@ TEST_CASE("the pair kernel gives the scalar contact law's bits on every path", "
     INFO("path " << name);
     REQUIRE(set_pair_kernel(name.c_str()));
     CHECK(std::string(pair_kernel_name()) == name);
-    const Out k = run_kernel(s, p0, p1, limit);
-    CHECK(same_bits(k.excess, ref.excess));
-    int differ = 0;
-    for (std::size_t p = 0; p < s.i.size(); ++p)
-      differ += !same_bits(k.shear[p], ref.shear[p]) + !same_bits(k.fric[p], ref.fric[p]) +
-                !same_bits(k.damp[p], ref.damp[p]);
-    for (std::size_t e = 0; e < 2 * s.i.size(); ++e)
-      // +0 and -0 in a slot sum alike; everything else must match bit for bit
-      differ += !(same_bits(k.sfx[e], ref.sfx[e]) || (k.sfx[e] == 0 && ref.sfx[e] == 0)) +
-                !(same_bits(k.sfy[e], ref.sfy[e]) || (k.sfy[e] == 0 && ref.sfy[e] == 0)) +
-                !same_bits(k.st[e], ref.st[e]);
-    CHECK(differ == 0);
+    for (const bool packed : {true, false}) {
+      INFO((packed ? "with" : "without") << " the packed state");
+      const Out k = run_kernel(s, p0, p1, limit, packed);
+      CHECK(same_bits(k.excess, ref.excess));
+      int differ = 0;
+      for (std::size_t p = 0; p < s.i.size(); ++p)
+        differ += !same_bits(k.shear[p], ref.shear[p]) + !same_bits(k.fric[p], ref.fric[p]) +
+                  !same_bits(k.damp[p], ref.damp[p]);
+      for (std::size_t e = 0; e < 2 * s.i.size(); ++e)
+        // +0 and -0 in a slot sum alike; everything else must match bit for bit
+        differ += !(same_bits(k.sfx[e], ref.sfx[e]) || (k.sfx[e] == 0 && ref.sfx[e] == 0)) +
+                  !(same_bits(k.sfy[e], ref.sfy[e]) || (k.sfy[e] == 0 && ref.sfy[e] == 0)) +
+                  !same_bits(k.st[e], ref.st[e]);
+      CHECK(differ == 0);
+    }
   }
   set_pair_kernel("");
   WARN("pair kernel paths compared on this CPU: " << paths.size() << " (the engine uses " << pair_kernel_name() << ")");
 }
 
+// Each path, with each integrator.
 TEST_CASE("a small wedge steps to the same state on every pair-kernel path", "[pair_kernel][determinism]") {
-  Config c = test::small_wedge(5, 80);
-  c.motion.step_m = 0.05;  // a fast backstop: contacts open, close and slide within few steps
-  const auto paths = runnable_paths();
-  std::vector<std::uint64_t> hashes;
-  for (const auto& name : paths) {
-    REQUIRE(set_pair_kernel(name.c_str()));
-    World w(c);
-    while (w.phase() == Phase::Settling) w.step();
-    w.run(1500);
-    hashes.push_back(w.state_hash());
-  }
-  set_pair_kernel("");
-  for (std::size_t q = 1; q < hashes.size(); ++q) {
-    INFO(paths[q] << " against " << paths[0]);
-    CHECK(hashes[q] == hashes[0]);
+  for (const char* integrator : {"paper", "verlet"}) {
+    INFO("integrator " << integrator);
+    Config c = test::small_wedge(5, 80);
+    c.motion.step_m = 0.05;  // a fast backstop: contacts open, close and slide within few steps
+    c.time.integrator = integrator;
+    const auto paths = runnable_paths();
+    std::vector<std::uint64_t> hashes;
+    for (const auto& name : paths) {
+      REQUIRE(set_pair_kernel(name.c_str()));
+      World w(c);
+      while (w.phase() == Phase::Settling) w.step();
+      w.run(1500);
+      hashes.push_back(w.state_hash());
+    }
+    set_pair_kernel("");
+    for (std::size_t q = 1; q < hashes.size(); ++q) {
+      INFO(paths[q] << " against " << paths[0]);
+      CHECK(hashes[q] == hashes[0]);
+    }
   }
 }
