@@ -4,6 +4,7 @@ add_library(decm_engine STATIC
   packing.cpp
   neighbour_list.cpp
   pair_kernel.cpp
+  element_kernel.cpp
   world.cpp
   diagnostics.cpp
   fields.cpp

@@ -14,15 +14,22 @@ struct NeighbourList {
   // hot: walked every step
   std::vector<std::int32_t> i, j;  // i < j
   std::vector<double> shear;       // elastic shear force of the contact [N]
-  // Each pair writes its force on i into slot slot_i[p] and on j into slot_j[p] of the
-  // per-element incidence ranges below, so an element sums a contiguous run of slots
-  // (in pair order: the same sum whatever the thread count) instead of gathering.
+  // Each pair writes its force on i into slot slot_i[p] and on j into slot_j[p], so an
+  // element sums its own slots (in pair order: the same sum whatever the thread count)
+  // instead of gathering. The slots are columns (ELLPACK): the q-th pair of element e, in
+  // pair order, writes slot q * n + e, for q below slot_cols (the most pairs any element
+  // has: 6 in Table 1's pack, where 86 % of the elements have 6). So four neighbouring
+  // elements sum their q-th slots with one vector load per column; the slots of an
+  // element with fewer pairs hold +0 and add nothing (a sum that starts at +0 is never
+  // -0, and x + 0 = x for any other x), so the sum has the bits of a sum over its own
+  // pairs alone.
   std::vector<std::int32_t> slot_i, slot_j;
   std::vector<double> sfx, sfy, st;  // force [N] and torque [N m] on the slot's element
+  std::int32_t slot_cols = 0;
   // tallies, folded into totals at rebuilds and when metrics are taken [J]
   std::vector<double> friction_J, damping_J;
   // incidence (CSR): for element e, entries inc[start[e] .. start[e+1]) are
-  // 2*pair + (e == j), in pair order, so that the sum order is fixed
+  // 2*pair + (e == j), in pair order (the q-th is the pair of e's slot column q)
   std::vector<std::int32_t> inc_start, inc;
   // positions at the last build [m]
   std::vector<double> x_ref, y_ref;
@@ -36,6 +43,14 @@ struct NeighbourList {
   // Rebuilds from positions; keeps history of surviving pairs. The tallies of vanished
   // pairs are added to *friction_J / *damping_J, and the elastic energy of a vanished
   // pair's shear spring (ks given) counts as friction.
+  // The slots as snapshots hold them (format 2, before the columns): numbered along the
+  // incidence, element e's q-th slot at inc_start[e] + q. to_csr fills the four arrays
+  // from the columns; from_csr sets the columns from them (inc_start already set).
+  void slots_to_csr(std::vector<std::int32_t>& si, std::vector<std::int32_t>& sj, std::vector<double>& fx,
+                    std::vector<double>& fy, std::vector<double>& t) const;
+  void slots_from_csr(const std::vector<std::int32_t>& si, const std::vector<std::int32_t>& sj,
+                      const std::vector<double>& fx, const std::vector<double>& fy, const std::vector<double>& t);
+
   void build(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& r, double skin_m,
              double ks, double* friction_J_total, double* damping_J_total);
 };

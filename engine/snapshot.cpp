@@ -109,15 +109,22 @@ void serialise(IO& io, S& s) {
   io.vec(s.pairs.i);
   io.vec(s.pairs.j);
   io.vec(s.pairs.shear);
-  io.vec(s.pairs.slot_i);
-  io.vec(s.pairs.slot_j);
-  io.vec(s.pairs.sfx);
-  io.vec(s.pairs.sfy);
-  io.vec(s.pairs.st);
+  // The force slots in the layout of format 2 (numbered along the incidence), whatever
+  // the layout in memory (NeighbourList: columns): files of either stay readable, and the
+  // state hash does not depend on how the slots are laid out.
+  std::vector<std::int32_t> slot_i, slot_j;
+  std::vector<double> sfx, sfy, st;
+  if constexpr (std::is_same_v<IO, Out>) s.pairs.slots_to_csr(slot_i, slot_j, sfx, sfy, st);
+  io.vec(slot_i);
+  io.vec(slot_j);
+  io.vec(sfx);
+  io.vec(sfy);
+  io.vec(st);
   io.vec(s.pairs.friction_J);
   io.vec(s.pairs.damping_J);
   io.vec(s.pairs.inc_start);
   io.vec(s.pairs.inc);
+  if constexpr (std::is_same_v<IO, In>) s.pairs.slots_from_csr(slot_i, slot_j, sfx, sfy, st);
   io.vec(s.pairs.x_ref);
   io.vec(s.pairs.y_ref);
   io.val(s.pairs.skin);

@@ -15,6 +15,7 @@
 #include <limits>
 #include <numbers>
 
+#include "engine/element_kernel.h"
 #include "engine/packing.h"
 #include "engine/pair_kernel.h"
 #include "engine/preset.h"
@@ -388,7 +389,7 @@ void World::Impl::forces_and_update(bool check_settled) {
   const bool settling = phase == Phase::Settling;
   const double gamma = settling && settle_free_since < 0 ? settle_gamma : 0.0;
   const bool update_paper = !verlet;
-  const std::int32_t* inc_start = pairs.inc_start.data();
+  const std::int64_t cols = pairs.slot_cols;
   const std::uint8_t* WMASK = wall_mask.data();
   const std::int32_t* cand = wall_cand.data();
   const std::int32_t* cand_end = cand + wall_cand.size();
@@ -419,6 +420,38 @@ void World::Impl::forces_and_update(bool check_settled) {
   const bool pack = pair_kernel_reads_packed();
   if (pack) packed.resize(static_cast<std::size_t>(kPackedStride) * n);
   kargs.packed = pack ? packed.data() : nullptr;
+  const bool fast_update = !check_settled && gamma == 0 && !(top_s > 0);
+  ElementKernelArgs eargs{};
+  eargs.sfx = sfx;
+  eargs.sfy = sfy;
+  eargs.st = st;
+  eargs.slot_cols = cols;
+  eargs.rows = N;
+  eargs.wall_mask = WMASK;
+  eargs.wfx = WFX;
+  eargs.wfy = WFY;
+  eargs.wtq = WTQ;
+  eargs.mass = MASS;
+  eargs.inv_m = INV_M;
+  eargs.inv_i = INV_I;
+  eargs.x_ref = XR;
+  eargs.y_ref = YR;
+  eargs.x = X;
+  eargs.y = Y;
+  eargs.th = TH;
+  eargs.vx = VX;
+  eargs.vy = VY;
+  eargs.w = W;
+  eargs.dx = DX;
+  eargs.dy = DY;
+  eargs.dth = DTH;
+  eargs.fx = FX;
+  eargs.fy = FY;
+  eargs.tq = TQ;
+  eargs.g = g;
+  eargs.dt = h;
+  eargs.v2_limit = v2_limit;
+  eargs.verlet = !update_paper;
   const auto t0 = Clock::now();
   // One region per step: a fork costs as much as a barrier, and the walls need none of
   // their own, since each thread does the walls of its own elements just before them.
@@ -511,76 +544,83 @@ void World::Impl::forces_and_update(bool check_settled) {
         WTQ[k] = T;
       }
       if (me == 0) t_walls_done = Clock::now();
-      // the sum of each element's forces: a run of slots of varying length (scalar)
-      for (std::int64_t k = k0; k < k1; ++k) {
-        double Fx = 0, Fy = 0, T = 0;
-        for (auto e = inc_start[k]; e < inc_start[k + 1]; ++e) {
-          Fx += sfx[e];
-          Fy += sfy[e];
-          T += st[e];
-        }
-        if (WMASK[k] != 0) {
-          Fx += WFX[k];
-          Fy += WFY[k];
-          T += WTQ[k];
-        }
-        // shear box: constant stress on the elements that reach above the top plate
-        if (top_s > 0 && Y[k] + RAD[k] > top_h) {
-          const double f_top = -top_s * 2.0 * RAD[k];
-          Fy += f_top;
-          E_WORK[k] += f_top * VY[k] * h;
-        }
-        Fy -= MASS[k] * g;
-        if (check_settled) SCRATCH[k] = std::hypot(Fx, Fy) / (MASS[k] * g);
-        // extra global damping while settling only (not part of the net force criterion);
-        // skipped, with its division, when there is none
-        if (gamma != 0) {
-          Fx += -gamma * MASS[k] * VX[k];
-          Fy += -gamma * MASS[k] * VY[k];
-          T += -gamma * W[k] / INV_I[k];
-        }
-        FX[k] = Fx;
-        FY[k] = Fy;
-        TQ[k] = T;
-      }
-      // the update, a loop of its own without branches so that it vectorises (each
-      // element alone: the same bits in a vector lane as in the scalar remainder); a
-      // runaway is only flagged here and found after the region
-      int any_bad = 0;
-      if (update_paper) {
-        // the paper's A8-A13: Euler for velocity, trapezoid for position
-#pragma omp simd reduction(max : maxd2) reduction(| : any_bad)
-        for (std::int64_t k = k0; k < k1; ++k) {
-          const double ax = FX[k] * INV_M[k], ay = FY[k] * INV_M[k], al = TQ[k] * INV_I[k];
-          const double nvx = VX[k] + ax * h, nvy = VY[k] + ay * h, nw_ = W[k] + al * h;
-          DX[k] = 0.5 * (VX[k] + nvx) * h;
-          DY[k] = 0.5 * (VY[k] + nvy) * h;
-          DTH[k] = 0.5 * (W[k] + nw_) * h;
-          VX[k] = nvx;
-          VY[k] = nvy;
-          W[k] = nw_;
-          X[k] += DX[k];
-          Y[k] += DY[k];
-          TH[k] += DTH[k];
-          const double ex = X[k] - XR[k], ey = Y[k] - YR[k];
-          const double d2 = ex * ex + ey * ey;
-          maxd2 = maxd2 < d2 ? d2 : maxd2;  // std::max's order
-          const double v2 = nvx * nvx + nvy * nvy;
-          any_bad |= !(v2 <= v2_limit);
-        }
+      if (fast_update) {
+        // compression: the slot sums, walls, gravity and update in one pass
+        // (engine/element_kernel.h)
+        element_update(eargs, k0, k1, &maxd2, &runaway);
       } else {
-        // velocity Verlet: second half kick
-#pragma omp simd reduction(| : any_bad)
+        // settling or the shear box: the same sums and update, with the force-ratio check,
+        // the extra damping and the top stress
         for (std::int64_t k = k0; k < k1; ++k) {
-          const double ax = FX[k] * INV_M[k], ay = FY[k] * INV_M[k], al = TQ[k] * INV_I[k];
-          VX[k] += 0.5 * h * ax;
-          VY[k] += 0.5 * h * ay;
-          W[k] += 0.5 * h * al;
-          const double v2 = VX[k] * VX[k] + VY[k] * VY[k];
-          any_bad |= !(v2 <= v2_limit);
+          double Fx = 0, Fy = 0, T = 0;
+          for (std::int64_t q = 0; q < cols; ++q) {
+            Fx += sfx[q * N + k];
+            Fy += sfy[q * N + k];
+            T += st[q * N + k];
+          }
+          if (WMASK[k] != 0) {
+            Fx += WFX[k];
+            Fy += WFY[k];
+            T += WTQ[k];
+          }
+          // shear box: constant stress on the elements that reach above the top plate
+          if (top_s > 0 && Y[k] + RAD[k] > top_h) {
+            const double f_top = -top_s * 2.0 * RAD[k];
+            Fy += f_top;
+            E_WORK[k] += f_top * VY[k] * h;
+          }
+          Fy -= MASS[k] * g;
+          if (check_settled) SCRATCH[k] = std::hypot(Fx, Fy) / (MASS[k] * g);
+          // extra global damping while settling only (not part of the net force criterion);
+          // skipped, with its division, when there is none
+          if (gamma != 0) {
+            Fx += -gamma * MASS[k] * VX[k];
+            Fy += -gamma * MASS[k] * VY[k];
+            T += -gamma * W[k] / INV_I[k];
+          }
+          FX[k] = Fx;
+          FY[k] = Fy;
+          TQ[k] = T;
         }
+        // the update, a loop of its own without branches (GCC 12 leaves it scalar; the
+        // compression path above is the vectorised one); a runaway is only flagged here
+        // and found after the region
+        int any_bad = 0;
+        if (update_paper) {
+          // the paper's A8-A13: Euler for velocity, trapezoid for position
+#pragma omp simd reduction(max : maxd2) reduction(| : any_bad)
+          for (std::int64_t k = k0; k < k1; ++k) {
+            const double ax = FX[k] * INV_M[k], ay = FY[k] * INV_M[k], al = TQ[k] * INV_I[k];
+            const double nvx = VX[k] + ax * h, nvy = VY[k] + ay * h, nw_ = W[k] + al * h;
+            DX[k] = 0.5 * (VX[k] + nvx) * h;
+            DY[k] = 0.5 * (VY[k] + nvy) * h;
+            DTH[k] = 0.5 * (W[k] + nw_) * h;
+            VX[k] = nvx;
+            VY[k] = nvy;
+            W[k] = nw_;
+            X[k] += DX[k];
+            Y[k] += DY[k];
+            TH[k] += DTH[k];
+            const double ex = X[k] - XR[k], ey = Y[k] - YR[k];
+            const double d2 = ex * ex + ey * ey;
+            maxd2 = maxd2 < d2 ? d2 : maxd2;  // std::max's order
+            const double v2 = nvx * nvx + nvy * nvy;
+            any_bad |= !(v2 <= v2_limit);
+          }
+        } else {
+          // velocity Verlet: second half kick
+#pragma omp simd reduction(| : any_bad)
+          for (std::int64_t k = k0; k < k1; ++k) {
+            const double ax = FX[k] * INV_M[k], ay = FY[k] * INV_M[k], al = TQ[k] * INV_I[k];
+            VX[k] += 0.5 * h * ax;
+            VY[k] += 0.5 * h * ay;
+            W[k] += 0.5 * h * al;
+            const double v2 = VX[k] * VX[k] + VY[k] * VY[k];
+            any_bad |= !(v2 <= v2_limit);
+          }
+        }
+        runaway |= any_bad;
       }
-      runaway |= any_bad;
     }
   }
   const auto t_end = Clock::now();

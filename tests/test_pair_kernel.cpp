@@ -221,7 +221,8 @@ TEST_CASE("the pair kernel gives the scalar contact law's bits on every path", "
   WARN("pair kernel paths compared on this CPU: " << paths.size() << " (the engine uses " << pair_kernel_name() << ")");
 }
 
-// Each path, with each integrator.
+// The path also chooses the element kernel (engine/element_kernel.h: scalar with
+// "generic", AVX2 with the others), so this compares both kernels, with each integrator.
 TEST_CASE("a small wedge steps to the same state on every pair-kernel path", "[pair_kernel][determinism]") {
   for (const char* integrator : {"paper", "verlet"}) {
     INFO("integrator " << integrator);

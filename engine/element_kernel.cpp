@@ -1,0 +1,191 @@
+// The element kernel and its choice of path (see element_kernel.h).
+//
+// Why a kernel of its own: GCC 12 left the update loop of world.cpp scalar (callgrind:
+// 163 instructions per element for the slot sum, walls and update), and the slot sum ran
+// over runs of 4 to 6 slots of varying length. With the slots in columns
+// (NeighbourList) four neighbouring elements sum one column with one vector load, and
+// the update of the same four follows in the same registers, without storing the forces
+// and reading them back.
+#include "engine/element_kernel.h"
+
+#include <cstring>
+
+#include "engine/pair_kernel.h"
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#define DECM_ELEMENT_KERNEL_X86 1
+#endif
+
+namespace decm {
+
+namespace {
+
+// The pointers of the arguments as restrict locals, the same names in both paths.
+#define DECM_ELEMENT_KERNEL_POINTERS                    \
+  const double* __restrict SFX = A.sfx;                 \
+  const double* __restrict SFY = A.sfy;                 \
+  const double* __restrict ST = A.st;                   \
+  const std::uint8_t* __restrict WM = A.wall_mask;      \
+  const double* __restrict WFX = A.wfx;                 \
+  const double* __restrict WFY = A.wfy;                 \
+  const double* __restrict WTQ = A.wtq;                 \
+  const double* __restrict MASS = A.mass;               \
+  const double* __restrict INV_M = A.inv_m;             \
+  const double* __restrict INV_I = A.inv_i;             \
+  const double* __restrict XR = A.x_ref;                \
+  const double* __restrict YR = A.y_ref;                \
+  double* __restrict X = A.x;                           \
+  double* __restrict Y = A.y;                           \
+  double* __restrict TH = A.th;                         \
+  double* __restrict VX = A.vx;                         \
+  double* __restrict VY = A.vy;                         \
+  double* __restrict W = A.w;                           \
+  double* __restrict DX = A.dx;                         \
+  double* __restrict DY = A.dy;                         \
+  double* __restrict DTH = A.dth;                       \
+  double* __restrict FX = A.fx;                         \
+  double* __restrict FY = A.fy;                         \
+  double* __restrict TQ = A.tq;                         \
+  const std::int64_t cols = A.slot_cols, rows = A.rows; \
+  const double g = A.g, h = A.dt, v2_limit = A.v2_limit
+
+// One element at a time: the portable path, and the elements after the last full vector.
+void update_generic(const ElementKernelArgs& A, std::int64_t k0, std::int64_t k1, double* max_d2, int* runaway) {
+  DECM_ELEMENT_KERNEL_POINTERS;
+  double maxd2 = *max_d2;
+  int bad = 0;
+  for (std::int64_t k = k0; k < k1; ++k) {
+    double Fx = 0, Fy = 0, T = 0;
+    for (std::int64_t q = 0; q < cols; ++q) {
+      Fx += SFX[q * rows + k];
+      Fy += SFY[q * rows + k];
+      T += ST[q * rows + k];
+    }
+    if (WM[k] != 0) {
+      Fx += WFX[k];
+      Fy += WFY[k];
+      T += WTQ[k];
+    }
+    Fy -= MASS[k] * g;
+    FX[k] = Fx;
+    FY[k] = Fy;
+    TQ[k] = T;
+    const double ax = Fx * INV_M[k], ay = Fy * INV_M[k], al = T * INV_I[k];
+    if (!A.verlet) {
+      // the paper's A8-A13: Euler for velocity, trapezoid for position
+      const double nvx = VX[k] + ax * h, nvy = VY[k] + ay * h, nw_ = W[k] + al * h;
+      DX[k] = 0.5 * (VX[k] + nvx) * h;
+      DY[k] = 0.5 * (VY[k] + nvy) * h;
+      DTH[k] = 0.5 * (W[k] + nw_) * h;
+      VX[k] = nvx;
+      VY[k] = nvy;
+      W[k] = nw_;
+      X[k] += DX[k];
+      Y[k] += DY[k];
+      TH[k] += DTH[k];
+      const double ex = X[k] - XR[k], ey = Y[k] - YR[k];
+      const double d2 = ex * ex + ey * ey;
+      maxd2 = maxd2 < d2 ? d2 : maxd2;  // std::max's order
+      const double v2 = nvx * nvx + nvy * nvy;
+      bad |= !(v2 <= v2_limit);
+    } else {
+      // velocity Verlet: second half kick
+      VX[k] += 0.5 * h * ax;
+      VY[k] += 0.5 * h * ay;
+      W[k] += 0.5 * h * al;
+      const double v2 = VX[k] * VX[k] + VY[k] * VY[k];
+      bad |= !(v2 <= v2_limit);
+    }
+  }
+  *max_d2 = maxd2;
+  *runaway |= bad;
+}
+
+#ifdef DECM_ELEMENT_KERNEL_X86
+// Four elements at a time, update_generic's operations in its order. A lane without a
+// wall adds +0 where the scalar loop adds nothing (the same bits: the sum is never -0).
+__attribute__((target("avx2"))) void update_avx2(const ElementKernelArgs& A, std::int64_t k0, std::int64_t k1,
+                                                 double* max_d2, int* runaway) {
+  DECM_ELEMENT_KERNEL_POINTERS;
+  const __m256d vg = _mm256_set1_pd(g), vh = _mm256_set1_pd(h), half = _mm256_set1_pd(0.5);
+  const __m256d half_h = _mm256_set1_pd(0.5 * h), vlimit = _mm256_set1_pd(v2_limit);
+  __m256d vmax = _mm256_set1_pd(*max_d2), vbad = _mm256_setzero_pd();
+  std::int64_t k = k0;
+  for (; k + 4 <= k1; k += 4) {
+    __m256d Fx = _mm256_setzero_pd(), Fy = _mm256_setzero_pd(), T = _mm256_setzero_pd();
+    for (std::int64_t q = 0; q < cols; ++q) {
+      Fx = _mm256_add_pd(Fx, _mm256_loadu_pd(SFX + q * rows + k));
+      Fy = _mm256_add_pd(Fy, _mm256_loadu_pd(SFY + q * rows + k));
+      T = _mm256_add_pd(T, _mm256_loadu_pd(ST + q * rows + k));
+    }
+    std::int32_t m4;
+    std::memcpy(&m4, WM + k, sizeof m4);
+    const __m256d no_wall =
+        _mm256_castsi256_pd(_mm256_cmpeq_epi64(_mm256_cvtepu8_epi64(_mm_cvtsi32_si128(m4)), _mm256_setzero_si256()));
+    Fx = _mm256_add_pd(Fx, _mm256_andnot_pd(no_wall, _mm256_loadu_pd(WFX + k)));
+    Fy = _mm256_add_pd(Fy, _mm256_andnot_pd(no_wall, _mm256_loadu_pd(WFY + k)));
+    T = _mm256_add_pd(T, _mm256_andnot_pd(no_wall, _mm256_loadu_pd(WTQ + k)));
+    Fy = _mm256_sub_pd(Fy, _mm256_mul_pd(_mm256_loadu_pd(MASS + k), vg));
+    _mm256_storeu_pd(FX + k, Fx);
+    _mm256_storeu_pd(FY + k, Fy);
+    _mm256_storeu_pd(TQ + k, T);
+    const __m256d im = _mm256_loadu_pd(INV_M + k);
+    const __m256d ax = _mm256_mul_pd(Fx, im), ay = _mm256_mul_pd(Fy, im);
+    const __m256d al = _mm256_mul_pd(T, _mm256_loadu_pd(INV_I + k));
+    const __m256d vx = _mm256_loadu_pd(VX + k), vy = _mm256_loadu_pd(VY + k), w = _mm256_loadu_pd(W + k);
+    if (!A.verlet) {
+      const __m256d nvx = _mm256_add_pd(vx, _mm256_mul_pd(ax, vh)), nvy = _mm256_add_pd(vy, _mm256_mul_pd(ay, vh));
+      const __m256d nw = _mm256_add_pd(w, _mm256_mul_pd(al, vh));
+      const __m256d dx = _mm256_mul_pd(_mm256_mul_pd(half, _mm256_add_pd(vx, nvx)), vh);
+      const __m256d dy = _mm256_mul_pd(_mm256_mul_pd(half, _mm256_add_pd(vy, nvy)), vh);
+      const __m256d dth = _mm256_mul_pd(_mm256_mul_pd(half, _mm256_add_pd(w, nw)), vh);
+      _mm256_storeu_pd(DX + k, dx);
+      _mm256_storeu_pd(DY + k, dy);
+      _mm256_storeu_pd(DTH + k, dth);
+      _mm256_storeu_pd(VX + k, nvx);
+      _mm256_storeu_pd(VY + k, nvy);
+      _mm256_storeu_pd(W + k, nw);
+      const __m256d x = _mm256_add_pd(_mm256_loadu_pd(X + k), dx), y = _mm256_add_pd(_mm256_loadu_pd(Y + k), dy);
+      _mm256_storeu_pd(X + k, x);
+      _mm256_storeu_pd(Y + k, y);
+      _mm256_storeu_pd(TH + k, _mm256_add_pd(_mm256_loadu_pd(TH + k), dth));
+      const __m256d ex = _mm256_sub_pd(x, _mm256_loadu_pd(XR + k)), ey = _mm256_sub_pd(y, _mm256_loadu_pd(YR + k));
+      const __m256d d2 = _mm256_add_pd(_mm256_mul_pd(ex, ex), _mm256_mul_pd(ey, ey));
+      vmax = _mm256_blendv_pd(vmax, d2, _mm256_cmp_pd(vmax, d2, _CMP_LT_OQ));  // std::max's order
+      const __m256d v2 = _mm256_add_pd(_mm256_mul_pd(nvx, nvx), _mm256_mul_pd(nvy, nvy));
+      vbad = _mm256_or_pd(vbad, _mm256_cmp_pd(v2, vlimit, _CMP_NLE_UQ));  // !(v2 <= limit)
+    } else {
+      const __m256d nvx = _mm256_add_pd(vx, _mm256_mul_pd(half_h, ax)),
+                    nvy = _mm256_add_pd(vy, _mm256_mul_pd(half_h, ay));
+      _mm256_storeu_pd(VX + k, nvx);
+      _mm256_storeu_pd(VY + k, nvy);
+      _mm256_storeu_pd(W + k, _mm256_add_pd(w, _mm256_mul_pd(half_h, al)));
+      const __m256d v2 = _mm256_add_pd(_mm256_mul_pd(nvx, nvx), _mm256_mul_pd(nvy, nvy));
+      vbad = _mm256_or_pd(vbad, _mm256_cmp_pd(v2, vlimit, _CMP_NLE_UQ));
+    }
+  }
+  alignas(32) double lanes[4];
+  _mm256_store_pd(lanes, vmax);
+  double maxd2 = *max_d2;
+  for (double d2 : lanes) maxd2 = maxd2 < d2 ? d2 : maxd2;
+  *max_d2 = maxd2;
+  *runaway |= _mm256_movemask_pd(vbad) != 0;
+  update_generic(A, k, k1, max_d2, runaway);
+}
+#endif
+
+}  // namespace
+
+void element_update(const ElementKernelArgs& a, std::int64_t k0, std::int64_t k1, double* max_d2, int* runaway) {
+#ifdef DECM_ELEMENT_KERNEL_X86
+  // the pair kernel's path names the instruction set; any vector path implies AVX2
+  if (std::strcmp(pair_kernel_name(), "generic") != 0) {
+    update_avx2(a, k0, k1, max_d2, runaway);
+    return;
+  }
+#endif
+  update_generic(a, k0, k1, max_d2, runaway);
+}
+
+}  // namespace decm

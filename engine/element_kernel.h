@@ -1,0 +1,37 @@
+#pragma once
+// The element kernel: for each element during compression, the sum of its pair force
+// slots (NeighbourList's columns) and its wall forces, gravity, and the update of the
+// paper's scheme (A8-A13) or velocity Verlet's second half kick, in one pass over the
+// element arrays. Compiled for AVX2 (four elements at a time, in intrinsics) and as the
+// portable scalar loop; it follows the pair kernel's path (engine/pair_kernel.h): the
+// scalar loop with "generic", AVX2 with any vector path. Both do the same IEEE operations
+// in the same order per element (no fused multiply-add: -ffp-contract=off), so either
+// gives the bits of the other, and an element the same bits whichever thread and whichever
+// lane it falls on. Settling (the force-ratio check, the extra damping) and the shear
+// box's top stress keep their own loop in world.cpp.
+#include <cstdint>
+
+namespace decm {
+
+// What the kernel reads and writes, all indexed by element (the slots by q * rows + k).
+struct ElementKernelArgs {
+  const double *sfx, *sfy, *st;  // pair force [N] and torque [N m] slots, slot_cols columns of rows
+  std::int64_t slot_cols, rows;
+  const std::uint8_t* wall_mask;                     // nonzero: wfx, wfy, wtq hold the element's wall forces
+  const double *wfx, *wfy, *wtq;                     // [N], [N m]
+  const double *mass, *inv_m, *inv_i;                // [kg], [1/kg], [1/(kg m2)]
+  const double *x_ref, *y_ref;                       // positions at the last neighbour build [m]
+  double *x, *y, *th, *vx, *vy, *w, *dx, *dy, *dth;  // [m], [rad], [m/s], [rad/s], [m], [rad]
+  double *fx, *fy, *tq;                              // total force [N] and torque [N m], written
+  double g;                                          // gravity [m/s2]
+  double dt;                                         // [s]
+  double v2_limit;                                   // runaway above this speed squared [m2/s2]
+  bool verlet;                                       // velocity Verlet's kick (else the paper's scheme)
+};
+
+// Elements [k0, k1). *max_d2 takes the largest squared displacement since the last build
+// (paper's scheme only) [m2]; *runaway is set when a speed is above the limit or not a
+// number.
+void element_update(const ElementKernelArgs& a, std::int64_t k0, std::int64_t k1, double* max_d2, int* runaway);
+
+}  // namespace decm
