@@ -175,7 +175,85 @@ __attribute__((target("avx2"))) void update_avx2(const ElementKernelArgs& A, std
 }
 #endif
 
+// The drift, one element at a time, in World::Impl's order of operations.
+void drift_generic(const ElementKernelArgs& A, std::int64_t k0, std::int64_t k1, double* max_d2) {
+  DECM_ELEMENT_KERNEL_POINTERS;
+  (void)SFX, (void)SFY, (void)ST, (void)WM, (void)WFX, (void)WFY, (void)WTQ, (void)MASS, (void)cols, (void)rows;
+  (void)g, (void)v2_limit;
+  double maxd2 = *max_d2;
+  for (std::int64_t k = k0; k < k1; ++k) {
+    VX[k] += 0.5 * h * FX[k] * INV_M[k];
+    VY[k] += 0.5 * h * FY[k] * INV_M[k];
+    W[k] += 0.5 * h * TQ[k] * INV_I[k];
+    DX[k] = VX[k] * h;
+    DY[k] = VY[k] * h;
+    DTH[k] = W[k] * h;
+    X[k] += DX[k];
+    Y[k] += DY[k];
+    TH[k] += DTH[k];
+    const double ex = X[k] - XR[k], ey = Y[k] - YR[k];
+    const double d2 = ex * ex + ey * ey;
+    maxd2 = maxd2 < d2 ? d2 : maxd2;  // std::max's order
+  }
+  *max_d2 = maxd2;
+}
+
+#ifdef DECM_ELEMENT_KERNEL_X86
+// Four elements at a time, drift_generic's operations in its order. GCC 12 leaves the
+// scalar loop unvectorised (the max reduction; the arrays' aliasing), and it had become a
+// fifth of a Verlet step at Table 1's size.
+__attribute__((target("avx2"))) void drift_avx2(const ElementKernelArgs& A, std::int64_t k0, std::int64_t k1,
+                                                double* max_d2) {
+  DECM_ELEMENT_KERNEL_POINTERS;
+  (void)SFX, (void)SFY, (void)ST, (void)WM, (void)WFX, (void)WFY, (void)WTQ, (void)MASS, (void)cols, (void)rows;
+  (void)g, (void)v2_limit;
+  const __m256d half_h = _mm256_set1_pd(0.5 * h), vh = _mm256_set1_pd(h);
+  __m256d vmax = _mm256_set1_pd(*max_d2);
+  std::int64_t k = k0;
+  for (; k + 4 <= k1; k += 4) {
+    const __m256d im = _mm256_loadu_pd(INV_M + k);
+    const __m256d vx =
+        _mm256_add_pd(_mm256_loadu_pd(VX + k), _mm256_mul_pd(_mm256_mul_pd(half_h, _mm256_loadu_pd(FX + k)), im));
+    const __m256d vy =
+        _mm256_add_pd(_mm256_loadu_pd(VY + k), _mm256_mul_pd(_mm256_mul_pd(half_h, _mm256_loadu_pd(FY + k)), im));
+    const __m256d w =
+        _mm256_add_pd(_mm256_loadu_pd(W + k),
+                      _mm256_mul_pd(_mm256_mul_pd(half_h, _mm256_loadu_pd(TQ + k)), _mm256_loadu_pd(INV_I + k)));
+    _mm256_storeu_pd(VX + k, vx);
+    _mm256_storeu_pd(VY + k, vy);
+    _mm256_storeu_pd(W + k, w);
+    const __m256d dx = _mm256_mul_pd(vx, vh), dy = _mm256_mul_pd(vy, vh), dth = _mm256_mul_pd(w, vh);
+    _mm256_storeu_pd(DX + k, dx);
+    _mm256_storeu_pd(DY + k, dy);
+    _mm256_storeu_pd(DTH + k, dth);
+    const __m256d x = _mm256_add_pd(_mm256_loadu_pd(X + k), dx), y = _mm256_add_pd(_mm256_loadu_pd(Y + k), dy);
+    _mm256_storeu_pd(X + k, x);
+    _mm256_storeu_pd(Y + k, y);
+    _mm256_storeu_pd(TH + k, _mm256_add_pd(_mm256_loadu_pd(TH + k), dth));
+    const __m256d ex = _mm256_sub_pd(x, _mm256_loadu_pd(XR + k)), ey = _mm256_sub_pd(y, _mm256_loadu_pd(YR + k));
+    const __m256d d2 = _mm256_add_pd(_mm256_mul_pd(ex, ex), _mm256_mul_pd(ey, ey));
+    vmax = _mm256_blendv_pd(vmax, d2, _mm256_cmp_pd(vmax, d2, _CMP_LT_OQ));  // std::max's order
+  }
+  alignas(32) double lanes[4];
+  _mm256_store_pd(lanes, vmax);
+  double maxd2 = *max_d2;
+  for (double d2 : lanes) maxd2 = maxd2 < d2 ? d2 : maxd2;
+  *max_d2 = maxd2;
+  drift_generic(A, k, k1, max_d2);
+}
+#endif
+
 }  // namespace
+
+void element_drift(const ElementKernelArgs& a, std::int64_t k0, std::int64_t k1, double* max_d2) {
+#ifdef DECM_ELEMENT_KERNEL_X86
+  if (std::strcmp(pair_kernel_name(), "generic") != 0) {
+    drift_avx2(a, k0, k1, max_d2);
+    return;
+  }
+#endif
+  drift_generic(a, k0, k1, max_d2);
+}
 
 void element_update(const ElementKernelArgs& a, std::int64_t k0, std::int64_t k1, double* max_d2, int* runaway) {
 #ifdef DECM_ELEMENT_KERNEL_X86

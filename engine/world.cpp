@@ -154,7 +154,6 @@ void World::Impl::init(const Config& c, Pack pk) {
   dt = c.time.dt_over_period * 2.0 * std::numbers::pi * std::sqrt(m / kn);
   verlet = c.time.integrator == "verlet";
   pair_law = law_for(c, c.material.mu, c.material.cohesion_N);
-  skin = 0.25 * R;
   settle_gamma = c.settle.damping * std::sqrt(kn / m);
   // runaway: faster than an elastic wave crosses two elements, or 50 x the free fall
   // from the pack's height, or 50 x the backstop
@@ -169,6 +168,12 @@ void World::Impl::init(const Config& c, Pack pk) {
   else
     speed = c.motion.strain_per_step * length0 / dt;
   speed_limit = std::max(speed_limit, 50.0 * speed);
+  // The neighbour list's skin: a quarter of R, or room for about 25 steps of the
+  // backstop (skin / 2 = 25 steps) when it moves farther than that per step, up to 0.75 R.
+  // In a close pack the next shell of neighbours is 1.46 R beyond contact, so a wider
+  // skin lists hardly more pairs, and the list is rebuilt 3 times less often at 33 x
+  // Table 1's dt (docs/PERFORMANCE.md); the paper's and the classroom's steps keep 0.25 R.
+  skin = std::clamp(50.0 * speed * dt, 0.25 * R, 0.75 * R);
   backstop_fraction = speed / response_speed(c);
   const double travel = c.shear_box.enabled ? c.shear_box.strain * length0 : c.motion.shortening * length0;
   // no moving wall: the run goes on until stopped
@@ -331,23 +336,19 @@ void World::Impl::begin_compression() {
 }
 
 void World::Impl::drift() {
-  const double h = dt;
   double maxd2 = max_disp_since_build;
   const auto N = static_cast<std::int64_t>(n);
   DECM_ELEMENT_POINTERS;
-#pragma omp parallel for schedule(static) reduction(max : maxd2)
-  for (std::int64_t k = 0; k < N; ++k) {
-    VX[k] += 0.5 * h * FX[k] * INV_M[k];
-    VY[k] += 0.5 * h * FY[k] * INV_M[k];
-    W[k] += 0.5 * h * TQ[k] * INV_I[k];
-    DX[k] = VX[k] * h;
-    DY[k] = VY[k] * h;
-    DTH[k] = W[k] * h;
-    X[k] += DX[k];
-    Y[k] += DY[k];
-    TH[k] += DTH[k];
-    const double ex = X[k] - XR[k], ey = Y[k] - YR[k];
-    maxd2 = std::max(maxd2, ex * ex + ey * ey);
+  ElementKernelArgs a{};
+  a.fx = FX, a.fy = FY, a.tq = TQ, a.inv_m = INV_M, a.inv_i = INV_I, a.x_ref = XR, a.y_ref = YR;
+  a.x = X, a.y = Y, a.th = TH, a.vx = VX, a.vy = VY, a.w = W, a.dx = DX, a.dy = DY, a.dth = DTH;
+  a.dt = dt;
+  // each thread its block of schedule(static)'s split; the largest of the maxima is the
+  // same number in any order (squares, never -0)
+#pragma omp parallel reduction(max : maxd2)
+  {
+    const std::int64_t nt = omp_get_num_threads(), id = omp_get_thread_num();
+    element_drift(a, N * id / nt, N * (id + 1) / nt, &maxd2);
   }
   max_disp_since_build = maxd2;
 }
