@@ -1,7 +1,10 @@
 #include "engine/neighbour_list.h"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
+#include <span>
 
 #include "engine/cell_grid.h"
 
@@ -15,15 +18,46 @@ void NeighbourList::build(const std::vector<double>& x, const std::vector<double
   double rmax = 0;
   for (double v : r) rmax = std::max(rmax, v);
   std::vector<std::int32_t> ni, nj;
-  ni.reserve(i.size() + n / 8);
-  nj.reserve(i.size() + n / 8);
-  for_each_close_pair(
-      std::span<const double>(x), std::span<const double>(y), 2.0 * rmax + skin_m,
-      [&](std::size_t a, std::size_t b) { return r[a] + r[b] + skin_m; },
-      [&](std::size_t a, std::size_t b, double) {
-        ni.push_back(static_cast<std::int32_t>(a));
-        nj.push_back(static_cast<std::int32_t>(b));
-      });
+  {
+    // The pairs within ri + rj + skin, sorted by (i, j). Each OpenMP thread searches a
+    // contiguous block of elements and the blocks are joined in order, so the list is the
+    // one for_each_close_pair gives, for any thread count. At 33 x Table 1's dt the list
+    // is rebuilt every ~13 steps and the search was a fifth of a step, on one thread.
+    const CellGrid<double> grid(std::span<const double>(x), std::span<const double>(y), 2.0 * rmax + skin_m);
+    const auto reach = [&](std::size_t a, std::size_t b) { return r[a] + r[b] + skin_m; };
+    std::vector<std::vector<std::int32_t>> part_i, part_j;
+#pragma omp parallel if (n >= 1024)
+    {
+      const auto nt = static_cast<std::size_t>(omp_get_num_threads()),
+                 me = static_cast<std::size_t>(omp_get_thread_num());
+#pragma omp single
+      {
+        part_i.resize(nt);
+        part_j.resize(nt);
+      }
+      const std::size_t lo = n * me / nt, hi = n * (me + 1) / nt;
+      std::vector<CellGrid<double>::Near> mine;
+      auto& oi = part_i[me];
+      auto& oj = part_j[me];
+      oi.reserve(4 * (hi - lo));
+      oj.reserve(4 * (hi - lo));
+      for (std::size_t a = lo; a < hi; ++a) {
+        grid.close_to(a, reach, mine);
+        for (const auto& m : mine) {
+          oi.push_back(static_cast<std::int32_t>(a));
+          oj.push_back(m.j);
+        }
+      }
+    }
+    std::size_t total = 0;
+    for (const auto& p : part_i) total += p.size();
+    ni.reserve(total);
+    nj.reserve(total);
+    for (std::size_t t = 0; t < part_i.size(); ++t) {
+      ni.insert(ni.end(), part_i[t].begin(), part_i[t].end());
+      nj.insert(nj.end(), part_j[t].begin(), part_j[t].end());
+    }
+  }
 
   // carry the history over: both lists are sorted by (i, j)
   const std::size_t np = ni.size();
