@@ -22,33 +22,33 @@ namespace decm {
 namespace {
 
 // The pointers of the arguments as restrict locals, the same names in both paths.
-#define DECM_ELEMENT_KERNEL_POINTERS                    \
-  const double* __restrict SFX = A.sfx;                 \
-  const double* __restrict SFY = A.sfy;                 \
-  const double* __restrict ST = A.st;                   \
-  const std::uint8_t* __restrict WM = A.wall_mask;      \
-  const double* __restrict WFX = A.wfx;                 \
-  const double* __restrict WFY = A.wfy;                 \
-  const double* __restrict WTQ = A.wtq;                 \
-  const double* __restrict MASS = A.mass;               \
-  const double* __restrict INV_M = A.inv_m;             \
-  const double* __restrict INV_I = A.inv_i;             \
-  const double* __restrict XR = A.x_ref;                \
-  const double* __restrict YR = A.y_ref;                \
-  double* __restrict X = A.x;                           \
-  double* __restrict Y = A.y;                           \
-  double* __restrict TH = A.th;                         \
-  double* __restrict VX = A.vx;                         \
-  double* __restrict VY = A.vy;                         \
-  double* __restrict W = A.w;                           \
-  double* __restrict DX = A.dx;                         \
-  double* __restrict DY = A.dy;                         \
-  double* __restrict DTH = A.dth;                       \
-  double* __restrict FX = A.fx;                         \
-  double* __restrict FY = A.fy;                         \
-  double* __restrict TQ = A.tq;                         \
-  const std::int64_t cols = A.slot_cols, rows = A.rows; \
-  const double g = A.g, h = A.dt, v2_limit = A.v2_limit
+#define DECM_ELEMENT_KERNEL_POINTERS                                     \
+  [[maybe_unused]] const double* __restrict SFX = A.sfx;                 \
+  [[maybe_unused]] const double* __restrict SFY = A.sfy;                 \
+  [[maybe_unused]] const double* __restrict ST = A.st;                   \
+  [[maybe_unused]] const std::uint8_t* __restrict WM = A.wall_mask;      \
+  [[maybe_unused]] const double* __restrict WFX = A.wfx;                 \
+  [[maybe_unused]] const double* __restrict WFY = A.wfy;                 \
+  [[maybe_unused]] const double* __restrict WTQ = A.wtq;                 \
+  [[maybe_unused]] const double* __restrict MASS = A.mass;               \
+  [[maybe_unused]] const double* __restrict INV_M = A.inv_m;             \
+  [[maybe_unused]] const double* __restrict INV_I = A.inv_i;             \
+  [[maybe_unused]] const double* __restrict XR = A.x_ref;                \
+  [[maybe_unused]] const double* __restrict YR = A.y_ref;                \
+  [[maybe_unused]] double* __restrict X = A.x;                           \
+  [[maybe_unused]] double* __restrict Y = A.y;                           \
+  [[maybe_unused]] double* __restrict TH = A.th;                         \
+  [[maybe_unused]] double* __restrict VX = A.vx;                         \
+  [[maybe_unused]] double* __restrict VY = A.vy;                         \
+  [[maybe_unused]] double* __restrict W = A.w;                           \
+  [[maybe_unused]] double* __restrict DX = A.dx;                         \
+  [[maybe_unused]] double* __restrict DY = A.dy;                         \
+  [[maybe_unused]] double* __restrict DTH = A.dth;                       \
+  [[maybe_unused]] double* __restrict FX = A.fx;                         \
+  [[maybe_unused]] double* __restrict FY = A.fy;                         \
+  [[maybe_unused]] double* __restrict TQ = A.tq;                         \
+  [[maybe_unused]] const std::int64_t cols = A.slot_cols, rows = A.rows; \
+  [[maybe_unused]] const double g = A.g, h = A.dt, v2_limit = A.v2_limit
 
 // One element at a time: the portable path, and the elements after the last full vector.
 void update_generic(const ElementKernelArgs& A, std::int64_t k0, std::int64_t k1, double* max_d2, int* runaway) {
@@ -103,6 +103,33 @@ void update_generic(const ElementKernelArgs& A, std::int64_t k0, std::int64_t k1
 }
 
 #ifdef DECM_ELEMENT_KERNEL_X86
+// The end of both AVX2 updates for elements k..k+3: the step's displacement (dx, dy, dth)
+// stored and added to the positions, and the largest squared displacement since the last
+// build kept in vmax (std::max's order).
+__attribute__((target("avx2"), always_inline)) inline __m256d advance_avx2(const ElementKernelArgs& A, std::int64_t k,
+                                                                           __m256d dx, __m256d dy, __m256d dth,
+                                                                           __m256d vmax) {
+  _mm256_storeu_pd(A.dx + k, dx);
+  _mm256_storeu_pd(A.dy + k, dy);
+  _mm256_storeu_pd(A.dth + k, dth);
+  const __m256d x = _mm256_add_pd(_mm256_loadu_pd(A.x + k), dx), y = _mm256_add_pd(_mm256_loadu_pd(A.y + k), dy);
+  _mm256_storeu_pd(A.x + k, x);
+  _mm256_storeu_pd(A.y + k, y);
+  _mm256_storeu_pd(A.th + k, _mm256_add_pd(_mm256_loadu_pd(A.th + k), dth));
+  const __m256d ex = _mm256_sub_pd(x, _mm256_loadu_pd(A.x_ref + k)),
+                ey = _mm256_sub_pd(y, _mm256_loadu_pd(A.y_ref + k));
+  const __m256d d2 = _mm256_add_pd(_mm256_mul_pd(ex, ex), _mm256_mul_pd(ey, ey));
+  return _mm256_blendv_pd(vmax, d2, _mm256_cmp_pd(vmax, d2, _CMP_LT_OQ));
+}
+
+// The largest of m and the four lanes of v, in std::max's order.
+__attribute__((target("avx2"))) inline double max_of_lanes(__m256d v, double m) {
+  alignas(32) double lanes[4];
+  _mm256_store_pd(lanes, v);
+  for (double d2 : lanes) m = m < d2 ? d2 : m;
+  return m;
+}
+
 // Four elements at a time, update_generic's operations in its order. A lane without a
 // wall adds +0 where the scalar loop adds nothing (the same bits: the sum is never -0).
 __attribute__((target("avx2"))) void update_avx2(const ElementKernelArgs& A, std::int64_t k0, std::int64_t k1,
@@ -140,19 +167,10 @@ __attribute__((target("avx2"))) void update_avx2(const ElementKernelArgs& A, std
       const __m256d dx = _mm256_mul_pd(_mm256_mul_pd(half, _mm256_add_pd(vx, nvx)), vh);
       const __m256d dy = _mm256_mul_pd(_mm256_mul_pd(half, _mm256_add_pd(vy, nvy)), vh);
       const __m256d dth = _mm256_mul_pd(_mm256_mul_pd(half, _mm256_add_pd(w, nw)), vh);
-      _mm256_storeu_pd(DX + k, dx);
-      _mm256_storeu_pd(DY + k, dy);
-      _mm256_storeu_pd(DTH + k, dth);
       _mm256_storeu_pd(VX + k, nvx);
       _mm256_storeu_pd(VY + k, nvy);
       _mm256_storeu_pd(W + k, nw);
-      const __m256d x = _mm256_add_pd(_mm256_loadu_pd(X + k), dx), y = _mm256_add_pd(_mm256_loadu_pd(Y + k), dy);
-      _mm256_storeu_pd(X + k, x);
-      _mm256_storeu_pd(Y + k, y);
-      _mm256_storeu_pd(TH + k, _mm256_add_pd(_mm256_loadu_pd(TH + k), dth));
-      const __m256d ex = _mm256_sub_pd(x, _mm256_loadu_pd(XR + k)), ey = _mm256_sub_pd(y, _mm256_loadu_pd(YR + k));
-      const __m256d d2 = _mm256_add_pd(_mm256_mul_pd(ex, ex), _mm256_mul_pd(ey, ey));
-      vmax = _mm256_blendv_pd(vmax, d2, _mm256_cmp_pd(vmax, d2, _CMP_LT_OQ));  // std::max's order
+      vmax = advance_avx2(A, k, dx, dy, dth, vmax);
       const __m256d v2 = _mm256_add_pd(_mm256_mul_pd(nvx, nvx), _mm256_mul_pd(nvy, nvy));
       vbad = _mm256_or_pd(vbad, _mm256_cmp_pd(v2, vlimit, _CMP_NLE_UQ));  // !(v2 <= limit)
     } else {
@@ -165,11 +183,7 @@ __attribute__((target("avx2"))) void update_avx2(const ElementKernelArgs& A, std
       vbad = _mm256_or_pd(vbad, _mm256_cmp_pd(v2, vlimit, _CMP_NLE_UQ));
     }
   }
-  alignas(32) double lanes[4];
-  _mm256_store_pd(lanes, vmax);
-  double maxd2 = *max_d2;
-  for (double d2 : lanes) maxd2 = maxd2 < d2 ? d2 : maxd2;
-  *max_d2 = maxd2;
+  *max_d2 = max_of_lanes(vmax, *max_d2);
   *runaway |= _mm256_movemask_pd(vbad) != 0;
   update_generic(A, k, k1, max_d2, runaway);
 }
@@ -178,8 +192,6 @@ __attribute__((target("avx2"))) void update_avx2(const ElementKernelArgs& A, std
 // The drift, one element at a time, in World::Impl's order of operations.
 void drift_generic(const ElementKernelArgs& A, std::int64_t k0, std::int64_t k1, double* max_d2) {
   DECM_ELEMENT_KERNEL_POINTERS;
-  (void)SFX, (void)SFY, (void)ST, (void)WM, (void)WFX, (void)WFY, (void)WTQ, (void)MASS, (void)cols, (void)rows;
-  (void)g, (void)v2_limit;
   double maxd2 = *max_d2;
   for (std::int64_t k = k0; k < k1; ++k) {
     VX[k] += 0.5 * h * FX[k] * INV_M[k];
@@ -205,8 +217,6 @@ void drift_generic(const ElementKernelArgs& A, std::int64_t k0, std::int64_t k1,
 __attribute__((target("avx2"))) void drift_avx2(const ElementKernelArgs& A, std::int64_t k0, std::int64_t k1,
                                                 double* max_d2) {
   DECM_ELEMENT_KERNEL_POINTERS;
-  (void)SFX, (void)SFY, (void)ST, (void)WM, (void)WFX, (void)WFY, (void)WTQ, (void)MASS, (void)cols, (void)rows;
-  (void)g, (void)v2_limit;
   const __m256d half_h = _mm256_set1_pd(0.5 * h), vh = _mm256_set1_pd(h);
   __m256d vmax = _mm256_set1_pd(*max_d2);
   std::int64_t k = k0;
@@ -222,23 +232,9 @@ __attribute__((target("avx2"))) void drift_avx2(const ElementKernelArgs& A, std:
     _mm256_storeu_pd(VX + k, vx);
     _mm256_storeu_pd(VY + k, vy);
     _mm256_storeu_pd(W + k, w);
-    const __m256d dx = _mm256_mul_pd(vx, vh), dy = _mm256_mul_pd(vy, vh), dth = _mm256_mul_pd(w, vh);
-    _mm256_storeu_pd(DX + k, dx);
-    _mm256_storeu_pd(DY + k, dy);
-    _mm256_storeu_pd(DTH + k, dth);
-    const __m256d x = _mm256_add_pd(_mm256_loadu_pd(X + k), dx), y = _mm256_add_pd(_mm256_loadu_pd(Y + k), dy);
-    _mm256_storeu_pd(X + k, x);
-    _mm256_storeu_pd(Y + k, y);
-    _mm256_storeu_pd(TH + k, _mm256_add_pd(_mm256_loadu_pd(TH + k), dth));
-    const __m256d ex = _mm256_sub_pd(x, _mm256_loadu_pd(XR + k)), ey = _mm256_sub_pd(y, _mm256_loadu_pd(YR + k));
-    const __m256d d2 = _mm256_add_pd(_mm256_mul_pd(ex, ex), _mm256_mul_pd(ey, ey));
-    vmax = _mm256_blendv_pd(vmax, d2, _mm256_cmp_pd(vmax, d2, _CMP_LT_OQ));  // std::max's order
+    vmax = advance_avx2(A, k, _mm256_mul_pd(vx, vh), _mm256_mul_pd(vy, vh), _mm256_mul_pd(w, vh), vmax);
   }
-  alignas(32) double lanes[4];
-  _mm256_store_pd(lanes, vmax);
-  double maxd2 = *max_d2;
-  for (double d2 : lanes) maxd2 = maxd2 < d2 ? d2 : maxd2;
-  *max_d2 = maxd2;
+  *max_d2 = max_of_lanes(vmax, *max_d2);
   drift_generic(A, k, k1, max_d2);
 }
 #endif
