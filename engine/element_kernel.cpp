@@ -50,6 +50,38 @@ namespace {
   [[maybe_unused]] const std::int64_t cols = A.slot_cols, rows = A.rows; \
   [[maybe_unused]] const double g = A.g, h = A.dt, v2_limit = A.v2_limit
 
+// The update of element k from its accelerations ax, ay [m/s2] and al [rad/s2]: the
+// paper's A8-A13 (Euler for velocity, trapezoid for position; maxd2 takes the squared
+// displacement since the last build) or velocity Verlet's second half kick. bad is set
+// when the speed is above the limit or not a number.
+inline void integrate_one(const ElementKernelArgs& A, std::int64_t k, double ax, double ay, double al, double& maxd2,
+                          int& bad) {
+  DECM_ELEMENT_KERNEL_POINTERS;
+  if (!A.verlet) {
+    const double nvx = VX[k] + ax * h, nvy = VY[k] + ay * h, nw_ = W[k] + al * h;
+    DX[k] = 0.5 * (VX[k] + nvx) * h;
+    DY[k] = 0.5 * (VY[k] + nvy) * h;
+    DTH[k] = 0.5 * (W[k] + nw_) * h;
+    VX[k] = nvx;
+    VY[k] = nvy;
+    W[k] = nw_;
+    X[k] += DX[k];
+    Y[k] += DY[k];
+    TH[k] += DTH[k];
+    const double ex = X[k] - XR[k], ey = Y[k] - YR[k];
+    const double d2 = ex * ex + ey * ey;
+    maxd2 = maxd2 < d2 ? d2 : maxd2;  // std::max's order
+    const double v2 = nvx * nvx + nvy * nvy;
+    bad |= !(v2 <= v2_limit);
+  } else {
+    VX[k] += 0.5 * h * ax;
+    VY[k] += 0.5 * h * ay;
+    W[k] += 0.5 * h * al;
+    const double v2 = VX[k] * VX[k] + VY[k] * VY[k];
+    bad |= !(v2 <= v2_limit);
+  }
+}
+
 // One element at a time: the portable path, and the elements after the last full vector.
 void update_generic(const ElementKernelArgs& A, std::int64_t k0, std::int64_t k1, double* max_d2, int* runaway) {
   DECM_ELEMENT_KERNEL_POINTERS;
@@ -71,32 +103,7 @@ void update_generic(const ElementKernelArgs& A, std::int64_t k0, std::int64_t k1
     FX[k] = Fx;
     FY[k] = Fy;
     TQ[k] = T;
-    const double ax = Fx * INV_M[k], ay = Fy * INV_M[k], al = T * INV_I[k];
-    if (!A.verlet) {
-      // the paper's A8-A13: Euler for velocity, trapezoid for position
-      const double nvx = VX[k] + ax * h, nvy = VY[k] + ay * h, nw_ = W[k] + al * h;
-      DX[k] = 0.5 * (VX[k] + nvx) * h;
-      DY[k] = 0.5 * (VY[k] + nvy) * h;
-      DTH[k] = 0.5 * (W[k] + nw_) * h;
-      VX[k] = nvx;
-      VY[k] = nvy;
-      W[k] = nw_;
-      X[k] += DX[k];
-      Y[k] += DY[k];
-      TH[k] += DTH[k];
-      const double ex = X[k] - XR[k], ey = Y[k] - YR[k];
-      const double d2 = ex * ex + ey * ey;
-      maxd2 = maxd2 < d2 ? d2 : maxd2;  // std::max's order
-      const double v2 = nvx * nvx + nvy * nvy;
-      bad |= !(v2 <= v2_limit);
-    } else {
-      // velocity Verlet: second half kick
-      VX[k] += 0.5 * h * ax;
-      VY[k] += 0.5 * h * ay;
-      W[k] += 0.5 * h * al;
-      const double v2 = VX[k] * VX[k] + VY[k] * VY[k];
-      bad |= !(v2 <= v2_limit);
-    }
+    integrate_one(A, k, Fx * INV_M[k], Fy * INV_M[k], T * INV_I[k], maxd2, bad);
   }
   *max_d2 = maxd2;
   *runaway |= bad;
@@ -249,6 +256,15 @@ void element_drift(const ElementKernelArgs& a, std::int64_t k0, std::int64_t k1,
   }
 #endif
   drift_generic(a, k0, k1, max_d2);
+}
+
+void element_integrate(const ElementKernelArgs& a, std::int64_t k0, std::int64_t k1, double* max_d2, int* runaway) {
+  double maxd2 = *max_d2;
+  int bad = 0;
+  for (std::int64_t k = k0; k < k1; ++k)
+    integrate_one(a, k, a.fx[k] * a.inv_m[k], a.fy[k] * a.inv_m[k], a.tq[k] * a.inv_i[k], maxd2, bad);
+  *max_d2 = maxd2;
+  *runaway |= bad;
 }
 
 void element_update(const ElementKernelArgs& a, std::int64_t k0, std::int64_t k1, double* max_d2, int* runaway) {

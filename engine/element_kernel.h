@@ -34,6 +34,10 @@ struct ElementKernelArgs {
 // number.
 void element_update(const ElementKernelArgs& a, std::int64_t k0, std::int64_t k1, double* max_d2, int* runaway);
 
+// The update alone of elements [k0, k1), from the forces already in fx, fy, tq (settling
+// and the shear box, which add their own terms to the sums): element_update's, scalar.
+void element_integrate(const ElementKernelArgs& a, std::int64_t k0, std::int64_t k1, double* max_d2, int* runaway);
+
 // Velocity Verlet's first half kick and the drift of elements [k0, k1) (settling and
 // compression): v += dt/2 a from the last step's forces, d = v dt, x += d. Reads fx, fy,
 // tq, inv_m, inv_i, x_ref, y_ref and dt; *max_d2 takes the largest squared displacement

@@ -583,44 +583,8 @@ void World::Impl::forces_and_update(bool check_settled) {
           FY[k] = Fy;
           TQ[k] = T;
         }
-        // the update, a loop of its own without branches (GCC 12 leaves it scalar; the
-        // compression path above is the vectorised one); a runaway is only flagged here
-        // and found after the region
-        int any_bad = 0;
-        if (update_paper) {
-          // the paper's A8-A13: Euler for velocity, trapezoid for position
-#pragma omp simd reduction(max : maxd2) reduction(| : any_bad)
-          for (std::int64_t k = k0; k < k1; ++k) {
-            const double ax = FX[k] * INV_M[k], ay = FY[k] * INV_M[k], al = TQ[k] * INV_I[k];
-            const double nvx = VX[k] + ax * h, nvy = VY[k] + ay * h, nw_ = W[k] + al * h;
-            DX[k] = 0.5 * (VX[k] + nvx) * h;
-            DY[k] = 0.5 * (VY[k] + nvy) * h;
-            DTH[k] = 0.5 * (W[k] + nw_) * h;
-            VX[k] = nvx;
-            VY[k] = nvy;
-            W[k] = nw_;
-            X[k] += DX[k];
-            Y[k] += DY[k];
-            TH[k] += DTH[k];
-            const double ex = X[k] - XR[k], ey = Y[k] - YR[k];
-            const double d2 = ex * ex + ey * ey;
-            maxd2 = maxd2 < d2 ? d2 : maxd2;  // std::max's order
-            const double v2 = nvx * nvx + nvy * nvy;
-            any_bad |= !(v2 <= v2_limit);
-          }
-        } else {
-          // velocity Verlet: second half kick
-#pragma omp simd reduction(| : any_bad)
-          for (std::int64_t k = k0; k < k1; ++k) {
-            const double ax = FX[k] * INV_M[k], ay = FY[k] * INV_M[k], al = TQ[k] * INV_I[k];
-            VX[k] += 0.5 * h * ax;
-            VY[k] += 0.5 * h * ay;
-            W[k] += 0.5 * h * al;
-            const double v2 = VX[k] * VX[k] + VY[k] * VY[k];
-            any_bad |= !(v2 <= v2_limit);
-          }
-        }
-        runaway |= any_bad;
+        // the update (engine/element_kernel.h, the same as compression's)
+        element_integrate(eargs, k0, k1, &maxd2, &runaway);
       }
     }
   }
