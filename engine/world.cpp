@@ -353,6 +353,26 @@ void World::Impl::drift() {
   max_disp_since_build = maxd2;
 }
 
+void World::Impl::rebalance_pairs() {
+  // Thread t's share moves a tenth of the way towards its blocks per second over all
+  // threads' (the split at which every thread takes the same time, walls included);
+  // a tenth, so that one step disturbed by the system (an interrupt, a preempted
+  // thread) shifts little.
+  const std::size_t team = pair_share.size();
+  double total_rate = 0;
+  for (std::size_t t = 0; t < team; ++t) {
+    if (!(thread_busy_s[t] > 0)) return;  // a thread did not take part: keep the split
+    total_rate += pair_share[t] / thread_busy_s[t];
+  }
+  double sum = 0;
+  for (std::size_t t = 0; t < team; ++t) {
+    const double target = pair_share[t] / thread_busy_s[t] / total_rate;
+    pair_share[t] = std::clamp(pair_share[t] + 0.1 * (target - pair_share[t]), 0.25 / team, 4.0 / team);
+    sum += pair_share[t];
+  }
+  for (auto& s : pair_share) s /= sum;
+}
+
 void World::Impl::forces_and_update(bool check_settled) {
   // pairs
   const auto P = static_cast<std::int64_t>(pairs.size());
@@ -393,7 +413,6 @@ void World::Impl::forces_and_update(bool check_settled) {
   const std::int64_t cols = pairs.slot_cols;
   const std::uint8_t* WMASK = wall_mask.data();
   const std::int32_t* cand = wall_cand.data();
-  const std::int32_t* cand_end = cand + wall_cand.size();
   double* __restrict WFX = wall_fx.data();
   double* __restrict WFY = wall_fy.data();
   double* __restrict WTQ = wall_tq.data();
@@ -406,7 +425,6 @@ void World::Impl::forces_and_update(bool check_settled) {
   double max_ratio = 0;
   const double v2_limit = speed_limit * speed_limit;  // runaway above this [m2/s2]
   int runaway = 0;
-  Clock::time_point t_pairs_done{}, t_walls_done{};
 
   DECM_ELEMENT_POINTERS;
   kargs.x = X;
@@ -453,98 +471,124 @@ void World::Impl::forces_and_update(bool check_settled) {
   eargs.dt = h;
   eargs.v2_limit = v2_limit;
   eargs.verlet = !update_paper;
+  // this step's split of the pair blocks (see pair_share)
+  const int team = omp_get_max_threads();
+  if (pair_share.size() != static_cast<std::size_t>(team)) pair_share.assign(static_cast<std::size_t>(team), 1.0 / team);
+  thread_busy_s.assign(static_cast<std::size_t>(team), 0.0);
+  std::vector<std::int64_t> block_start(static_cast<std::size_t>(team) + 1, 0);
+  {
+    double acc = 0;
+    for (int t = 0; t < team; ++t) {
+      acc += pair_share[static_cast<std::size_t>(t)];
+      block_start[static_cast<std::size_t>(t) + 1] = std::llround(acc * static_cast<double>(pair_blocks));
+    }
+    block_start[static_cast<std::size_t>(team)] = pair_blocks;
+  }
+  std::vector<double> thread_excess(static_cast<std::size_t>(team), -kInf);
+  const auto n_cand = static_cast<std::int64_t>(wall_cand.size());
+  Clock::time_point t_pairs_done{}, t_walls_done{}, t_forces_done{};
   const auto t0 = Clock::now();
-  // One region per step: a fork costs as much as a barrier, and the walls need none of
-  // their own, since each thread does the walls of its own elements just before them.
+  // One region per step: a fork costs as much as a barrier. Each thread evaluates its
+  // share of the pairs and then an equal share of the wall candidates; after one
+  // barrier, each sums and updates its own elements.
 #pragma omp parallel reduction(max : maxd2, max_ratio) reduction(| : runaway)
   {
+    const int nthreads = omp_get_num_threads(), me = omp_get_thread_num();
     if (pack) {
       // each thread packs its own elements (the split of schedule(static)); every pair
       // may read any element, so all wait
-      const int nt = omp_get_num_threads(), id = omp_get_thread_num();
-      pack_elements(kargs, packed.data(), N * id / nt, N * (id + 1) / nt);
+      pack_elements(kargs, packed.data(), N * me / nthreads, N * (me + 1) / nthreads);
 #pragma omp barrier
     }
-#pragma omp for schedule(static) reduction(max : pair_excess)
-    for (std::int64_t b = 0; b < pair_blocks; ++b)
-      pair_excess = std::max(pair_excess, pair_forces(kargs, b * kPairBlock, std::min(P, (b + 1) * kPairBlock)));
-    // (implicit barrier: every slot is written, pair_excess is reduced)
-    const int nthreads = omp_get_num_threads(), me = omp_get_thread_num();
+    const auto t_start = Clock::now();
+    // (a team smaller than asked for, as in a nested region, splits evenly)
+    const bool shared_split = nthreads == team;
+    const std::int64_t b0 = shared_split ? block_start[static_cast<std::size_t>(me)] : pair_blocks * me / nthreads;
+    const std::int64_t b1 = shared_split ? block_start[static_cast<std::size_t>(me) + 1] : pair_blocks * (me + 1) / nthreads;
+    double excess = -kInf;
+    for (std::int64_t b = b0; b < b1; ++b)
+      excess = std::max(excess, pair_forces(kargs, b * kPairBlock, std::min(P, (b + 1) * kPairBlock)));
+    thread_excess[static_cast<std::size_t>(me)] = excess;
     if (me == 0) t_pairs_done = Clock::now();
+    // walls: each acts like a contact neighbour moving with the wall
+    for (std::int64_t c = n_cand * me / nthreads, c_end = n_cand * (me + 1) / nthreads; c < c_end; ++c) {
+      const auto k = static_cast<std::size_t>(cand[c]);
+      const unsigned wmask = WMASK[k];
+      double Fx = 0, Fy = 0, T = 0;
+      for (std::size_t q = 0; q < nw; ++q) {
+        if (!((wmask >> q) & 1u)) continue;  // not near this wall: no contact, no history
+        const Wall& wa = wl[q];
+        const double along = wa.vertical ? Y[k] : X[k];
+        const double across = wa.vertical ? X[k] : Y[k];
+        const double dist_plane = wa.side * (across - wa.pos);
+        const std::size_t qk = q * n + k;
+        double& s = wshear[qk];
+        if (dist_plane >= RAD[k]) {  // clear of the plane, and so of its ends: most elements
+          if (s != 0.0) {
+            W_FRIC[qk] += 0.5 * s * s * ks_inv_w;
+            s = 0.0;
+          }
+          continue;
+        }
+        double nx, ny, dist;
+        if (along >= wa.lo && along <= wa.hi) {
+          dist = dist_plane;
+          nx = wa.vertical ? -wa.side : 0.0;
+          ny = wa.vertical ? 0.0 : -wa.side;
+        } else {
+          if (dist_plane < 0) {  // beyond a finite wall's end, on its far side
+            s = 0.0;
+            continue;
+          }
+          const double e = std::clamp(along, wa.lo, wa.hi);
+          const double px = wa.vertical ? wa.pos : e, py = wa.vertical ? e : wa.pos;
+          const double ex = px - X[k], ey = py - Y[k];
+          dist = std::sqrt(ex * ex + ey * ey);
+          if (dist <= 0) continue;
+          nx = ex / dist;
+          ny = ey / dist;
+        }
+        if (dist >= RAD[k]) {
+          if (s != 0.0) {
+            W_FRIC[qk] += 0.5 * s * s * ks_inv_w;
+            s = 0.0;
+          }
+          continue;
+        }
+        const double overlap = RAD[k] - dist;
+        const double tx = -ny, ty = nx;
+        const double wvx = wa.vertical && !settling ? wa.speed : 0.0;
+        const double wvy = !wa.vertical && !settling ? wa.speed : 0.0;
+        const double rvx = VX[k] - wvx, rvy = VY[k] - wvy;
+        const double vn = rvx * nx + rvy * ny;
+        const double vt = rvx * tx + rvy * ty + W[k] * dist;
+        const double slip = (DX[k] - wvx * h) * tx + (DY[k] - wvy * h) * ty + DTH[k] * dist;
+        const ContactForce f = contact_force(wa.law, overlap, vn, vt, slip, s, h);
+        const double cfx = -f.fn * nx + f.ft * tx, cfy = -f.fn * ny + f.ft * ty;
+        Fx += cfx;
+        Fy += cfy;
+        T += dist * f.ft;
+        W_FRIC[qk] += f.friction_J;
+        E_DAMP[k] += f.damping_J;
+        E_WORK[k] += (cfx * wvx + cfy * wvy) * h;
+        max_ratio = std::max(max_ratio, overlap / RAD[k]);
+      }
+      WFX[k] = Fx;
+      WFY[k] = Fy;
+      WTQ[k] = T;
+    }
+    if (shared_split) thread_busy_s[static_cast<std::size_t>(me)] = seconds_since(t_start);
+    if (me == 0) t_walls_done = Clock::now();
+#pragma omp barrier
+    if (me == 0) t_forces_done = Clock::now();
     // A pair too deep stops the run before anything moves (the message names the pair
-    // as it is); every thread sees the same reduced value.
-    if (pair_excess <= 0) {
+    // as it is); every thread sees the same largest excess.
+    double pair_excess_all = -kInf;
+    for (int t = 0; t < nthreads; ++t) pair_excess_all = std::max(pair_excess_all, thread_excess[static_cast<std::size_t>(t)]);
+    if (me == 0) pair_excess = pair_excess_all;
+    if (pair_excess_all <= 0) {
       // this thread's elements: the same split as schedule(static)
       const std::int64_t k0 = N * me / nthreads, k1 = N * (me + 1) / nthreads;
-      // walls: each acts like a contact neighbour moving with the wall
-      for (const std::int32_t* c = std::lower_bound(cand, cand_end, static_cast<std::int32_t>(k0));
-           c != cand_end && *c < k1; ++c) {
-        const auto k = static_cast<std::size_t>(*c);
-        const unsigned wmask = WMASK[k];
-        double Fx = 0, Fy = 0, T = 0;
-        for (std::size_t q = 0; q < nw; ++q) {
-          if (!((wmask >> q) & 1u)) continue;  // not near this wall: no contact, no history
-          const Wall& wa = wl[q];
-          const double along = wa.vertical ? Y[k] : X[k];
-          const double across = wa.vertical ? X[k] : Y[k];
-          const double dist_plane = wa.side * (across - wa.pos);
-          const std::size_t qk = q * n + k;
-          double& s = wshear[qk];
-          if (dist_plane >= RAD[k]) {  // clear of the plane, and so of its ends: most elements
-            if (s != 0.0) {
-              W_FRIC[qk] += 0.5 * s * s * ks_inv_w;
-              s = 0.0;
-            }
-            continue;
-          }
-          double nx, ny, dist;
-          if (along >= wa.lo && along <= wa.hi) {
-            dist = dist_plane;
-            nx = wa.vertical ? -wa.side : 0.0;
-            ny = wa.vertical ? 0.0 : -wa.side;
-          } else {
-            if (dist_plane < 0) {  // beyond a finite wall's end, on its far side
-              s = 0.0;
-              continue;
-            }
-            const double e = std::clamp(along, wa.lo, wa.hi);
-            const double px = wa.vertical ? wa.pos : e, py = wa.vertical ? e : wa.pos;
-            const double ex = px - X[k], ey = py - Y[k];
-            dist = std::sqrt(ex * ex + ey * ey);
-            if (dist <= 0) continue;
-            nx = ex / dist;
-            ny = ey / dist;
-          }
-          if (dist >= RAD[k]) {
-            if (s != 0.0) {
-              W_FRIC[qk] += 0.5 * s * s * ks_inv_w;
-              s = 0.0;
-            }
-            continue;
-          }
-          const double overlap = RAD[k] - dist;
-          const double tx = -ny, ty = nx;
-          const double wvx = wa.vertical && !settling ? wa.speed : 0.0;
-          const double wvy = !wa.vertical && !settling ? wa.speed : 0.0;
-          const double rvx = VX[k] - wvx, rvy = VY[k] - wvy;
-          const double vn = rvx * nx + rvy * ny;
-          const double vt = rvx * tx + rvy * ty + W[k] * dist;
-          const double slip = (DX[k] - wvx * h) * tx + (DY[k] - wvy * h) * ty + DTH[k] * dist;
-          const ContactForce f = contact_force(wa.law, overlap, vn, vt, slip, s, h);
-          const double cfx = -f.fn * nx + f.ft * tx, cfy = -f.fn * ny + f.ft * ty;
-          Fx += cfx;
-          Fy += cfy;
-          T += dist * f.ft;
-          W_FRIC[qk] += f.friction_J;
-          E_DAMP[k] += f.damping_J;
-          E_WORK[k] += (cfx * wvx + cfy * wvy) * h;
-          max_ratio = std::max(max_ratio, overlap / RAD[k]);
-        }
-        WFX[k] = Fx;
-        WFY[k] = Fy;
-        WTQ[k] = T;
-      }
-      if (me == 0) t_walls_done = Clock::now();
       if (fast_update) {
         // compression: the slot sums, walls, gravity and update in one pass
         // (engine/element_kernel.h)
@@ -589,11 +633,13 @@ void World::Impl::forces_and_update(bool check_settled) {
     }
   }
   const auto t_end = Clock::now();
-  if (t_pairs_done == Clock::time_point{}) t_pairs_done = t_end;
-  if (t_walls_done == Clock::time_point{}) t_walls_done = t_pairs_done;
-  profile.pairs_s += std::chrono::duration<double>(t_pairs_done - t0).count();
-  profile.walls_s += std::chrono::duration<double>(t_walls_done - t_pairs_done).count();
-  profile.integrate_s += std::chrono::duration<double>(t_end - t_walls_done).count();
+  // as thread 0 saw it: its pairs; its walls; the wait for the other threads' pairs and
+  // walls (counted with the pairs); its elements
+  const auto span = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); };
+  profile.pairs_s += span(t0, t_pairs_done) + span(t_walls_done, t_forces_done);
+  profile.walls_s += span(t_pairs_done, t_walls_done);
+  profile.integrate_s += span(t_forces_done, t_end);
+  rebalance_pairs();
 
   if (!(pair_excess <= 0)) {
     // find the worst pair for the message (rare path, serial)

@@ -62,9 +62,10 @@ struct Metrics {
 
 // Time spent in each phase of step() [s], accumulated since construction or reset:
 // neighbour list (the rebuild test and rebuilds), pair contacts, wall contacts (as
-// thread 0 saw them: the walls run on each thread just before its elements, with no
-// barrier), integration (velocity Verlet's drift, the sum of each element's forces and
-// the update). Diagnostics are not part of a step.
+// thread 0 saw them: each thread evaluates its share of the pairs, then its share of the
+// wall contacts; the wait for the other threads counts with the pairs), integration
+// (velocity Verlet's drift, the sum of each element's forces and the update).
+// Diagnostics are not part of a step.
 struct StepProfile {
   double neighbour_s = 0, pairs_s = 0, walls_s = 0, integrate_s = 0;
   std::int64_t steps = 0, rebuilds = 0;

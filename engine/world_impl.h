@@ -110,6 +110,13 @@ struct World::Impl {
   double last_max_force_ratio = 0;
   double max_disp_since_build = 0;
   StepProfile profile;
+  // The pair blocks each thread evaluates: thread t takes the fraction pair_share[t] of
+  // them, adapted after every step towards equal time for each thread's pairs and walls
+  // (which half of the pack is deeper, and so costs more per pair, is not known ahead;
+  // a core another program is using gets less). Which thread evaluates a pair changes no
+  // bit of its result. Not saved: it is relearnt in a few steps.
+  std::vector<double> pair_share;
+  std::vector<double> thread_busy_s;  // each thread's pairs and walls in the last step [s]
   MeasureTracker measure;  // positions at past metrics rows (diagnostics, saved)
 
   // phases of a step (world.cpp)
@@ -124,6 +131,7 @@ struct World::Impl {
   // pair contacts, wall contacts, then the sum and update of every element, in one
   // OpenMP region (one fork, one barrier between the pairs and the elements)
   void forces_and_update(bool check_settled);
+  void rebalance_pairs();  // pair_share from thread_busy_s
   Phase step_once();
 
   // bytes held by the state's arrays (their capacity), for `decm bench`
