@@ -338,6 +338,85 @@ std::string exact(double v) {
   return s.str();
 }
 
+// The speed-against-error chart of a speed_error.csv (the table this command writes):
+// one column of markers per setting at its mean wall time, the four measures' bias over
+// one reference member's sd (or, with one reference run, the reference's error over the
+// setting's own spread), each column labelled with its setting.
+Chart speed_error_chart(const std::string& csv_text, const std::string& title) {
+  std::istringstream in(csv_text);
+  std::string line;
+  std::vector<std::string> head;
+  const auto split = [](const std::string& l) {
+    std::vector<std::string> f;
+    std::string cell;
+    std::istringstream ls(l);
+    while (std::getline(ls, cell, ',')) f.push_back(cell);
+    if (!l.empty() && l.back() == ',') f.emplace_back();
+    return f;
+  };
+  if (std::getline(in, line)) head = split(line);
+  const auto col = [&](const char* name) {
+    const auto it = std::find(head.begin(), head.end(), name);
+    if (it == head.end()) throw std::runtime_error(std::string("speed_error.csv: no column ") + name);
+    return static_cast<std::size_t>(it - head.begin());
+  };
+  const std::size_t c_setting = col("setting"), c_wall = col("wall_s_mean"), c_done = col("finished");
+  const char* bias[] = {"height_bias", "ans_bias", "profile_bias", "slope_bias_deg"};
+  const char* sd[] = {"height_sd", "ans_sd", "profile_sd", "slope_sd_deg"};
+  const char* err[] = {"ref_err_height", "ref_err_ans", "ref_err_profile", "ref_err_slope_deg"};
+  const char* own[] = {"own_spread_height", "own_spread_ans", "own_spread_profile", "own_spread_slope_deg"};
+  Chart chart;
+  chart.title = title;
+  chart.x_label = "wall time per run [s]";
+  chart.y_label = "bias / one reference member's spread";
+  chart.log_x = true;
+  const char* names[] = {"max height", "ANS", "final surface", "final slope"};
+  for (const char* n : names) chart.series.push_back(Series{n, {}, {}, true});
+  const auto num = [](const std::vector<std::string>& f, std::size_t c) {
+    return c < f.size() && !f[c].empty() ? std::strtod(f[c].c_str(), nullptr) : kNaN;
+  };
+  double xmin = std::numeric_limits<double>::infinity(), xmax = 0;
+  while (std::getline(in, line)) {
+    const auto f = split(line);
+    if (f.size() <= c_setting || f[c_setting] == "reference" || !(num(f, c_done) > 0)) continue;
+    const double x = num(f, c_wall);
+    if (!(x > 0)) continue;
+    xmin = std::min(xmin, x), xmax = std::max(xmax, x);
+    // with one reference run there is no reference sd: the reference's distance from
+    // this setting's mean over the setting's own spread
+    const bool one_ref = !std::isfinite(num(f, col(sd[0])));
+    if (one_ref) chart.y_label = "reference's error / the setting's own spread";
+    double top = 0;
+    for (int k = 0; k < 4; ++k) {
+      const double y = one_ref ? num(f, col(err[k])) / num(f, col(own[k])) : num(f, col(bias[k])) / num(f, col(sd[k]));
+      chart.series[static_cast<std::size_t>(k)].x.insert(chart.series[static_cast<std::size_t>(k)].x.end(), {x, kNaN});
+      chart.series[static_cast<std::size_t>(k)].y.insert(chart.series[static_cast<std::size_t>(k)].y.end(), {y, kNaN});
+      if (std::isfinite(y)) top = std::max(top, y);
+    }
+    // "verlet_dtx33_v2" -> "verlet dt x33, v x2"
+    std::string label = f[c_setting], text;
+    std::istringstream parts(label);
+    for (std::string part; std::getline(parts, part, '_');) {
+      if (part.rfind("dt", 0) == 0)
+        text += " dt " + part.substr(2);
+      else if (part.rfind("v", 0) == 0 && part != "verlet")
+        text += part == "v1" ? "" : ", v x" + part.substr(1);
+      else
+        text += part;
+    }
+    chart.notes.push_back(Note{x, top, text});
+  }
+  if (xmax > 0) chart.series.push_back(Series{"within the spread below 1", {xmin, xmax}, {1.0, 1.0}, false});
+  return chart;
+}
+
+void write_chart_png(const Chart& chart, const std::string& png) {
+  render::FrameWriter fw(1200, 800);
+  draw_chart(fw.renderer(), chart, 1200, 800);
+  if (!render::write_png(png, 1200, 800, fw.context().read_rgba_top_down()))
+    throw std::runtime_error(png + ": cannot write PNG");
+}
+
 }  // namespace
 
 int cmd_accuracy(int argc, char** argv) {
@@ -349,7 +428,8 @@ int cmd_accuracy(int argc, char** argv) {
     a.positional("STUDY.toml", "the study (presets/studies/)")
         .option("out", "DIR", "where the runs and the tables go")
         .option("reference", "RUN_DIR", "a finished run to add to the reference ensemble (repeatable)")
-        .option("no-run", "", "measure what is in DIR, start no run");
+        .option("no-run", "", "measure what is in DIR, start no run")
+        .option("plot", "CSV", "only draw DIR/speed_error.png from a speed_error.csv (its runs may be gone)");
     if (!a.parse(argc, argv)) return 0;
     if (!a.has("out")) throw UsageError("decm accuracy: --out DIR is required");
     const std::string file = a.pos(0), out = a.get("out");
@@ -422,6 +502,14 @@ int cmd_accuracy(int argc, char** argv) {
     // the base preset's time step, stability limit and backstop speed
     const Config base = load_preset(preset, fixed);
     const World probe(base);
+    const std::string title = "speed against error (" + base.name + ", " + std::to_string(probe.size()) + " elements)";
+    if (a.has("plot")) {
+      fs::create_directories(out);
+      const std::string png = (fs::path(out) / "speed_error.png").string();
+      write_chart_png(speed_error_chart(read_text_file(a.get("plot")), title), png);
+      std::printf("%s\n", png.c_str());
+      return 0;
+    }
     const double dt0 = probe.dt_s(), v0 = probe.speed_m_s();
     // a setting's dt_over_limit is a fraction of its own integrator's limit for this pack
     const auto limit_of = [&base](const std::string& integrator) {
@@ -500,14 +588,6 @@ int cmd_accuracy(int argc, char** argv) {
            "ref_err_profile,own_spread_profile,ref_err_slope_deg,own_spread_slope_deg,ref_within_own_spread,"
            "height_bias,height_sd,height_bias_noise,ans_bias,ans_sd,ans_bias_noise,profile_bias,profile_sd,"
            "profile_bias_noise,slope_bias_deg,slope_sd_deg,slope_bias_noise_deg,members_within_spread\n";
-    Chart chart;
-    chart.title = "speed against error (" + base.name + ", " + std::to_string(probe.size()) + " elements)";
-    chart.x_label = "wall time per run [s]";
-    chart.y_label = "bias / one reference member's spread";
-    chart.log_x = true;
-    const char* names[] = {"max height", "ANS", "final surface", "final slope"};
-    for (const char* n : names) chart.series.push_back(Series{n, {}, {}, true});
-    double xmin = std::numeric_limits<double>::infinity(), xmax = 0;
     for (std::size_t s = 0; s < settings.size(); ++s) {
       const Setting& st = settings[s];
       std::vector<Errors> es;
@@ -588,29 +668,9 @@ int cmd_accuracy(int argc, char** argv) {
               : members_within ? "yes"
                                : "no")
           << '\n';
-      if (done == 0 || st.reference) continue;
-      const double x = wall * d;
-      xmin = std::min(xmin, x), xmax = std::max(xmax, x);
-      // with one reference run: the reference's distance from this setting's mean over its own spread
-      const Errors& err = nref > 1 ? bias : ref_err;
-      const Errors& den = nref > 1 ? ref_sd : own_spread;
-      const double ys[] = {err.height / den.height, err.ans / den.ans, err.profile / den.profile,
-                           err.slope / den.slope};
-      for (int k = 0; k < 4; ++k) {  // markers only: a NaN between points breaks the line
-        chart.series[k].x.insert(chart.series[k].x.end(), {x, kNaN});
-        chart.series[k].y.insert(chart.series[k].y.end(), {ys[k], kNaN});
-      }
     }
-    if (nref < 2) chart.y_label = "reference's error / the setting's own spread";
-    if (xmax > 0) chart.series.push_back(Series{"within the spread below 1", {xmin, xmax}, {1.0, 1.0}, false});
     write_text_file((fs::path(out) / "speed_error.csv").string(), csv.str());
-    {
-      render::FrameWriter fw(1200, 800);
-      draw_chart(fw.renderer(), chart, 1200, 800);
-      const std::string png = (fs::path(out) / "speed_error.png").string();
-      if (!render::write_png(png, 1200, 800, fw.context().read_rgba_top_down()))
-        throw std::runtime_error(png + ": cannot write PNG");
-    }
+    write_chart_png(speed_error_chart(csv.str(), title), (fs::path(out) / "speed_error.png").string());
 
     // the analytic contact check: one two-disc impact per integrator and time step
     std::vector<double> impact_dt;

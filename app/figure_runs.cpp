@@ -262,4 +262,12 @@ void write_text_file(const std::string& path, const std::string& text) {
   if (!out) throw std::runtime_error(path + ": cannot write");
 }
 
+std::string read_text_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  if (!in) throw std::runtime_error(path + ": cannot read");
+  return s.str();
+}
+
 }  // namespace decm::app

@@ -58,5 +58,7 @@ render::DrawOptions draw_options(const Args& a);
 
 // Writes text to a file; throws std::runtime_error naming the file.
 void write_text_file(const std::string& path, const std::string& text);
+// Reads a whole file; throws std::runtime_error naming the file.
+std::string read_text_file(const std::string& path);
 
 }  // namespace decm::app

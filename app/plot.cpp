@@ -59,7 +59,7 @@ void draw_chart(render::Renderer& r, const Chart& c, int w, int h) {
     x1 += m;
   }
   if (y1 == y0) y1 = y0 + 1;
-  y1 += 0.05 * (y1 - y0);
+  y1 += (c.notes.empty() ? 0.05 : 0.15) * (y1 - y0);  // room for the labels above the points
   if (c.log_x) {
     x0 = std::floor(x0 * 10) / 10, x1 = std::ceil(x1 * 10) / 10;
   }
@@ -132,6 +132,34 @@ void draw_chart(render::Renderer& r, const Chart& c, int w, int h) {
         r.rect(qx - m, qy - m, qx + m, qy + m, col.r, col.g, col.b);
       }
       px = qx, py = qy;
+    }
+  }
+  // labels, centred above their points; one that would overlap an earlier one moves up
+  // a line at a time
+  {
+    struct Box {
+      double x0, x1, y0, y1;
+    };
+    std::vector<Box> placed;
+    for (const auto& nt : c.notes) {
+      const double X = fx(nt.x);
+      if (!std::isfinite(X) || !std::isfinite(nt.y)) continue;
+      const double tw = r.text_width(nt.text, fs);
+      Box b{PX(X) - 0.5 * tw, PX(X) + 0.5 * tw, 0, 0};
+      b.x0 = std::clamp(b.x0, left, left + pw - tw);
+      b.x1 = b.x0 + tw;
+      double base = PY(nt.y) - 0.9 * fs;
+      for (bool moved = true; moved;) {
+        moved = false;
+        for (const auto& o : placed)
+          if (b.x0 < o.x1 && o.x0 < b.x1 && base - fs < o.y1 && o.y0 < base + 0.3 * fs) {
+            base = o.y0 - 0.3 * fs;
+            moved = true;
+          }
+      }
+      b.y0 = base - fs, b.y1 = base + 0.3 * fs;
+      placed.push_back(b);
+      r.text(0.5 * (b.x0 + b.x1), base, nt.text, fs * 0.9f, ink, ink, ink, 1, 0);
     }
   }
   // legend, top left inside the axes

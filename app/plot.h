@@ -16,10 +16,17 @@ struct Series {
   bool markers = false;
 };
 
-// A chart to draw: titles and series (plain value, any thread).
+// A text label at a point of the chart (data coordinates), written just above it.
+struct Note {
+  double x, y;
+  std::string text;
+};
+
+// A chart to draw: titles, series and labels (plain value, any thread).
 struct Chart {
   std::string title, x_label, y_label;
   std::vector<Series> series;
+  std::vector<Note> notes;
   bool log_x = false;
   bool y_from_zero = true;
 };

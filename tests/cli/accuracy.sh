@@ -70,6 +70,12 @@ r=$(grep "^verlet,0.0261206," "$ic" | cut -d, -f7)
 awk -v r="$r" 'BEGIN { exit !(r * r < 0.002 * 0.002) }' || fail "verlet restitution error $r above 0.2 %"
 r=$(grep "^paper,0.25," "$ic" | cut -d, -f7)
 awk -v r="$r" 'BEGIN { exit !(r > 0.005 && r < 0.02) }' || fail "the paper's scheme should heat the rebound by about 1 %: $r"
+# the chart again from the CSV alone, as for a study whose runs are gone
+png=$("$DECM" accuracy "$WORK/s.toml" --out "$WORK/replot" --plot "$csv") || fail "--plot failed"
+[ "$png" = "$WORK/replot/speed_error.png" ] && [ -s "$png" ] || fail "--plot wrote no chart: $png"
+cmp -s "$png" "$WORK/out/speed_error.png" || fail "--plot drew another chart than the study did"
+out=$("$DECM" accuracy "$WORK/s.toml" --out "$WORK/replot" --plot "$WORK/none.csv" 2>&1); code=$?
+[ $code -ne 0 ] && echo "$out" | grep -q "none.csv" || fail "--plot of a missing file: $code $out"
 printf 'preset = "table1"\nbogus = 1\n[reference]\ndt_factor = 1.0\n' > "$WORK/bad.toml"
 out=$("$DECM" accuracy "$WORK/bad.toml" --out "$WORK/bad" 2>&1); code=$?
 [ $code -eq 2 ] && echo "$out" | grep -q "'bogus'" || fail "bad study: $code $out"
