@@ -10,17 +10,24 @@
 
 namespace decm {
 
-// The grid: elements bucketed by cell. Built once, then queried per element (from any
-// number of threads: queries only read it).
+// The grid: elements bucketed by cell. Built, then queried per element (from any number
+// of threads: queries only read it). build() may be called again on new positions: the
+// neighbour list keeps one grid and rebuilds it in place, so that its arrays are
+// allocated once, not at every rebuild.
 template <class T>
 struct CellGrid {
   std::span<const T> x, y;
   double cell = 0;
   std::int64_t nx = 0, ny = 0;
-  std::vector<std::int32_t> start, order;
-  std::vector<std::int64_t> cell_of;
+  std::vector<std::int32_t> start, order, fill;
+  std::vector<std::int32_t> cell_x, cell_y;  // each element's cell (kept apart: no division per query)
 
-  CellGrid(std::span<const T> xs, std::span<const T> ys, double cell_size) : x(xs), y(ys) {
+  CellGrid() = default;
+  CellGrid(std::span<const T> xs, std::span<const T> ys, double cell_size) { build(xs, ys, cell_size); }
+
+  void build(std::span<const T> xs, std::span<const T> ys, double cell_size) {
+    x = xs;
+    y = ys;
     const std::size_t n = x.size();
     if (n == 0) return;
     double xmin = x[0], xmax = x[0], ymin = y[0], ymax = y[0];
@@ -35,17 +42,23 @@ struct CellGrid {
     ny = static_cast<std::int64_t>((ymax - ymin) / cell) + 1;
     start.assign(static_cast<std::size_t>(nx * ny) + 1, 0);
     order.resize(n);
-    cell_of.resize(n);
+    cell_x.resize(n);
+    cell_y.resize(n);
     for (std::size_t k = 0; k < n; ++k) {
-      const auto cx = std::clamp<std::int64_t>(static_cast<std::int64_t>((x[k] - xmin) / cell), 0, nx - 1);
-      const auto cy = std::clamp<std::int64_t>(static_cast<std::int64_t>((y[k] - ymin) / cell), 0, ny - 1);
-      cell_of[k] = cy * nx + cx;
-      ++start[static_cast<std::size_t>(cell_of[k]) + 1];
+      cell_x[k] = static_cast<std::int32_t>(
+          std::clamp<std::int64_t>(static_cast<std::int64_t>((x[k] - xmin) / cell), 0, nx - 1));
+      cell_y[k] = static_cast<std::int32_t>(
+          std::clamp<std::int64_t>(static_cast<std::int64_t>((y[k] - ymin) / cell), 0, ny - 1));
+      ++start[cell_of(k) + 1];
     }
     for (std::size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
-    std::vector<std::int32_t> fill(start.begin(), start.end() - 1);
+    fill.assign(start.begin(), start.end() - 1);
     for (std::size_t k = 0; k < n; ++k)
-      order[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell_of[k])]++)] = static_cast<std::int32_t>(k);
+      order[static_cast<std::size_t>(fill[cell_of(k)]++)] = static_cast<std::int32_t>(k);
+  }
+
+  std::size_t cell_of(std::size_t k) const {
+    return static_cast<std::size_t>(std::int64_t{cell_y[k]} * nx + std::int64_t{cell_x[k]});
   }
 
   struct Near {
@@ -53,22 +66,26 @@ struct CellGrid {
     double d2;
   };
   // The elements b > a closer to a than reach(a, b), ordered by b, into `mine` (cleared).
+  // A row's three cells are consecutive in `order`: one run of candidates per row.
   template <class Reach>
   void close_to(std::size_t a, Reach&& reach, std::vector<Near>& mine) const {
-    const std::int64_t cx = cell_of[a] % nx, cy = cell_of[a] / nx;
+    const std::int64_t cx = cell_x[a], cy = cell_y[a];
+    const std::int64_t x0 = std::max<std::int64_t>(cx - 1, 0), x1 = std::min(cx + 1, nx - 1);
     mine.clear();
-    for (std::int64_t oy = std::max<std::int64_t>(cy - 1, 0); oy <= std::min(cy + 1, ny - 1); ++oy)
-      for (std::int64_t ox = std::max<std::int64_t>(cx - 1, 0); ox <= std::min(cx + 1, nx - 1); ++ox) {
-        const auto c = static_cast<std::size_t>(oy * nx + ox);
-        for (auto s = start[c]; s < start[c + 1]; ++s) {
-          const auto b = static_cast<std::size_t>(order[static_cast<std::size_t>(s)]);
-          if (b <= a) continue;
-          const double dx = double(x[b]) - double(x[a]), dy = double(y[b]) - double(y[a]);
-          const double d2 = dx * dx + dy * dy, re = reach(a, b);
-          if (d2 < re * re) mine.push_back({static_cast<std::int32_t>(b), d2});
-        }
+    for (std::int64_t oy = std::max<std::int64_t>(cy - 1, 0); oy <= std::min(cy + 1, ny - 1); ++oy) {
+      const auto s1 = start[static_cast<std::size_t>(oy * nx + x1) + 1];
+      for (auto s = start[static_cast<std::size_t>(oy * nx + x0)]; s < s1; ++s) {
+        const auto b = static_cast<std::size_t>(order[static_cast<std::size_t>(s)]);
+        if (b <= a) continue;
+        const double dx = double(x[b]) - double(x[a]), dy = double(y[b]) - double(y[a]);
+        const double d2 = dx * dx + dy * dy, re = reach(a, b);
+        if (d2 < re * re) mine.push_back({static_cast<std::int32_t>(b), d2});
       }
-    std::sort(mine.begin(), mine.end(), [](const Near& p, const Near& q) { return p.j < q.j; });
+    }
+    // by insertion: a handful of elements (3 in a close pack), where std::sort's call and
+    // set-up cost more than the sort
+    for (std::size_t k = 1; k < mine.size(); ++k)
+      for (std::size_t m = k; m > 0 && mine[m].j < mine[m - 1].j; --m) std::swap(mine[m], mine[m - 1]);
   }
 };
 

@@ -6,113 +6,173 @@
 #include <cmath>
 #include <span>
 
-#include "engine/cell_grid.h"
-
 namespace decm {
 
 void NeighbourList::build(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& r,
                           double skin_m, double ks, double* friction_total, double* damping_total) {
-  const std::size_t n = x.size();
+  const std::size_t n = x.size(), old_np = i.size();
   skin = skin_m;
   ++builds;
   double rmax = 0;
   for (double v : r) rmax = std::max(rmax, v);
-  std::vector<std::int32_t> ni, nj;
-  {
-    // The pairs within ri + rj + skin, sorted by (i, j). Each OpenMP thread searches a
-    // contiguous block of elements and the blocks are joined in order, so the list is the
-    // one for_each_close_pair gives, for any thread count. At 33 x Table 1's dt the list
-    // is rebuilt every ~13 steps and the search was a fifth of a step, on one thread.
-    const CellGrid<double> grid(std::span<const double>(x), std::span<const double>(y), 2.0 * rmax + skin_m);
-    const auto reach = [&](std::size_t a, std::size_t b) { return r[a] + r[b] + skin_m; };
-    std::vector<std::vector<std::int32_t>> part_i, part_j;
+  grid.build(std::span<const double>(x), std::span<const double>(y), 2.0 * rmax + skin_m);
+  const auto reach = [&](std::size_t a, std::size_t b) { return r[a] + r[b] + skin_m; };
+  const double ks_inv = ks > 0 ? 1.0 / ks : 0.0;
+  const auto rows = static_cast<std::int32_t>(n);
+  inc_start.resize(n + 1);
+  inc_start[0] = 0;
+  own.resize(n);
+  // Each OpenMP thread takes a contiguous block of elements: it searches their pairs
+  // (a, b > a), counts their incidences, and after the prefix sums merges them with the
+  // old list's pairs of the same elements and numbers their slots; the blocks are joined
+  // in order. So the list is the one for_each_close_pair gives and the serial merge would
+  // keep, for any thread count: a pair's history can only come from the old pair with the
+  // same i, which falls in the same block. An element's incidences are numbered in pair
+  // order by starting each block's count at the element's incidences in the blocks before
+  // it. At 33 x Table 1's dt the list is rebuilt every ~13 steps.
 #pragma omp parallel if (n >= 1024)
-    {
-      const auto nt = static_cast<std::size_t>(omp_get_num_threads()),
-                 me = static_cast<std::size_t>(omp_get_thread_num());
+  {
+    const auto nt = static_cast<std::size_t>(omp_get_num_threads()),
+               me = static_cast<std::size_t>(omp_get_thread_num());
 #pragma omp single
-      {
-        part_i.resize(nt);
-        part_j.resize(nt);
+    blocks.resize(nt);
+    Block& b = blocks[me];
+    const std::size_t lo = n * me / nt, hi = n * (me + 1) / nt;
+    b.j.clear();
+    b.fill.assign(n, 0);
+    for (std::size_t a = lo; a < hi; ++a) {
+      grid.close_to(a, reach, b.near);
+      own[a] = static_cast<std::int32_t>(b.near.size());
+      b.fill[a] += own[a];
+      for (const auto& m : b.near) {
+        b.j.push_back(m.j);
+        ++b.fill[static_cast<std::size_t>(m.j)];
       }
-      const std::size_t lo = n * me / nt, hi = n * (me + 1) / nt;
-      std::vector<CellGrid<double>::Near> mine;
-      auto& oi = part_i[me];
-      auto& oj = part_j[me];
-      oi.reserve(4 * (hi - lo));
-      oj.reserve(4 * (hi - lo));
-      for (std::size_t a = lo; a < hi; ++a) {
-        grid.close_to(a, reach, mine);
-        for (const auto& m : mine) {
-          oi.push_back(static_cast<std::int32_t>(a));
-          oj.push_back(m.j);
+    }
+#pragma omp barrier
+    for (std::size_t e = lo; e < hi; ++e) {
+      std::int32_t before = 0;
+      for (std::size_t t = 0; t < nt; ++t) {
+        const std::int32_t here = blocks[t].fill[e];
+        blocks[t].fill[e] = before;
+        before += here;
+      }
+      inc_start[e + 1] = before;
+    }
+#pragma omp barrier
+#pragma omp single
+    {
+      std::size_t np = 0;
+      for (Block& c : blocks) {
+        c.first = np;
+        np += c.j.size();
+      }
+      // Sized exactly: resize alone doubles a capacity it outgrows (the slot columns kept
+      // room for 12 pairs per element where 7 were needed: 120 B per element).
+      const auto fit = [](auto& v, std::size_t size) {
+        v.reserve(size);
+        v.resize(size);
+      };
+      for (auto* v : {&next_i, &next_j, &slot_i, &slot_j}) fit(*v, np);
+      for (auto* v : {&next_shear, &next_friction_J, &next_damping_J}) fit(*v, np);
+      fit(inc, 2 * np);
+      slot_cols = 0;
+      for (std::size_t e = 0; e < n; ++e) {
+        slot_cols = std::max(slot_cols, inc_start[e + 1]);
+        inc_start[e + 1] += inc_start[e];
+      }
+      for (auto* v : {&sfx, &sfy, &st}) fit(*v, static_cast<std::size_t>(slot_cols) * n);
+    }
+    {
+      // (i, j) as one number, in the list's order
+      const auto key = [](std::int32_t a, std::int32_t c) {
+        return static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32 | static_cast<std::uint32_t>(c);
+      };
+      const auto first_old = [&](std::size_t e) {
+        return static_cast<std::size_t>(std::lower_bound(i.begin(), i.end(), static_cast<std::int32_t>(e)) - i.begin());
+      };
+      const std::size_t o_end = me + 1 == nt ? old_np : first_old(hi);
+      const std::int32_t *oi = i.data(), *oj = j.data(), *bj = b.j.data(), *from = inc_start.data();
+      const double *os = shear.data(), *of = friction_J.data(), *od = damping_J.data();
+      std::int32_t *ni = next_i.data(), *nj = next_j.data(), *si = slot_i.data(), *sj = slot_j.data(), *in = inc.data(),
+                   *fill = b.fill.data();
+      double *ns = next_shear.data(), *nf = next_friction_J.data(), *nd = next_damping_J.data();
+      const auto same = [&](std::size_t o, std::uint64_t k) { return o < o_end && key(oi[o], oj[o]) == k; };
+      // The history comes from the old pairs of elements lo..hi, sorted by (i, j) as the
+      // block's new pairs are. Most pairs persist, at a fixed distance between their places
+      // in the two lists: that distance, not the place reached, is carried from pair to
+      // pair, so that the common case (the same pair at the same distance) does not wait
+      // for the previous comparison.
+      std::size_t shift = first_old(lo);  // old place - place in the block (mod 2^64)
+      b.gone.clear();
+      for (std::size_t a = lo, k = 0; a < hi; ++a)
+        for (const std::size_t k_end = k + static_cast<std::size_t>(own[a]); k < k_end; ++k) {
+          const std::size_t p = b.first + k;
+          const std::uint64_t kn = key(static_cast<std::int32_t>(a), bj[k]);
+          std::size_t o = k + shift;
+          bool kept = same(o, kn);
+          if (!kept) {
+            while (o < o_end && key(oi[o], oj[o]) < kn) b.gone.push_back(static_cast<std::int32_t>(o++));
+            kept = same(o, kn);
+            shift = o - k - (kept ? 0 : 1);
+          }
+          ni[p] = static_cast<std::int32_t>(a);
+          nj[p] = bj[k];
+          ns[p] = kept ? os[o] : 0.0;
+          nf[p] = kept ? of[o] : 0.0;
+          nd[p] = kept ? od[o] : 0.0;
+        }
+      for (std::size_t o = b.j.size() + shift; o < o_end; ++o) b.gone.push_back(static_cast<std::int32_t>(o));
+      // The slots, numbered as a serial loop over the pairs would: a's pairs (a, c) come
+      // after all its pairs (i, a), i < a, so its slots as i are the ones after its slots
+      // as j, in a row. (A pass of its own: merged into the one above, with twelve streams
+      // of loads and stores at once, the rebuild took 20 % longer.)
+      for (std::size_t a = lo, k = 0; a < hi; ++a) {
+        const std::int32_t qa = fill[a];
+        for (std::int32_t q = 0; q < own[a]; ++q, ++k) {
+          const std::size_t p = b.first + k;
+          const auto c = static_cast<std::size_t>(bj[k]);
+          in[from[a] + qa + q] = static_cast<std::int32_t>(2 * p);
+          in[from[c] + fill[c]] = static_cast<std::int32_t>(2 * p + 1);
+          si[p] = (qa + q) * rows + static_cast<std::int32_t>(a);
+          sj[p] = fill[c]++ * rows + bj[k];
         }
       }
     }
-    std::size_t total = 0;
-    for (const auto& p : part_i) total += p.size();
-    ni.reserve(total);
-    nj.reserve(total);
-    for (std::size_t t = 0; t < part_i.size(); ++t) {
-      ni.insert(ni.end(), part_i[t].begin(), part_i[t].end());
-      nj.insert(nj.end(), part_j[t].begin(), part_j[t].end());
+    // The pair kernel writes each pair's two slots at every force evaluation, and one
+    // follows every rebuild before the slots are read (the first build's are +0 as
+    // resized): only the slots past an element's pairs, which must hold +0, are cleared.
+    for (std::size_t e = lo; e < hi; ++e)
+      for (auto q = static_cast<std::size_t>(inc_start[e + 1] - inc_start[e]); q < static_cast<std::size_t>(slot_cols);
+           ++q)
+        sfx[q * n + e] = sfy[q * n + e] = st[q * n + e] = 0.0;
+  }
+  // the tallies of the pairs that are gone, and any stored shear energy, summed in the
+  // old list's order as a serial merge adds them: the same bits for any thread count
+  for (const Block& c : blocks)
+    for (const std::int32_t g : c.gone) {
+      const auto q = static_cast<std::size_t>(g);
+      if (friction_total) *friction_total += friction_J[q] + 0.5 * shear[q] * shear[q] * ks_inv;
+      if (damping_total) *damping_total += damping_J[q];
     }
-  }
-
-  // carry the history over: both lists are sorted by (i, j)
-  const std::size_t np = ni.size();
-  std::vector<double> nshear(np, 0.0), nfric(np, 0.0), ndamp(np, 0.0);
-  const double ks_inv = ks > 0 ? 1.0 / ks : 0.0;
-  std::size_t o = 0;
-  for (std::size_t p = 0; p < np; ++p) {
-    while (o < i.size() && (i[o] < ni[p] || (i[o] == ni[p] && j[o] < nj[p]))) {
-      // a pair that is gone: its tallies and any stored shear energy
-      if (friction_total) *friction_total += friction_J[o] + 0.5 * shear[o] * shear[o] * ks_inv;
-      if (damping_total) *damping_total += damping_J[o];
-      ++o;
-    }
-    if (o < i.size() && i[o] == ni[p] && j[o] == nj[p]) {
-      nshear[p] = shear[o];
-      nfric[p] = friction_J[o];
-      ndamp[p] = damping_J[o];
-      ++o;
-    }
-  }
-  for (; o < i.size(); ++o) {
-    if (friction_total) *friction_total += friction_J[o] + 0.5 * shear[o] * shear[o] * ks_inv;
-    if (damping_total) *damping_total += damping_J[o];
-  }
-  i = std::move(ni);
-  j = std::move(nj);
-  shear = std::move(nshear);
-  friction_J = std::move(nfric);
-  damping_J = std::move(ndamp);
-
-  inc_start.assign(n + 1, 0);
-  for (std::size_t p = 0; p < np; ++p) {
-    ++inc_start[static_cast<std::size_t>(i[p]) + 1];
-    ++inc_start[static_cast<std::size_t>(j[p]) + 1];
-  }
-  for (std::size_t e = 1; e <= n; ++e) inc_start[e] += inc_start[e - 1];
-  slot_cols = 0;
-  for (std::size_t e = 0; e < n; ++e) slot_cols = std::max(slot_cols, inc_start[e + 1] - inc_start[e]);
-  inc.assign(2 * np, 0);
-  slot_i.resize(np);
-  slot_j.resize(np);
-  std::vector<std::int32_t> fill(n, 0);  // pairs of each element so far
-  const auto rows = static_cast<std::int32_t>(n);
-  for (std::size_t p = 0; p < np; ++p) {
-    const auto a = static_cast<std::size_t>(i[p]), b = static_cast<std::size_t>(j[p]);
-    inc[static_cast<std::size_t>(inc_start[a] + fill[a])] = static_cast<std::int32_t>(2 * p);
-    inc[static_cast<std::size_t>(inc_start[b] + fill[b])] = static_cast<std::int32_t>(2 * p + 1);
-    slot_i[p] = fill[a]++ * rows + i[p];
-    slot_j[p] = fill[b]++ * rows + j[p];
-  }
-  sfx.assign(static_cast<std::size_t>(slot_cols) * n, 0.0);
-  sfy.assign(sfx.size(), 0.0);
-  st.assign(sfx.size(), 0.0);
+  i.swap(next_i);
+  j.swap(next_j);
+  shear.swap(next_shear);
+  friction_J.swap(next_friction_J);
+  damping_J.swap(next_damping_J);
   x_ref = x;
   y_ref = y;
+}
+
+std::size_t NeighbourList::scratch_bytes() const {
+  std::size_t bytes = (grid.start.capacity() + grid.order.capacity() + grid.fill.capacity() + grid.cell_x.capacity() +
+                       grid.cell_y.capacity()) *
+                      sizeof(std::int32_t);
+  for (const Block& c : blocks)
+    bytes += (c.j.capacity() + c.gone.capacity() + c.fill.capacity()) * sizeof(std::int32_t) +
+             c.near.capacity() * sizeof(c.near[0]);
+  return bytes + (own.capacity() + next_i.capacity() + next_j.capacity()) * sizeof(std::int32_t) +
+         (next_shear.capacity() + next_friction_J.capacity() + next_damping_J.capacity()) * sizeof(double);
 }
 
 void NeighbourList::slots_to_csr(std::vector<std::int32_t>& si, std::vector<std::int32_t>& sj, std::vector<double>& fx,

@@ -8,6 +8,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "engine/cell_grid.h"
+
 namespace decm {
 
 struct NeighbourList {
@@ -53,6 +55,26 @@ struct NeighbourList {
 
   void build(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& r, double skin_m,
              double ks, double* friction_J_total, double* damping_J_total);
+
+  // bytes held by the scratch arrays below (their capacity), for `decm bench`
+  std::size_t scratch_bytes() const;
+
+  // Scratch of build(), kept from one build to the next, so that a rebuild allocates
+  // nothing once the list has its size. The new list is assembled in next_* (the old one
+  // is read meanwhile) and swapped with the live arrays, which become the next build's
+  // scratch. One Block per OpenMP thread, for a contiguous block of elements.
+  struct Block {
+    std::vector<std::int32_t> j;               // the j of the block's pairs, as searched
+    std::vector<CellGrid<double>::Near> near;  // close_to's answer for one element
+    std::vector<std::int32_t> gone;            // old pairs of the block's elements that vanished
+    std::vector<std::int32_t> fill;            // [element] incidences in earlier blocks, then so far
+    std::size_t first = 0;                     // the block's first pair in the new list
+  };
+  CellGrid<double> grid;
+  std::vector<Block> blocks;
+  std::vector<std::int32_t> own;  // [element e] how many new pairs (e, b > e) it has
+  std::vector<std::int32_t> next_i, next_j;
+  std::vector<double> next_shear, next_friction_J, next_damping_J;
 };
 
 }  // namespace decm

@@ -235,15 +235,18 @@ void World::Impl::place_walls() {
 void World::Impl::rebuild() {
   pairs.build(x, y, r, skin, pair_law.ks, &friction_J, &damping_J);
   // wall candidates: elements within a skin of a wall's plane (and so of its ends)
-  wall_mask.assign(n, 0);
+  wall_mask.resize(n);
   wall_pos_ref.resize(walls.size());
-  for (std::size_t q = 0; q < walls.size(); ++q) {
-    const Wall& wa = walls[q];
-    wall_pos_ref[q] = wa.pos;
-    for (std::size_t k = 0; k < n; ++k) {
+  for (std::size_t q = 0; q < walls.size(); ++q) wall_pos_ref[q] = walls[q].pos;
+#pragma omp parallel for if (n >= 1024)
+  for (std::size_t k = 0; k < n; ++k) {
+    std::uint8_t mask = 0;
+    for (std::size_t q = 0; q < walls.size(); ++q) {
+      const Wall& wa = walls[q];
       const double across = wa.vertical ? x[k] : y[k];
-      if (wa.side * (across - wa.pos) < r[k] + skin) wall_mask[k] |= static_cast<std::uint8_t>(1u << q);
+      if (wa.side * (across - wa.pos) < r[k] + skin) mask |= static_cast<std::uint8_t>(1u << q);
     }
+    wall_mask[k] = mask;
   }
   refresh_wall_candidates();
   max_disp_since_build = 0;
@@ -298,6 +301,7 @@ std::size_t World::Impl::bytes() const {
   for (const auto* v :
        {&layer, &wall_cand, &pairs.i, &pairs.j, &pairs.slot_i, &pairs.slot_j, &pairs.inc_start, &pairs.inc})
     add(*v);
+  b += pairs.scratch_bytes();
   add(initial_pairs);
   add(packed);
   add(wall_mask);

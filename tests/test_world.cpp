@@ -3,9 +3,12 @@
 #include <omp.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
+#include <map>
+#include <set>
 
 #include "engine/preset.h"
 #include "engine/world_impl.h"
@@ -54,6 +57,119 @@ TEST_CASE("the same state hash for 1 and 2 threads", "[world][determinism]") {
   c.time.integrator = "verlet";
   CHECK(hash_after(c, 1, 1000) == hash_after(c, 2, 1000));
   omp_set_num_threads(omp_get_num_procs());
+}
+
+TEST_CASE("a rebuild of the neighbour list is the same for 1 and 2 threads and as the serial merge defines it",
+          "[world][neighbours][determinism]") {
+  // a classroom-size pack (2,995 elements: the list's OpenMP path) compressed fast enough
+  // that pairs slide (tallies), vanish and appear between two builds
+  Config c = small_wedge(10, 300);
+  c.motion.step_m = 0.05;
+  omp_set_num_threads(2);
+  World w(c);
+  while (w.phase() == Phase::Settling) w.step();
+  w.run(1500);
+  auto& s = w.state();
+  const NeighbourList old = s.pairs;
+  w.run(3000);
+  const std::size_t n = s.n;
+  std::vector<NeighbourList> built;
+  std::vector<std::pair<double, double>> totals;
+  std::vector<std::vector<std::uint8_t>> masks;
+  for (int threads : {1, 2}) {
+    omp_set_num_threads(threads);
+    built.push_back(old);
+    totals.emplace_back(0.5, 0.25);
+    built.back().build(s.x, s.y, s.r, s.skin, s.pair_law.ks, &totals.back().first, &totals.back().second);
+    s.rebuild();
+    masks.push_back(s.wall_mask);
+  }
+  omp_set_num_threads(omp_get_num_procs());
+  const NeighbourList &l1 = built[0], &l2 = built[1];
+  CHECK(l1.i == l2.i);
+  CHECK(l1.j == l2.j);
+  CHECK(l1.shear == l2.shear);
+  CHECK(l1.friction_J == l2.friction_J);
+  CHECK(l1.damping_J == l2.damping_J);
+  CHECK(l1.slot_i == l2.slot_i);
+  CHECK(l1.slot_j == l2.slot_j);
+  CHECK(l1.slot_cols == l2.slot_cols);
+  CHECK(l1.inc_start == l2.inc_start);
+  CHECK(l1.inc == l2.inc);
+  CHECK(totals[0].first == totals[1].first);
+  CHECK(totals[0].second == totals[1].second);
+  CHECK(masks[0] == masks[1]);
+  CHECK(std::count(masks[0].begin(), masks[0].end(), 0) < static_cast<std::ptrdiff_t>(n));
+
+  // the pairs of the cell-grid search; a pair's history from the old pair (i, j), if any;
+  // the tallies of the old pairs that are gone added in their order
+  std::vector<std::pair<std::int32_t, std::int32_t>> expect;
+  for_each_close_pair(
+      std::span<const double>(s.x), std::span<const double>(s.y), l1.grid.cell,
+      [&](std::size_t a, std::size_t b) { return s.r[a] + s.r[b] + s.skin; },
+      [&](std::size_t a, std::size_t b, double) {
+        expect.emplace_back(static_cast<std::int32_t>(a), static_cast<std::int32_t>(b));
+      });
+  REQUIRE(l1.size() == expect.size());
+  std::map<std::pair<std::int32_t, std::int32_t>, std::size_t> now;
+  std::size_t wrong = 0;
+  for (std::size_t p = 0; p < l1.size(); ++p) {
+    wrong += std::make_pair(l1.i[p], l1.j[p]) != expect[p];
+    now[expect[p]] = p;
+  }
+  double friction = 0.5, damping = 0.25;
+  std::size_t kept = 0, gone = 0, sliding = 0;
+  for (std::size_t o = 0; o < old.size(); ++o) {
+    const auto it = now.find({old.i[o], old.j[o]});
+    if (it == now.end()) {
+      friction += old.friction_J[o] + 0.5 * old.shear[o] * old.shear[o] * (1.0 / s.pair_law.ks);
+      damping += old.damping_J[o];
+      ++gone;
+    } else {
+      const std::size_t p = it->second;
+      wrong +=
+          l1.shear[p] != old.shear[o] || l1.friction_J[p] != old.friction_J[o] || l1.damping_J[p] != old.damping_J[o];
+      sliding += old.friction_J[o] > 0;
+      ++kept;
+    }
+  }
+  std::set<std::pair<std::int32_t, std::int32_t>> was;
+  for (std::size_t o = 0; o < old.size(); ++o) was.insert({old.i[o], old.j[o]});
+  for (std::size_t p = 0; p < l1.size(); ++p)
+    if (!was.count(expect[p])) wrong += l1.shear[p] != 0.0 || l1.friction_J[p] != 0.0 || l1.damping_J[p] != 0.0;
+  INFO(kept << " pairs kept, " << gone << " gone, " << l1.size() - kept << " new, " << sliding << " sliding");
+  CHECK(wrong == 0);
+  CHECK(gone > 0);
+  CHECK(l1.size() > kept);
+  CHECK(sliding > 0);
+  CHECK(totals[0].first == friction);
+  CHECK(totals[0].second == damping);
+
+  // slots: element e's q-th incidence in pair order writes slot q * n + e; the slots past
+  // its pairs hold +0
+  std::vector<std::int32_t> fill(n, 0);
+  std::size_t misnumbered = 0;
+  for (std::size_t p = 0; p < l1.size(); ++p)
+    for (const int side : {0, 1}) {
+      const auto e = static_cast<std::size_t>(side ? l1.j[p] : l1.i[p]);
+      const std::int32_t q = fill[e]++, at = l1.inc_start[e] + q;
+      misnumbered += l1.inc[static_cast<std::size_t>(at)] != static_cast<std::int32_t>(2 * p) + side;
+      misnumbered +=
+          (side ? l1.slot_j[p] : l1.slot_i[p]) != q * static_cast<std::int32_t>(n) + static_cast<std::int32_t>(e);
+    }
+  std::int32_t cols = 0;
+  const auto plus_zero = [](double v) { return v == 0.0 && !std::signbit(v); };
+  std::size_t unset = 0;
+  for (std::size_t e = 0; e < n; ++e) {
+    misnumbered += l1.inc_start[e + 1] - l1.inc_start[e] != fill[e];
+    cols = std::max(cols, fill[e]);
+    for (auto q = static_cast<std::size_t>(fill[e]); q < static_cast<std::size_t>(l1.slot_cols); ++q)
+      for (const NeighbourList* l : {&l1, &l2})
+        unset += !plus_zero(l->sfx[q * n + e]) || !plus_zero(l->sfy[q * n + e]) || !plus_zero(l->st[q * n + e]);
+  }
+  CHECK(misnumbered == 0);
+  CHECK(unset == 0);
+  CHECK(l1.slot_cols == cols);
 }
 
 TEST_CASE("a run resumed from a snapshot ends bitwise identical", "[world][resume]") {
