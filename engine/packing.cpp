@@ -21,6 +21,7 @@ Pack make_pack(const Config& c) {
                           " discs) does not fit between the walls (" + std::to_string(out.length_m) + " m)");
   const int max_rows = p.layer_steps.empty() ? p.rows : *std::max_element(p.layer_steps.begin(), p.layer_steps.end());
   const double seg_w = p.layer_steps.empty() ? 0.0 : lattice_len / double(p.layer_steps.size());
+  std::vector<std::int64_t> band;  // 2R-wide column of the lattice site (see the end)
   for (int row = 0; row < max_rows; ++row) {
     const bool odd = (row % 2) == 1;
     const int count = odd ? p.bottom_row - 1 : p.bottom_row;
@@ -43,10 +44,28 @@ Pack make_pack(const Config& c) {
       out.y.push_back(y - (R - r));  // rest on the row below (or the base)
       out.r.push_back(r);
       out.layer.push_back(row);
+      band.push_back(odd ? k + 1 : k);
     }
   }
   out.height_m = 2.0 * R + (max_rows - 1) * row_dy;
-  return out;
+  // Numbered column by column, bottom to top, rather than row by row. The OpenMP
+  // threads take the elements in contiguous halves, and the pairs that join the halves
+  // carry forces (and element records) from one core to the other every step: across a
+  // vertical cut they are the few pairs of one column of the pack, across a horizontal cut
+  // a whole row's. Between this VM's two cores a cache line takes about 240 ns one way, and
+  // the column order made two threads 7-15 % faster on Table 1's pack (docs/PERFORMANCE.md).
+  // The draws above are made in row order, so the elements are the same either way.
+  std::vector<std::size_t> order(out.x.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return band[a] < band[b]; });
+  Pack sorted = out;
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    sorted.x[k] = out.x[order[k]];
+    sorted.y[k] = out.y[order[k]];
+    sorted.r[k] = out.r[order[k]];
+    sorted.layer[k] = out.layer[order[k]];
+  }
+  return sorted;
 }
 
 }  // namespace decm
