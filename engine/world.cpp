@@ -488,8 +488,18 @@ void World::Impl::forces_and_update(bool check_settled) {
     }
     block_start[static_cast<std::size_t>(team)] = pair_blocks;
   }
-  std::vector<double> thread_excess(static_cast<std::size_t>(team), -kInf);
+  // Each thread's elements (packed, their walls, summed and updated) start at the first
+  // element i of its pairs, so that the forces and records that cross from one core to
+  // the other are those of the pairs that join two threads' elements only.
   const auto n_cand = static_cast<std::int64_t>(wall_cand.size());
+  std::vector<std::int64_t> elem_start(static_cast<std::size_t>(team) + 1, N), cand_start(elem_start.size(), n_cand);
+  for (int t = 0; t < team; ++t) {
+    const auto u = static_cast<std::size_t>(t);
+    const std::int64_t p = block_start[u] * kPairBlock;
+    elem_start[u] = P == 0 ? N * t / team : t == 0 ? 0 : p < P ? std::max<std::int64_t>(elem_start[u - 1], pi[p]) : N;
+    cand_start[u] = std::lower_bound(cand, cand + n_cand, static_cast<std::int32_t>(elem_start[u])) - cand;
+  }
+  std::vector<double> thread_excess(static_cast<std::size_t>(team), -kInf);
   Clock::time_point t_pairs_done{}, t_walls_done{}, t_forces_done{};
   const auto t0 = Clock::now();
   // One region per step: a fork costs as much as a barrier. Each thread evaluates its
@@ -498,15 +508,17 @@ void World::Impl::forces_and_update(bool check_settled) {
 #pragma omp parallel reduction(max : maxd2, max_ratio) reduction(| : runaway)
   {
     const int nthreads = omp_get_num_threads(), me = omp_get_thread_num();
+    // (a team smaller than asked for, as in a nested region, splits evenly)
+    const bool shared_split = nthreads == team;
+    const auto u = static_cast<std::size_t>(me);
+    const std::int64_t k0 = shared_split ? elem_start[u] : N * me / nthreads;
+    const std::int64_t k1 = shared_split ? elem_start[u + 1] : N * (me + 1) / nthreads;
     if (pack) {
-      // each thread packs its own elements (the split of schedule(static)); every pair
-      // may read any element, so all wait
-      pack_elements(kargs, packed.data(), N * me / nthreads, N * (me + 1) / nthreads);
+      // each thread packs its own elements; every pair may read any element, so all wait
+      pack_elements(kargs, packed.data(), k0, k1);
 #pragma omp barrier
     }
     const auto t_start = Clock::now();
-    // (a team smaller than asked for, as in a nested region, splits evenly)
-    const bool shared_split = nthreads == team;
     const std::int64_t b0 = shared_split ? block_start[static_cast<std::size_t>(me)] : pair_blocks * me / nthreads;
     const std::int64_t b1 = shared_split ? block_start[static_cast<std::size_t>(me) + 1] : pair_blocks * (me + 1) / nthreads;
     double excess = -kInf;
@@ -515,7 +527,9 @@ void World::Impl::forces_and_update(bool check_settled) {
     thread_excess[static_cast<std::size_t>(me)] = excess;
     if (me == 0) t_pairs_done = Clock::now();
     // walls: each acts like a contact neighbour moving with the wall
-    for (std::int64_t c = n_cand * me / nthreads, c_end = n_cand * (me + 1) / nthreads; c < c_end; ++c) {
+    for (std::int64_t c = shared_split ? cand_start[u] : n_cand * me / nthreads,
+                      c_end = shared_split ? cand_start[u + 1] : n_cand * (me + 1) / nthreads;
+         c < c_end; ++c) {
       const auto k = static_cast<std::size_t>(cand[c]);
       const unsigned wmask = WMASK[k];
       double Fx = 0, Fy = 0, T = 0;
@@ -591,8 +605,7 @@ void World::Impl::forces_and_update(bool check_settled) {
     for (int t = 0; t < nthreads; ++t) pair_excess_all = std::max(pair_excess_all, thread_excess[static_cast<std::size_t>(t)]);
     if (me == 0) pair_excess = pair_excess_all;
     if (pair_excess_all <= 0) {
-      // this thread's elements: the same split as schedule(static)
-      const std::int64_t k0 = N * me / nthreads, k1 = N * (me + 1) / nthreads;
+      // this thread's elements (elem_start)
       if (fast_update) {
         // compression: the slot sums, walls, gravity and update in one pass
         // (engine/element_kernel.h)
