@@ -3,10 +3,13 @@
 // how the cost per step grows with the number of elements. The pack is settled once;
 // every thread count then starts from the same state.
 #include <omp.h>
+#include <pthread.h>
+#include <sched.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -15,6 +18,7 @@
 #include <numeric>
 #include <sstream>
 #include <string>
+#include <thread>
 
 #include "app/cli.h"
 #include "app/commands.h"
@@ -57,6 +61,57 @@ double load_average() {
   }
   return l;
 }
+// The time a cache line takes from one core to another [ns], one way: a flag passed back
+// and forth between threads pinned to the first two CPUs this process may use (NaN with
+// fewer). The two threads' rate depends on it: on this project's VMs it moved between
+// about 45 and 240 ns from one minute to the next, as the host placed the virtual CPUs, and
+// two threads did 7-15 % less work at 240 ns (docs/PERFORMANCE.md). One process's threads
+// share lines at every barrier and across their halves of the pack; LAMMPS's ranks do not.
+double core_to_core_ns() {
+  cpu_set_t mask;
+  CPU_ZERO(&mask);
+  if (sched_getaffinity(0, sizeof mask, &mask) != 0) return std::nan("");
+  int cpus[2], found = 0;
+  for (int c = 0; c < CPU_SETSIZE && found < 2; ++c)
+    if (CPU_ISSET(c, &mask)) cpus[found++] = c;
+  if (found < 2) return std::nan("");
+  const auto pin = [](int c) {
+    cpu_set_t one;
+    CPU_ZERO(&one);
+    CPU_SET(c, &one);
+    return pthread_setaffinity_np(pthread_self(), sizeof one, &one) == 0;
+  };
+  constexpr int kTrips = 20000;
+  alignas(64) std::atomic<int> flag{0};
+  std::atomic<bool> ok{true};
+  std::thread other([&] {
+    ok = pin(cpus[1]);
+    for (int i = 0; i < kTrips; ++i) {
+      while (flag.load(std::memory_order_acquire) != 2 * i + 1) {
+      }
+      flag.store(2 * i + 2, std::memory_order_release);
+    }
+  });
+  double one_way = std::nan("");
+  {
+    // the calling thread pinned for the measurement only, then given its mask back
+    cpu_set_t before;
+    pthread_getaffinity_np(pthread_self(), sizeof before, &before);
+    const bool pinned = pin(cpus[0]);
+    const auto t0 = Clock::now();
+    for (int i = 0; i < kTrips; ++i) {
+      flag.store(2 * i + 1, std::memory_order_release);
+      while (flag.load(std::memory_order_acquire) != 2 * i + 2) {
+      }
+    }
+    const double s = since(t0);
+    other.join();
+    pthread_setaffinity_np(pthread_self(), sizeof before, &before);
+    if (pinned && ok) one_way = s / kTrips / 2 * 1e9;
+  }
+  return one_way;
+}
+
 // The process's peak resident set so far [bytes].
 double peak_rss_bytes() {
   rusage u{};
@@ -88,6 +143,7 @@ struct Result {
   bool settled = true;
   std::int64_t steps = 0;
   double wall_s = 0, rate = 0;
+  double core_ns = 0;  // core_to_core_ns() just before the timing
   StepProfile prof;  // of the timed steps only
   // what a run's outputs cost at the preset's intervals, amortised over the steps [s]: a
   // metrics row (metrics() and the fault finder) at every metrics or stage step, a frame
@@ -138,6 +194,7 @@ std::vector<Result> time_threads(const Config& c, const std::string& snap, const
     r.elements = b.size();
     r.settle_steps = b.settle_steps();
     b.run(warm);
+    r.core_ns = t > 1 ? core_to_core_ns() : std::nan("");
     const StepProfile p0 = b.profile();
     const auto s0 = Clock::now();
     r.steps = b.run(steps);
@@ -181,13 +238,13 @@ void print_json(const Config& c, const Result& r, const std::string& machine) {
       "\"elements_walls_s\":%.6f,\"diagnostics_s\":%.6f,\"metrics_call_s\":%.6f,\"faults_call_s\":%.6f,"
       "\"frame_call_s\":%.6f,"
       "\"rebuilds\":%lld,\"state_bytes_per_element\":%.1f,\"integrator\":\"%s\",\"dt_s\":%.6g,"
-      "\"load_average\":%.2f,\"machine\":\"%s\",\"pair_kernel\":\"%s\"}\n",
+      "\"load_average\":%.2f,\"core_to_core_ns\":%s,\"machine\":\"%s\",\"pair_kernel\":\"%s\"}\n",
       c.name.c_str(), r.scale, r.elements, r.threads, static_cast<long long>(r.steps),
       static_cast<long long>(r.settle_steps), r.settled ? "true" : "false", r.wall_s, double(r.steps) / r.wall_s,
       r.rate, 1e9 / r.rate, p.neighbour_s, p.pairs_s, p.walls_s, p.integrate_s, p.walls_s + p.integrate_s,
       r.diagnostics_s, r.metrics_call_s, r.faults_call_s, r.frame_call_s, static_cast<long long>(p.rebuilds),
-      double(r.state_bytes) / double(r.elements), c.time.integrator.c_str(), r.dt_s, r.load, machine.c_str(),
-      pair_kernel_name());
+      double(r.state_bytes) / double(r.elements), c.time.integrator.c_str(), r.dt_s, r.load,
+      std::isfinite(r.core_ns) ? std::to_string(r.core_ns).c_str() : "null", machine.c_str(), pair_kernel_name());
 }
 
 void print_human(const Result& r, double base_rate) {
@@ -195,10 +252,11 @@ void print_human(const Result& r, double base_rate) {
   const double tot = std::max(r.wall_s + r.diagnostics_s, 1e-300);
   const double other = std::max(0.0, r.wall_s - p.neighbour_s - p.pairs_s - p.walls_s - p.integrate_s);
   std::printf(
-      "threads %d: %8.1f steps/s  %7.2f M element-steps/s  (x%.2f)  load %.1f  pair kernel %s\n"
+      "threads %d: %8.1f steps/s  %7.2f M element-steps/s  (x%.2f)  load %.1f  pair kernel %s%s\n"
       "  phases: neighbour list %.1f%% (%lld rebuilds), pair contacts %.1f%%, walls %.1f%%, integration %.1f%%, "
       "diagnostics %.2f%%, other %.1f%%\n",
       r.threads, double(r.steps) / r.wall_s, r.rate / 1e6, r.rate / base_rate, r.load, pair_kernel_name(),
+      std::isfinite(r.core_ns) ? ("  cores " + std::to_string(std::lround(r.core_ns)) + " ns apart").c_str() : "",
       100 * p.neighbour_s / tot, static_cast<long long>(p.rebuilds), 100 * p.pairs_s / tot, 100 * p.walls_s / tot,
       100 * p.integrate_s / tot, 100 * r.diagnostics_s / tot, 100 * other / tot);
 }

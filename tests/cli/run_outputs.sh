@@ -27,6 +27,14 @@ b=$("$DECM" bench table1-paper "${SMALL[@]}" --steps 50 --threads 1 --json)
 for k in neighbour_s pairs_s walls_s integrate_s diagnostics_s state_bytes_per_element; do
   echo "$b" | grep -q "\"$k\"" || fail "bench --json: no $k"
 done
+# two threads: the time a cache line takes between the first two cores, a positive number
+# of ns (null for one thread, or with one CPU to run on)
+b=$("$DECM" bench table1-paper "${SMALL[@]}" --steps 20 --threads 1,2 --json)
+echo "$b" | grep '"threads":1,' | grep -q '"core_to_core_ns":null' || fail "bench --json: core_to_core_ns for one thread: $b"
+if [ "$(nproc)" -ge 2 ]; then
+  ns=$(echo "$b" | grep '"threads":2,' | sed 's/.*"core_to_core_ns":\([^,]*\),.*/\1/')
+  awk -v n="$ns" 'BEGIN { exit !(n > 0 && n < 1e6) }' || fail "bench --json: core_to_core_ns for two threads: $ns"
+fi
 b=$("$DECM" bench table1-paper --set pack.rows=4 --scale 0.25,0.5 --budget 1e5 --threads 1 --json --csv "$WORK/scaling.csv")
 [ "$(echo "$b" | grep -c '"scale"')" = 2 ] || fail "bench --scale: two sizes"
 echo "$b" | grep -q '"peak_rss_bytes_per_element"' || fail "bench --scale: peak RSS"
