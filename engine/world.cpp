@@ -502,9 +502,9 @@ void World::Impl::forces_and_update(bool check_settled) {
   std::vector<double> thread_excess(static_cast<std::size_t>(team), -kInf);
   Clock::time_point t_pairs_done{}, t_walls_done{}, t_forces_done{};
   const auto t0 = Clock::now();
-  // One region per step: a fork costs as much as a barrier. Each thread evaluates its
-  // share of the pairs and then an equal share of the wall candidates; after one
-  // barrier, each sums and updates its own elements.
+  // One region per step: a fork costs as much as a barrier. Each thread packs its
+  // elements, evaluates its share of the pairs and then the wall contacts of its
+  // elements; after one barrier, it sums and updates its elements.
 #pragma omp parallel reduction(max : maxd2, max_ratio) reduction(| : runaway)
   {
     const int nthreads = omp_get_num_threads(), me = omp_get_thread_num();
