@@ -143,7 +143,7 @@ struct Result {
   bool settled = true;
   std::int64_t steps = 0;
   double wall_s = 0, rate = 0;
-  double core_ns = 0;  // core_to_core_ns() just before the timing
+  double core_ns = 0, core_ns_after = 0;  // core_to_core_ns() just before and just after the timing
   StepProfile prof;  // of the timed steps only
   // what a run's outputs cost at the preset's intervals, amortised over the steps [s]: a
   // metrics row (metrics() and the fault finder) at every metrics or stage step, a frame
@@ -199,6 +199,7 @@ std::vector<Result> time_threads(const Config& c, const std::string& snap, const
     const auto s0 = Clock::now();
     r.steps = b.run(steps);
     r.wall_s = since(s0);
+    r.core_ns_after = t > 1 ? core_to_core_ns() : std::nan("");
     r.load = load_average();
     r.prof = minus(b.profile(), p0);
     const double step_conv = b.speed_m_s() * b.dt_s();
@@ -229,6 +230,21 @@ std::vector<Result> time_threads(const Config& c, const std::string& snap, const
   return out;
 }
 
+std::string json_number(double v) { return std::isfinite(v) ? std::to_string(v) : "null"; }
+
+// "  cores 49 ns apart", or "  cores 49-227 ns apart" when the host moved them during the
+// timing; empty for one thread
+std::string cores_apart(const Result& r) {
+  if (!std::isfinite(r.core_ns)) return "";
+  const long a = std::lround(r.core_ns), b = std::isfinite(r.core_ns_after) ? std::lround(r.core_ns_after) : a;
+  char text[64];
+  if (std::max(a, b) > 2 * std::min(a, b))
+    std::snprintf(text, sizeof text, "  cores %ld-%ld ns apart", a, b);
+  else
+    std::snprintf(text, sizeof text, "  cores %ld ns apart", a);
+  return text;
+}
+
 void print_json(const Config& c, const Result& r, const std::string& machine) {
   const StepProfile& p = r.prof;
   std::printf(
@@ -238,13 +254,14 @@ void print_json(const Config& c, const Result& r, const std::string& machine) {
       "\"elements_walls_s\":%.6f,\"diagnostics_s\":%.6f,\"metrics_call_s\":%.6f,\"faults_call_s\":%.6f,"
       "\"frame_call_s\":%.6f,"
       "\"rebuilds\":%lld,\"state_bytes_per_element\":%.1f,\"integrator\":\"%s\",\"dt_s\":%.6g,"
-      "\"load_average\":%.2f,\"core_to_core_ns\":%s,\"machine\":\"%s\",\"pair_kernel\":\"%s\"}\n",
+      "\"load_average\":%.2f,\"core_to_core_ns\":%s,\"core_to_core_after_ns\":%s,\"machine\":\"%s\","
+      "\"pair_kernel\":\"%s\"}\n",
       c.name.c_str(), r.scale, r.elements, r.threads, static_cast<long long>(r.steps),
       static_cast<long long>(r.settle_steps), r.settled ? "true" : "false", r.wall_s, double(r.steps) / r.wall_s,
       r.rate, 1e9 / r.rate, p.neighbour_s, p.pairs_s, p.walls_s, p.integrate_s, p.walls_s + p.integrate_s,
       r.diagnostics_s, r.metrics_call_s, r.faults_call_s, r.frame_call_s, static_cast<long long>(p.rebuilds),
       double(r.state_bytes) / double(r.elements), c.time.integrator.c_str(), r.dt_s, r.load,
-      std::isfinite(r.core_ns) ? std::to_string(r.core_ns).c_str() : "null", machine.c_str(), pair_kernel_name());
+      json_number(r.core_ns).c_str(), json_number(r.core_ns_after).c_str(), machine.c_str(), pair_kernel_name());
 }
 
 void print_human(const Result& r, double base_rate) {
@@ -256,7 +273,7 @@ void print_human(const Result& r, double base_rate) {
       "  phases: neighbour list %.1f%% (%lld rebuilds), pair contacts %.1f%%, walls %.1f%%, integration %.1f%%, "
       "diagnostics %.2f%%, other %.1f%%\n",
       r.threads, double(r.steps) / r.wall_s, r.rate / 1e6, r.rate / base_rate, r.load, pair_kernel_name(),
-      std::isfinite(r.core_ns) ? ("  cores " + std::to_string(std::lround(r.core_ns)) + " ns apart").c_str() : "",
+      cores_apart(r).c_str(),
       100 * p.neighbour_s / tot, static_cast<long long>(p.rebuilds), 100 * p.pairs_s / tot, 100 * p.walls_s / tot,
       100 * p.integrate_s / tot, 100 * r.diagnostics_s / tot, 100 * other / tot);
 }
