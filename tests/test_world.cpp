@@ -59,16 +59,22 @@ TEST_CASE("the same state hash for 1 and 2 threads", "[world][determinism]") {
   omp_set_num_threads(omp_get_num_procs());
 }
 
-TEST_CASE("a rebuild of the neighbour list is the same for 1 and 2 threads and as the serial merge defines it",
-          "[world][neighbours][determinism]") {
-  // a classroom-size pack (2,995 elements: the list's OpenMP path) compressed fast enough
-  // that pairs slide (tallies), vanish and appear between two builds
+// A classroom-size pack (2,995 elements: the OpenMP paths of the neighbour list, metrics()
+// and frames) settled and compressed 1,500 steps on two threads, fast (0.05 m a step).
+static World compressed_classroom_pack() {
   Config c = small_wedge(10, 300);
   c.motion.step_m = 0.05;
   omp_set_num_threads(2);
   World w(c);
   while (w.phase() == Phase::Settling) w.step();
   w.run(1500);
+  return w;
+}
+
+TEST_CASE("a rebuild of the neighbour list is the same for 1 and 2 threads and as the serial merge defines it",
+          "[world][neighbours][determinism]") {
+  // pairs slide (tallies), vanish and appear between two builds
+  World w = compressed_classroom_pack();
   auto& s = w.state();
   const NeighbourList old = s.pairs;
   w.run(3000);
@@ -258,14 +264,9 @@ TEST_CASE("mean and max overlap over the contacts of a hand-made scene", "[world
 
 TEST_CASE("metrics and frames are the same bits for 1 and 2 threads; a frame's force sums each element's pairs",
           "[world][metrics][determinism]") {
-  // a classroom-size pack (2,995 elements, over 4,096 pairs: metrics() and the frame take
-  // their OpenMP paths) compressed fast enough to have contacts at the walls and a wedge
-  Config c = small_wedge(10, 300);
-  c.motion.step_m = 0.05;
-  omp_set_num_threads(2);
-  World w(c);
-  while (w.phase() == Phase::Settling) w.step();
-  w.run(1500);
+  // over 4,096 pairs: metrics() and the frame take their OpenMP paths; contacts at the
+  // walls and a wedge
+  World w = compressed_classroom_pack();
   w.keep_measure_reference();
   w.run(500);
   const World::Impl& s = w.state();
