@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "app/progress.h"
+#include "app/thread_tuner.h"
 #include "engine/faults.h"
 #include "engine/preset.h"
 #include "engine/stages.h"
@@ -114,6 +115,16 @@ std::vector<FaultSegment> active_faults(const World& w) {
 int run_experiment(const RunOptions& o) {
   const auto wall0 = std::chrono::steady_clock::now();
   if (o.threads > 0) omp_set_num_threads(o.threads);
+  // without --threads: all cores, or one thread while that is faster (app/thread_tuner.h)
+  const int max_threads = omp_get_max_threads();
+  const bool tune = o.threads <= 0 && max_threads > 1;
+  ThreadTuner tuner(max_threads);
+  const auto timed_run = [&](auto&& steps_of_chunk) {
+    if (tune) omp_set_num_threads(tuner.threads());
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::int64_t done = steps_of_chunk();
+    if (tune) tuner.record(done, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  };
   const std::string preset_path = resolve_preset(o.preset);
   const Config cfg = load_preset(preset_path, o.overrides);  // throws ConfigError (exit 2)
 
@@ -206,7 +217,8 @@ int run_experiment(const RunOptions& o) {
       << "  \"energy_residual_J\": " << json_num(m.energy_residual_J) << ",\n"
       << "  \"backstop_work_J\": " << json_num(m.backstop_work_J) << ",\n"
       << "  \"dt_s\": " << json_num(world->dt_s()) << ",\n  \"backstop_speed_m_s\": " << json_num(world->speed_m_s())
-      << ",\n  \"integrator\": \"" << cfg.time.integrator << "\",\n  \"threads\": " << omp_get_max_threads() << ",\n"
+      << ",\n  \"integrator\": \"" << cfg.time.integrator << "\",\n  \"threads\": " << max_threads << ",\n"
+      << "  \"threads_chosen\": \"" << (tune ? "by rate" : "as given") << "\",\n"
       << "  \"wall_s\": " << json_num(wall) << ",\n"
       << "  \"state_hash\": \"" << std::hex << world->state_hash() << std::dec << "\"";
     if (!unstable_msg.empty()) {
@@ -245,9 +257,14 @@ int run_experiment(const RunOptions& o) {
     // settling
     if (world->phase() == Phase::Settling) {
       Progress pr("settling " + cfg.name, cfg.settle.max_steps, o.quiet);
-      while (world->phase() == Phase::Settling) {
-        world->step();
-        if (world->settle_steps() % 1000 == 0) {
+      for (std::int64_t chunk = 1; world->phase() == Phase::Settling; ++chunk) {
+        // in chunks of 250 steps, for the thread count's timing
+        timed_run([&] {
+          std::int64_t k = 0;
+          for (; k < 250 && world->phase() == Phase::Settling && !(o.stop && o.stop->load()); ++k) world->step();
+          return k;
+        });
+        if (world->phase() != Phase::Settling || chunk % 4 == 0) {
           char ex[96];
           std::snprintf(ex, sizeof ex, "max force/weight %.3g", world->metrics().max_force_ratio);
           pr.update(world->settle_steps(), ex);
@@ -273,10 +290,11 @@ int run_experiment(const RunOptions& o) {
     Progress pr("compressing " + cfg.name, total, o.quiet);
     while (world->phase() == Phase::Compressing && world->step_count() < stop_at && !(o.stop && o.stop->load())) {
       const std::int64_t s = world->step_count();
-      // run to the next event: a metrics row, a stage, the stop, or a progress tick
+      // run to the next event: a metrics row, a stage, the stop, or a progress tick (500
+      // steps: also the thread count's longest trial)
       std::int64_t next =
-          std::min({(s / metrics_every + 1) * metrics_every, (s / stage_every + 1) * stage_every, stop_at, s + 2000});
-      world->run(next - s);
+          std::min({(s / metrics_every + 1) * metrics_every, (s / stage_every + 1) * stage_every, stop_at, s + 500});
+      timed_run([&] { return world->run(next - s); });
       const std::int64_t now = world->step_count();
       const bool at_metrics = now % metrics_every == 0 || world->phase() == Phase::Done || now == stop_at;
       const bool at_stage = now % stage_every == 0 || world->phase() == Phase::Done || now == stop_at;

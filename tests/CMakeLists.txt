@@ -11,6 +11,7 @@ add_executable(decm_tests
   test_faults.cpp
   test_preset.cpp
   test_world.cpp
+  test_thread_tuner.cpp
   test_validation.cpp
   test_wedge.cpp
   test_stability.cpp
