@@ -28,7 +28,7 @@ int cmd_run(int argc, char** argv) {
     a.positional("PRESET", "a preset file, or a name from presets/ (e.g. table1)")
         .option("out", "DIR", "run directory")
         .option("set", "KEY=VALUE", "override a preset key (repeatable), e.g. --set base.mu=0.3")
-        .option("threads", "N", "engine threads (default: all cores)")
+        .option("threads", "N", "engine threads (default: all cores, or one while another program makes that faster)")
         .option("steps", "N", "stop after N compression steps (0: settle only)")
         .option("resume", "", "continue from DIR/snapshot.bin")
         .option("frames", "MODES[@WxH]",
