@@ -346,15 +346,7 @@ Chart speed_error_chart(const std::string& csv_text, const std::string& title) {
   std::istringstream in(csv_text);
   std::string line;
   std::vector<std::string> head;
-  const auto split = [](const std::string& l) {
-    std::vector<std::string> f;
-    std::string cell;
-    std::istringstream ls(l);
-    while (std::getline(ls, cell, ',')) f.push_back(cell);
-    if (!l.empty() && l.back() == ',') f.emplace_back();
-    return f;
-  };
-  if (std::getline(in, line)) head = split(line);
+  if (std::getline(in, line)) head = split_csv_line(line);
   const auto col = [&](const char* name) {
     const auto it = std::find(head.begin(), head.end(), name);
     if (it == head.end()) throw std::runtime_error(std::string("speed_error.csv: no column ") + name);
@@ -377,7 +369,7 @@ Chart speed_error_chart(const std::string& csv_text, const std::string& title) {
   };
   double xmin = std::numeric_limits<double>::infinity(), xmax = 0;
   while (std::getline(in, line)) {
-    const auto f = split(line);
+    const auto f = split_csv_line(line);
     if (f.size() <= c_setting || f[c_setting] == "reference" || !(num(f, c_done) > 0)) continue;
     const double x = num(f, c_wall);
     if (!(x > 0)) continue;

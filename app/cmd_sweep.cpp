@@ -35,6 +35,7 @@
 
 #include "app/batch.h"
 #include "app/cli.h"
+#include "app/figure_runs.h"
 #include "app/commands.h"
 #include "app/runner.h"
 #include "engine/preset.h"
@@ -85,14 +86,6 @@ constexpr const char* kWedgeColumns[] = {"h0_m",
                                          "mub_crit_eq12",
                                          "mub_crit_eq19"};
 
-std::vector<std::string> split_csv_line(const std::string& line) {
-  std::vector<std::string> cells;
-  std::string cell;
-  std::stringstream s(line);
-  while (std::getline(s, cell, ',')) cells.push_back(cell);
-  if (!line.empty() && line.back() == ',') cells.emplace_back();
-  return cells;
-}
 
 std::string wedge_fields(const std::string& metrics_csv) {
   std::ifstream in(metrics_csv);

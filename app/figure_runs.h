@@ -60,5 +60,8 @@ render::DrawOptions draw_options(const Args& a);
 void write_text_file(const std::string& path, const std::string& text);
 // Reads a whole file; throws std::runtime_error naming the file.
 std::string read_text_file(const std::string& path);
+// The cells of one line of a CSV without quoting (metrics.csv, speed_error.csv); a
+// trailing comma ends with an empty cell.
+std::vector<std::string> split_csv_line(const std::string& line);
 
 }  // namespace decm::app
