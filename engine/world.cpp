@@ -479,7 +479,7 @@ void World::Impl::forces_and_update(bool check_settled) {
   const int team = omp_get_max_threads();
   if (pair_share.size() != static_cast<std::size_t>(team)) pair_share.assign(static_cast<std::size_t>(team), 1.0 / team);
   thread_busy_s.assign(static_cast<std::size_t>(team), 0.0);
-  std::vector<std::int64_t> block_start(static_cast<std::size_t>(team) + 1, 0);
+  block_start.assign(static_cast<std::size_t>(team) + 1, 0);
   {
     double acc = 0;
     for (int t = 0; t < team; ++t) {
@@ -492,14 +492,15 @@ void World::Impl::forces_and_update(bool check_settled) {
   // element i of its pairs, so that the forces and records that cross from one core to
   // the other are those of the pairs that join two threads' elements only.
   const auto n_cand = static_cast<std::int64_t>(wall_cand.size());
-  std::vector<std::int64_t> elem_start(static_cast<std::size_t>(team) + 1, N), cand_start(elem_start.size(), n_cand);
+  elem_start.assign(static_cast<std::size_t>(team) + 1, N);
+  cand_start.assign(elem_start.size(), n_cand);
   for (int t = 0; t < team; ++t) {
     const auto u = static_cast<std::size_t>(t);
     const std::int64_t p = block_start[u] * kPairBlock;
     elem_start[u] = P == 0 ? N * t / team : t == 0 ? 0 : p < P ? std::max<std::int64_t>(elem_start[u - 1], pi[p]) : N;
     cand_start[u] = std::lower_bound(cand, cand + n_cand, static_cast<std::int32_t>(elem_start[u])) - cand;
   }
-  std::vector<double> thread_excess(static_cast<std::size_t>(team), -kInf);
+  thread_excess.assign(static_cast<std::size_t>(team), -kInf);
   Clock::time_point t_pairs_done{}, t_walls_done{}, t_forces_done{};
   const auto t0 = Clock::now();
   // One region per step: a fork costs as much as a barrier. Each thread packs its

@@ -117,6 +117,11 @@ struct World::Impl {
   // bit of its result. Not saved: it is relearnt in a few steps.
   std::vector<double> pair_share;
   std::vector<double> thread_busy_s;  // each thread's pairs and walls in the last step [s]
+  // This step's split, derived from pair_share at its start (members only so that a step
+  // allocates nothing): each thread's first pair block, element and wall candidate, the
+  // team's end last; each thread's largest overlap excess of its pairs.
+  std::vector<std::int64_t> block_start, elem_start, cand_start;
+  std::vector<double> thread_excess;
   MeasureTracker measure;  // positions at past metrics rows (diagnostics, saved)
 
   // phases of a step (world.cpp)
