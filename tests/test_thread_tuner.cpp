@@ -12,6 +12,12 @@ namespace {
 void chunk(ThreadTuner& t, double rate_two, double rate_one) {
   t.record(100, 100.0 / (t.threads() == 2 ? rate_two : rate_one));
 }
+// A two-core tuner after `chunks` chunks at these rates.
+ThreadTuner after(int chunks, double rate_two, double rate_one) {
+  ThreadTuner t(2);
+  for (int k = 0; k < chunks; ++k) chunk(t, rate_two, rate_one);
+  return t;
+}
 }  // namespace
 
 TEST_CASE("the thread tuner keeps the faster count and tries the other now and then", "[runner][threads]") {
@@ -41,9 +47,7 @@ TEST_CASE("the thread tuner keeps the faster count and tries the other now and t
     CHECK(t.rate(1) == Approx(1000).epsilon(1e-12));
   }
   SECTION("a busy core: one thread, and losing trials of two threads grow rarer") {
-    ThreadTuner t(2);
-    chunk(t, 250, 1000);
-    chunk(t, 250, 1000);
+    ThreadTuner t = after(2, 250, 1000);
     int on_two = 0, first_half = 0;
     for (int k = 0; k < 3000; ++k) {
       on_two += t.threads() == 2;
@@ -56,10 +60,7 @@ TEST_CASE("the thread tuner keeps the faster count and tries the other now and t
     CHECK(on_two - first_half < first_half);  // rarer later
   }
   SECTION("the other program stops: two threads again within one trial") {
-    ThreadTuner t(2);
-    chunk(t, 250, 1000);
-    chunk(t, 250, 1000);
-    for (int k = 0; k < 400; ++k) chunk(t, 250, 1000);
+    ThreadTuner t = after(402, 250, 1000);
     REQUIRE(t.threads() == 1);
     int k = 0;
     while (t.threads() == 1 && k < 1000) {
@@ -75,10 +76,7 @@ TEST_CASE("the thread tuner keeps the faster count and tries the other now and t
     }
   }
   SECTION("a sudden halving of the rate tries the other count at once") {
-    ThreadTuner t(2);
-    chunk(t, 2000, 1000);
-    chunk(t, 2000, 1000);
-    for (int k = 0; k < 10; ++k) chunk(t, 2000, 1000);
+    ThreadTuner t = after(12, 2000, 1000);
     REQUIRE(t.threads() == 2);
     chunk(t, 400, 1000);  // another program takes a core
     CHECK(t.threads() == 1);  // its last rate is above two threads' new one
