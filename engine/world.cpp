@@ -479,12 +479,21 @@ void World::Impl::forces_and_update(bool check_settled) {
   const int team = omp_get_max_threads();
   if (pair_share.size() != static_cast<std::size_t>(team)) pair_share.assign(static_cast<std::size_t>(team), 1.0 / team);
   thread_busy_s.assign(static_cast<std::size_t>(team), 0.0);
-  block_start.assign(static_cast<std::size_t>(team) + 1, 0);
+  // A boundary moves only when the share wants it a whole block away: rounded, it
+  // flipped between two neighbouring blocks on every few steps (0.1-0.6 times a step),
+  // and each flip hands the elements of a block (about 90) and their lines to the other
+  // core. With far-apart cores (230 ns one way) this saved 0.7-0.9 % of the step time,
+  // measured in one run alternating 50 steps with and without (docs/PERFORMANCE.md).
+  if (block_start.size() != static_cast<std::size_t>(team) + 1) block_start.assign(static_cast<std::size_t>(team) + 1, -1);
   {
     double acc = 0;
-    for (int t = 0; t < team; ++t) {
+    block_start[0] = 0;
+    for (int t = 0; t + 1 < team; ++t) {
       acc += pair_share[static_cast<std::size_t>(t)];
-      block_start[static_cast<std::size_t>(t) + 1] = std::llround(acc * static_cast<double>(pair_blocks));
+      const double want = acc * static_cast<double>(pair_blocks);
+      std::int64_t& at = block_start[static_cast<std::size_t>(t) + 1];
+      if (at < 0 || !(std::abs(want - static_cast<double>(at)) < 1.0)) at = std::llround(want);
+      at = std::clamp<std::int64_t>(at, block_start[static_cast<std::size_t>(t)], pair_blocks);
     }
     block_start[static_cast<std::size_t>(team)] = pair_blocks;
   }

@@ -119,7 +119,8 @@ struct World::Impl {
   std::vector<double> thread_busy_s;  // each thread's pairs and walls in the last step [s]
   // This step's split, derived from pair_share at its start (members only so that a step
   // allocates nothing): each thread's first pair block, element and wall candidate, the
-  // team's end last; each thread's largest overlap excess of its pairs.
+  // team's end last; each thread's largest overlap excess of its pairs. block_start is
+  // kept from step to step (a boundary moves only by a whole block or more).
   std::vector<std::int64_t> block_start, elem_start, cand_start;
   std::vector<double> thread_excess;
   MeasureTracker measure;  // positions at past metrics rows (diagnostics, saved)
