@@ -312,6 +312,44 @@ void print_comparison(const World& settled, const std::string& dir, double conv,
   std::printf("  wall time: DECM %.2f s, LAMMPS %.2f s\n", r.decm_s, r.lammps_s);
   std::fflush(stdout);
 }
+// decm bench --kernel: the pair kernel alone, per path, on one thread and on `most`
+// threads, in shared arrays and in per-thread copies (World::time_pair_kernel).
+void time_kernel_paths(World& w, const std::string& preset, int passes, int most, bool json) {
+  const std::size_t pairs = w.state().pairs.size();
+  if (!json)
+    std::printf("\npair kernel alone: %d passes over %zu pairs, ns per pair (each thread its own range)\n", passes,
+                pairs);
+  for (const char* path : {"avx512", "avx2", "avx2-gather", "generic"}) {
+    if (!set_pair_kernel(path)) continue;
+    struct Case {
+      int threads;
+      bool copies;
+    };
+    std::vector<Case> cases{{1, false}};
+    if (most > 1) cases.insert(cases.end(), {{most, false}, {most, true}});
+    std::string line;
+    for (const Case& k : cases) {
+      const std::vector<double> ns = w.time_pair_kernel(k.threads, passes, k.copies);
+      std::string list;
+      for (double v : ns) {
+        char num[32];
+        std::snprintf(num, sizeof num, "%.2f", v);
+        if (!list.empty()) list += json ? "," : " ";
+        list += num;
+      }
+      if (json)
+        std::printf("{\"engine\":\"decm\",\"preset\":\"%s\",\"kernel\":\"%s\",\"threads\":%d,\"arrays\":\"%s\","
+                    "\"pairs\":%zu,\"passes\":%d,\"ns_per_pair\":[%s]}\n",
+                    preset.c_str(), path, k.threads, k.copies ? "per-thread copies" : "shared", pairs, passes,
+                    list.c_str());
+      else
+        line += "  " + std::string(k.threads == 1 ? "1 thread " : k.copies ? "| copies " : "| shared ") + list;
+    }
+    if (!json) std::printf("  %-12s%s\n", path, line.c_str());
+  }
+  set_pair_kernel(nullptr);  // back to the CPU's choice (or DECM_PAIR_KERNEL's)
+  std::fflush(stdout);
+}
 }  // namespace
 
 int cmd_bench(int argc, char** argv) {
@@ -336,7 +374,12 @@ int cmd_bench(int argc, char** argv) {
                 "length); steps and settling bounded by --budget")
         .option("budget", "E", "with --scale: element-steps per timing and at most per settling", "1.5e8")
         .option("settle-steps", "N", "settle at most N steps, then compress from there (-1: until settled)", "-1")
-        .option("csv", "FILE", "with --scale: write the scaling table as CSV");
+        .option("csv", "FILE", "with --scale: write the scaling table as CSV")
+        .option("kernel", "N",
+                "also time the pair kernel alone on the settled pack: N passes over its pairs for each kernel path "
+                "the CPU has, on 1 thread and on the most threads asked for, in one set of arrays (as a step) and in "
+                "copies each thread makes for itself",
+                "0");
     if (!a.parse(argc, argv)) return 0;
     const std::string path = resolve_preset(a.pos(0));
     const Config c0 = load_preset(path, a.all("set"));
@@ -450,6 +493,10 @@ int cmd_bench(int argc, char** argv) {
           f << row;
         }
       }
+    }
+    if (const int passes = static_cast<int>(a.get_int("kernel")); passes > 0 && w1) {
+      const int most = static_cast<int>(*std::max_element(threads.begin(), threads.end()));
+      time_kernel_paths(*w1, c0.name, passes, most, json);
     }
     if (a.has("lammps") && keep_for_lammps) {
       // the same elements (unsettled), settled as DECM settled them, then the same steps

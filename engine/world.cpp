@@ -50,6 +50,11 @@
 namespace decm {
 
 namespace {
+// pairs per call of the pair kernel: the dispatch costs nothing per pair
+constexpr std::int64_t kPairKernelBlock = 256;
+}  // namespace
+
+namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -377,6 +382,35 @@ void World::Impl::rebalance_pairs() {
   for (auto& s : pair_share) s /= sum;
 }
 
+PairKernelArgs World::Impl::pair_kernel_args() {
+  PairKernelArgs a{};
+  a.i = pairs.i.data();
+  a.j = pairs.j.data();
+  a.slot_i = pairs.slot_i.data();
+  a.slot_j = pairs.slot_j.data();
+  a.shear = pairs.shear.data();
+  a.sfx = pairs.sfx.data();
+  a.sfy = pairs.sfy.data();
+  a.st = pairs.st.data();
+  a.friction_J = pairs.friction_J.data();
+  a.damping_J = pairs.damping_J.data();
+  a.x = x.data();
+  a.y = y.data();
+  a.vx = vx.data();
+  a.vy = vy.data();
+  a.w = w.data();
+  a.dx = dx.data();
+  a.dy = dy.data();
+  a.dth = dth.data();
+  a.r = r.data();
+  a.packed = nullptr;
+  a.law = pair_law;
+  a.ks_inv = pair_law.ks > 0 ? 1.0 / pair_law.ks : 0.0;
+  a.dt = dt;
+  a.limit = max_overlap_limit;
+  return a;
+}
+
 void World::Impl::forces_and_update(bool check_settled) {
   // pairs
   const auto P = static_cast<std::int64_t>(pairs.size());
@@ -387,22 +421,8 @@ void World::Impl::forces_and_update(bool check_settled) {
   const double* st = pairs.st.data();
   // the kernel (engine/pair_kernel.h) takes the pairs in blocks: one call per block of
   // kPairBlock pairs, so that the dispatch costs nothing per pair
-  PairKernelArgs kargs{};
-  kargs.i = pi;
-  kargs.j = pj;
-  kargs.slot_i = pairs.slot_i.data();
-  kargs.slot_j = pairs.slot_j.data();
-  kargs.shear = pairs.shear.data();
-  kargs.sfx = pairs.sfx.data();
-  kargs.sfy = pairs.sfy.data();
-  kargs.st = pairs.st.data();
-  kargs.friction_J = pairs.friction_J.data();
-  kargs.damping_J = pairs.damping_J.data();
-  kargs.law = pair_law;
-  kargs.ks_inv = pair_law.ks > 0 ? 1.0 / pair_law.ks : 0.0;
-  kargs.dt = dt;
-  kargs.limit = max_overlap_limit;
-  constexpr std::int64_t kPairBlock = 256;
+  PairKernelArgs kargs = pair_kernel_args();
+  constexpr std::int64_t kPairBlock = kPairKernelBlock;
   const std::int64_t pair_blocks = (P + kPairBlock - 1) / kPairBlock;
   // largest overlap beyond the limit, overlap - limit * smaller radius [m] (no division
   // per pair; positive means a pair is too deep)
@@ -431,15 +451,6 @@ void World::Impl::forces_and_update(bool check_settled) {
   int runaway = 0;
 
   DECM_ELEMENT_POINTERS;
-  kargs.x = X;
-  kargs.y = Y;
-  kargs.vx = VX;
-  kargs.vy = VY;
-  kargs.w = W;
-  kargs.dx = DX;
-  kargs.dy = DY;
-  kargs.dth = DTH;
-  kargs.r = RAD;
   const bool pack = pair_kernel_reads_packed();
   if (pack) packed.resize(static_cast<std::size_t>(kPackedStride) * n);
   kargs.packed = pack ? packed.data() : nullptr;
@@ -827,6 +838,74 @@ const std::vector<double>& World::y() const { return impl_->y; }
 const std::vector<double>& World::radius() const { return impl_->r; }
 
 Phase World::step() { return impl_->step_once(); }
+
+std::vector<double> World::time_pair_kernel(int threads, int reps, bool private_copies) {
+  Impl& m = *impl_;
+  threads = std::max(1, threads);
+  const auto P = static_cast<std::int64_t>(m.pairs.size());
+  const PairKernelArgs base = m.pair_kernel_args();
+  using Doubles = std::vector<double, CacheLineAllocator<double>>;
+  using Ints = std::vector<std::int32_t, CacheLineAllocator<std::int32_t>>;
+  // the records from the current state, and the arrays the kernel writes, as copies
+  Doubles packed;
+  const bool pack = pair_kernel_reads_packed();
+  if (pack) {
+    packed.resize(static_cast<std::size_t>(kPackedStride) * m.n);
+    pack_elements(base, packed.data(), 0, static_cast<std::int64_t>(m.n));
+  }
+  Doubles shear(m.pairs.shear.begin(), m.pairs.shear.end()), fric(m.pairs.size()), damp(m.pairs.size());
+  Doubles sfx(m.pairs.sfx.size()), sfy(m.pairs.sfx.size()), st(m.pairs.sfx.size());
+  PairKernelArgs shared = base;
+  shared.packed = pack ? packed.data() : nullptr;
+  shared.shear = shear.data();
+  shared.friction_J = fric.data();
+  shared.damping_J = damp.data();
+  shared.sfx = sfx.data();
+  shared.sfy = sfy.data();
+  shared.st = st.data();
+  const std::int64_t blocks = (P + kPairKernelBlock - 1) / kPairKernelBlock;
+  std::vector<double> ns(static_cast<std::size_t>(threads), 0.0);
+#pragma omp parallel num_threads(threads)
+  {
+    const int me = omp_get_thread_num(), team = omp_get_num_threads();
+    const std::int64_t p0 = std::min(P, blocks * me / team * kPairKernelBlock);
+    const std::int64_t p1 = std::min(P, blocks * (me + 1) / team * kPairKernelBlock);
+    // private copies: this thread's range of the pair arrays from 0, whole element and
+    // slot arrays (the slots are indexed by element)
+    Ints ci, cj, csi, csj;
+    Doubles csh, cfr, cdm, cfx, cfy, cst, cpk, cr;
+    PairKernelArgs a = shared;
+    std::int64_t q0 = p0, q1 = p1;
+    if (private_copies) {
+      ci.assign(base.i + p0, base.i + p1);
+      cj.assign(base.j + p0, base.j + p1);
+      csi.assign(base.slot_i + p0, base.slot_i + p1);
+      csj.assign(base.slot_j + p0, base.slot_j + p1);
+      csh.assign(shear.begin() + p0, shear.begin() + p1);
+      cfr.assign(static_cast<std::size_t>(p1 - p0), 0.0);
+      cdm.assign(static_cast<std::size_t>(p1 - p0), 0.0);
+      for (Doubles* v : {&cfx, &cfy, &cst}) v->assign(sfx.size(), 0.0);
+      cpk.assign(packed.begin(), packed.end());
+      cr.assign(m.r.begin(), m.r.end());
+      a.i = ci.data(), a.j = cj.data(), a.slot_i = csi.data(), a.slot_j = csj.data(), a.shear = csh.data();
+      a.friction_J = cfr.data(), a.damping_J = cdm.data(), a.sfx = cfx.data(), a.sfy = cfy.data(), a.st = cst.data();
+      a.packed = pack ? cpk.data() : nullptr;
+      a.r = cr.data();
+      q0 = 0;
+      q1 = p1 - p0;
+    }
+    const auto pass = [&] {
+      for (std::int64_t b = q0; b < q1; b += kPairKernelBlock) pair_forces(a, b, std::min(q1, b + kPairKernelBlock));
+    };
+    for (int k = 0; k < std::max(3, reps / 10); ++k) pass();  // into the caches
+#pragma omp barrier
+    const auto t0 = Clock::now();
+    for (int k = 0; k < reps; ++k) pass();
+    const double s = seconds_since(t0);
+    ns[static_cast<std::size_t>(me)] = q1 > q0 ? 1e9 * s / reps / static_cast<double>(q1 - q0) : 0.0;
+  }
+  return ns;
+}
 
 std::int64_t World::run(std::int64_t steps) {
   std::int64_t done = 0;

@@ -113,6 +113,13 @@ class World {
   // A frame with positions, radii, walls and speed/force fields; shift and uplift empty.
   std::shared_ptr<Frame> make_frame() const;
   const StepProfile& profile() const;
+  // The pair kernel alone (decm bench --kernel): `reps` passes over the current pairs,
+  // split in equal ranges over `threads` threads, each thread timing its own range. The
+  // kernel writes into copies of the shear springs, tallies and force slots, so the
+  // World is left as it was. With private_copies each thread makes its own copies of
+  // every array the kernel reads or writes; otherwise all threads work in one set, as
+  // a step does. Returns each thread's time per pair [ns].
+  std::vector<double> time_pair_kernel(int threads, int reps, bool private_copies);
 
   // Read-only views for diagnostics and the viewer's element inspector.
   const std::vector<double>& x() const;

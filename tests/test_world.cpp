@@ -59,6 +59,28 @@ TEST_CASE("the same state hash for 1 and 2 threads", "[world][determinism]") {
   omp_set_num_threads(omp_get_num_procs());
 }
 
+TEST_CASE("timing the pair kernel alone leaves the World as it was", "[world][bench]") {
+  Config c = small_wedge(5, 80);
+  c.motion.step_m = 0.05;
+  World w(c);
+  while (w.phase() == Phase::Settling) w.step();
+  w.run(50);
+  const auto before = w.state_hash();
+  for (const bool copies : {false, true}) {
+    const std::vector<double> ns = w.time_pair_kernel(2, 3, copies);
+    REQUIRE(ns.size() == 2);
+    for (double v : ns) CHECK((v > 0 && v < 1e6));
+  }
+  CHECK(w.state_hash() == before);
+  // and it steps on as an untimed copy does
+  World u(c);
+  while (u.phase() == Phase::Settling) u.step();
+  u.run(50);
+  w.run(100);
+  u.run(100);
+  CHECK(w.state_hash() == u.state_hash());
+}
+
 // A classroom-size pack (2,995 elements: the OpenMP paths of the neighbour list, metrics()
 // and frames) settled and compressed 1,500 steps on two threads, fast (0.05 m a step).
 static World compressed_classroom_pack() {

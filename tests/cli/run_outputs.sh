@@ -35,6 +35,14 @@ if [ "$(nproc)" -ge 2 ]; then
   ns=$(echo "$b" | grep '"threads":2,' | sed 's/.*"core_to_core_ns":\([^,]*\),.*/\1/')
   awk -v n="$ns" 'BEGIN { exit !(n > 0 && n < 1e6) }' || fail "bench --json: core_to_core_ns for two threads: $ns"
 fi
+# --kernel: the pair kernel alone, per path, on 1 thread and on 2 in shared arrays and in copies
+b=$("$DECM" bench table1-paper "${SMALL[@]}" --steps 20 --threads 1,2 --kernel 5 --json)
+for want in '"kernel":"generic","threads":1,"arrays":"shared"' '"kernel":"generic","threads":2,"arrays":"shared"' \
+  '"kernel":"generic","threads":2,"arrays":"per-thread copies"'; do
+  echo "$b" | grep -qF "$want" || fail "bench --kernel: no line with $want: $b"
+done
+echo "$b" | grep '"kernel":"generic","threads":2,"arrays":"shared"' | grep -Eq '"ns_per_pair":\[[0-9.]+,[0-9.]+\]' ||
+  fail "bench --kernel: two threads' ns per pair"
 b=$("$DECM" bench table1-paper --set pack.rows=4 --scale 0.25,0.5 --budget 1e5 --threads 1 --json --csv "$WORK/scaling.csv")
 [ "$(echo "$b" | grep -c '"scale"')" = 2 ] || fail "bench --scale: two sizes"
 echo "$b" | grep -q '"peak_rss_bytes_per_element"' || fail "bench --scale: peak RSS"
