@@ -855,14 +855,15 @@ std::vector<double> World::time_pair_kernel(int threads, int reps, bool private_
   }
   Doubles shear(m.pairs.shear.begin(), m.pairs.shear.end()), fric(m.pairs.size()), damp(m.pairs.size());
   Doubles sfx(m.pairs.sfx.size()), sfy(m.pairs.sfx.size()), st(m.pairs.sfx.size());
+  // the arrays the kernel writes: its shear springs, tallies and force slots
+  const auto writes_into = [](PairKernelArgs& a, Doubles& sh, Doubles& fr, Doubles& dm, Doubles& fx, Doubles& fy,
+                              Doubles& t) {
+    a.shear = sh.data(), a.friction_J = fr.data(), a.damping_J = dm.data();
+    a.sfx = fx.data(), a.sfy = fy.data(), a.st = t.data();
+  };
   PairKernelArgs shared = base;
   shared.packed = pack ? packed.data() : nullptr;
-  shared.shear = shear.data();
-  shared.friction_J = fric.data();
-  shared.damping_J = damp.data();
-  shared.sfx = sfx.data();
-  shared.sfy = sfy.data();
-  shared.st = st.data();
+  writes_into(shared, shear, fric, damp, sfx, sfy, st);
   const std::int64_t blocks = (P + kPairKernelBlock - 1) / kPairKernelBlock;
   std::vector<double> ns(static_cast<std::size_t>(threads), 0.0);
 #pragma omp parallel num_threads(threads)
@@ -887,8 +888,8 @@ std::vector<double> World::time_pair_kernel(int threads, int reps, bool private_
       for (Doubles* v : {&cfx, &cfy, &cst}) v->assign(sfx.size(), 0.0);
       cpk.assign(packed.begin(), packed.end());
       cr.assign(m.r.begin(), m.r.end());
-      a.i = ci.data(), a.j = cj.data(), a.slot_i = csi.data(), a.slot_j = csj.data(), a.shear = csh.data();
-      a.friction_J = cfr.data(), a.damping_J = cdm.data(), a.sfx = cfx.data(), a.sfy = cfy.data(), a.st = cst.data();
+      a.i = ci.data(), a.j = cj.data(), a.slot_i = csi.data(), a.slot_j = csj.data();
+      writes_into(a, csh, cfr, cdm, cfx, cfy, cst);
       a.packed = pack ? cpk.data() : nullptr;
       a.r = cr.data();
       q0 = 0;
