@@ -337,11 +337,15 @@ void time_kernel_paths(World& w, const std::string& preset, int passes, int most
         if (!list.empty()) list += json ? "," : " ";
         list += num;
       }
+      // the keys every bench line has; element-steps per second as if the kernel were the
+      // whole step (a pass takes the slowest thread's share of the pairs)
+      const double pass_ns = *std::max_element(ns.begin(), ns.end()) * double(pairs) / double(k.threads);
       if (json)
-        std::printf("{\"engine\":\"decm\",\"preset\":\"%s\",\"kernel\":\"%s\",\"threads\":%d,\"arrays\":\"%s\","
-                    "\"pairs\":%zu,\"passes\":%d,\"ns_per_pair\":[%s]}\n",
-                    preset.c_str(), path, k.threads, k.copies ? "per-thread copies" : "shared", pairs, passes,
-                    list.c_str());
+        std::printf("{\"engine\":\"decm pair kernel\",\"preset\":\"%s\",\"elements\":%zu,\"threads\":%d,"
+                    "\"steps\":%d,\"element_steps_per_s\":%.1f,\"kernel\":\"%s\",\"arrays\":\"%s\","
+                    "\"pairs\":%zu,\"ns_per_pair\":[%s]}\n",
+                    preset.c_str(), w.size(), k.threads, passes, pass_ns > 0 ? 1e9 * double(w.size()) / pass_ns : 0.0,
+                    path, k.copies ? "per-thread copies" : "shared", pairs, list.c_str());
       else
         line += "  " + std::string(k.threads == 1 ? "1 thread " : k.copies ? "| copies " : "| shared ") + list;
     }

@@ -37,12 +37,16 @@ if [ "$(nproc)" -ge 2 ]; then
 fi
 # --kernel: the pair kernel alone, per path, on 1 thread and on 2 in shared arrays and in copies
 b=$("$DECM" bench table1-paper "${SMALL[@]}" --steps 20 --threads 1,2 --kernel 5 --json)
-for want in '"kernel":"generic","threads":1,"arrays":"shared"' '"kernel":"generic","threads":2,"arrays":"shared"' \
-  '"kernel":"generic","threads":2,"arrays":"per-thread copies"'; do
-  echo "$b" | grep -qF "$want" || fail "bench --kernel: no line with $want: $b"
+for want in '1 shared' '2 shared' '2 per-thread copies'; do
+  t=${want%% *} arrays=${want#* }
+  echo "$b" | grep "\"threads\":$t," | grep -qF "\"kernel\":\"generic\",\"arrays\":\"$arrays\"" ||
+    fail "bench --kernel: no generic line on $t thread(s) with $arrays arrays: $b"
 done
-echo "$b" | grep '"kernel":"generic","threads":2,"arrays":"shared"' | grep -Eq '"ns_per_pair":\[[0-9.]+,[0-9.]+\]' ||
+echo "$b" | grep '"threads":2,' | grep -F '"kernel":"generic","arrays":"shared"' | grep -Eq '"ns_per_pair":\[[0-9.]+,[0-9.]+\]' ||
   fail "bench --kernel: two threads' ns per pair"
+for k in elements threads steps element_steps_per_s; do  # the keys every bench line has
+  [ "$(echo "$b" | grep -c "\"$k\":")" = "$(echo "$b" | wc -l)" ] || fail "bench --kernel --json: a line without $k: $b"
+done
 b=$("$DECM" bench table1-paper --set pack.rows=4 --scale 0.25,0.5 --budget 1e5 --threads 1 --json --csv "$WORK/scaling.csv")
 [ "$(echo "$b" | grep -c '"scale"')" = 2 ] || fail "bench --scale: two sizes"
 echo "$b" | grep -q '"peak_rss_bytes_per_element"' || fail "bench --scale: peak RSS"
