@@ -379,6 +379,11 @@ int cmd_bench(int argc, char** argv) {
         .option("budget", "E", "with --scale: element-steps per timing and at most per settling", "1.5e8")
         .option("settle-steps", "N", "settle at most N steps, then compress from there (-1: until settled)", "-1")
         .option("csv", "FILE", "with --scale: write the scaling table as CSV")
+        .option("repeat", "K",
+                "with --lammps: K rounds in all, each timing DECM and then LAMMPS on each thread count one right "
+                "after the other (on a noisy machine, or one whose cores move, a ratio is of two timings made "
+                "together); prints the median ratio",
+                "1")
         .option("kernel", "N",
                 "also time the pair kernel alone on the settled pack: N passes over its pairs for each kernel path "
                 "the CPU has, on 1 thread and on the most threads asked for, in one set of arrays (as a step) and in "
@@ -511,25 +516,58 @@ int cmd_bench(int argc, char** argv) {
       const long long free_steps = w.settle_steps() - damped;
       const Metrics m0 = w.metrics();
       write_lammps_input(fresh, a.get("lammps"), damped, free_steps, steps);
-      for (std::size_t q = 0; q < threads.size(); ++q) {
-        const int t = static_cast<int>(threads[q]);
-        const LammpsRun lr = run_lammps(a.get("lammps"), t);
-        const double rate = double(lr.steps) * double(lr.atoms) / lr.loop_s;
-        const double ours = decm_rate[q];
-        if (json) {
-          std::printf(
-              "{\"engine\":\"lammps\",\"preset\":\"%s\",\"elements\":%lld,\"threads\":%d,\"steps\":%lld,"
-              "\"wall_s\":%.6f,\"element_steps_per_s\":%.1f,\"decm_over_lammps\":%.3f,"
-              "\"settled_base_over_weight\":%.6f,\"decm_settled_base_over_weight\":%.6f}\n",
-              c.name.c_str(), lr.atoms, t, lr.steps, lr.loop_s, rate, ours / rate, lr.base_over_weight,
-              m0.base_force_N / m0.weight_N);
-        } else {
-          std::printf(
-              "LAMMPS %d rank%s: %7.2f M element-steps/s; DECM / LAMMPS = %.2f; settled base force / weight: "
-              "LAMMPS %.5f, DECM %.5f\n",
-              t, t > 1 ? "s" : "", rate / 1e6, ours / rate, lr.base_over_weight, m0.base_force_N / m0.weight_N);
+      // round 1: the DECM timings above, then LAMMPS on each thread count; further rounds
+      // (--repeat) time DECM and LAMMPS on one thread count right after each other
+      const int rounds = std::max<int>(1, static_cast<int>(a.get_int("repeat")));
+      std::vector<std::vector<double>> ratios(threads.size());
+      const std::string snap =
+          (std::filesystem::temp_directory_path() / ("decm-bench-" + std::to_string(::getpid()) + "-r.bin")).string();
+      if (rounds > 1) w.save(snap);
+      for (int round = 1; round <= rounds; ++round) {
+        double round_base = 0;  // this round's rate on the first thread count
+        for (std::size_t q = 0; q < threads.size(); ++q) {
+          const int t = static_cast<int>(threads[q]);
+          double ours = decm_rate[q];
+          if (round > 1) {
+            Result r = time_threads(c, snap, {threads[q]}, steps, warm).front();
+            r.settled = w.phase() != Phase::Settling;
+            r.settle_steps = w.settle_steps();
+            if (q == 0) round_base = r.rate;
+            if (json)
+              print_json(c, r, machine);
+            else
+              print_human(r, round_base);
+            ours = r.rate;
+          }
+          const LammpsRun lr = run_lammps(a.get("lammps"), t);
+          const double rate = double(lr.steps) * double(lr.atoms) / lr.loop_s;
+          ratios[q].push_back(ours / rate);
+          if (json) {
+            std::printf(
+                "{\"engine\":\"lammps\",\"preset\":\"%s\",\"elements\":%lld,\"threads\":%d,\"steps\":%lld,"
+                "\"wall_s\":%.6f,\"element_steps_per_s\":%.1f,\"decm_over_lammps\":%.3f,"
+                "\"settled_base_over_weight\":%.6f,\"decm_settled_base_over_weight\":%.6f,\"round\":%d}\n",
+                c.name.c_str(), lr.atoms, t, lr.steps, lr.loop_s, rate, ours / rate, lr.base_over_weight,
+                m0.base_force_N / m0.weight_N, round);
+          } else {
+            std::printf(
+                "LAMMPS %d rank%s: %7.2f M element-steps/s; DECM / LAMMPS = %.2f; settled base force / weight: "
+                "LAMMPS %.5f, DECM %.5f\n",
+                t, t > 1 ? "s" : "", rate / 1e6, ours / rate, lr.base_over_weight, m0.base_force_N / m0.weight_N);
+          }
+          std::fflush(stdout);
         }
-        std::fflush(stdout);
+      }
+      if (rounds > 1) {
+        std::remove(snap.c_str());
+        if (!json)
+          for (std::size_t q = 0; q < threads.size(); ++q) {
+            std::vector<double> v = ratios[q];
+            std::sort(v.begin(), v.end());
+            const double med = v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+            std::printf("DECM / LAMMPS on %d thread%s over %d rounds: median %.2f (%.2f-%.2f)\n",
+                        static_cast<int>(threads[q]), threads[q] > 1 ? "s" : "", rounds, med, v.front(), v.back());
+          }
       }
       if (const double conv = a.get_double("compare-m"); conv > 0) print_comparison(w, a.get("lammps"), conv, json);
     }

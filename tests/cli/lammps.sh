@@ -14,3 +14,11 @@ awk -v d="$diff" -v r="$rms" 'BEGIN { exit !(r > 0 && d < r / 3) }' || fail "pos
 base=$(echo "$out" | grep '"engine":"lammps"' | sed -n 's/.*"settled_base_over_weight":\([^,}]*\).*/\1/p')
 awk -v b="$base" 'BEGIN { exit !(b > 0.98 && b < 1.02) }' || fail "LAMMPS settled base force / weight $base"
 echo "ok: LAMMPS against DECM over 20 m: RMS difference $diff m of $rms m displacement; base force / weight $base"
+# --repeat: more rounds, each timing DECM then LAMMPS on a thread count together
+out=$("$DECM" bench table1-paper "${SMALL[@]}" --steps 50 --threads 1 --lammps "$WORK/lmp2" --compare-m 0 --repeat 3 2>&1) ||
+  fail "bench --repeat: $out"
+[ "$(echo "$out" | grep -c '^LAMMPS 1 rank')" = 3 ] || fail "bench --repeat 3: three LAMMPS timings: $out"
+[ "$(echo "$out" | grep -c '^threads 1:')" = 3 ] || fail "bench --repeat 3: three DECM timings: $out"
+echo "$out" | grep -Eq '^DECM / LAMMPS on 1 thread over 3 rounds: median [0-9.]+ \([0-9.]+-[0-9.]+\)' ||
+  fail "bench --repeat: no median: $out"
+echo "ok: --repeat 3: $(echo "$out" | grep median)"
