@@ -50,11 +50,9 @@
 namespace decm {
 
 namespace {
-// pairs per call of the pair kernel: the dispatch costs nothing per pair
-constexpr std::int64_t kPairKernelBlock = 256;
-}  // namespace
-
-namespace {
+// pairs per call of the pair kernel (engine/pair_kernel.h), so that the dispatch costs
+// nothing per pair
+constexpr std::int64_t kPairBlock = 256;
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -419,10 +417,8 @@ void World::Impl::forces_and_update(bool check_settled) {
   const double* sfx = pairs.sfx.data();
   const double* sfy = pairs.sfy.data();
   const double* st = pairs.st.data();
-  // the kernel (engine/pair_kernel.h) takes the pairs in blocks: one call per block of
-  // kPairBlock pairs, so that the dispatch costs nothing per pair
+  // the kernel takes the pairs in blocks: one call per block of kPairBlock pairs
   PairKernelArgs kargs = pair_kernel_args();
-  constexpr std::int64_t kPairBlock = kPairKernelBlock;
   const std::int64_t pair_blocks = (P + kPairBlock - 1) / kPairBlock;
   // largest overlap beyond the limit, overlap - limit * smaller radius [m] (no division
   // per pair; positive means a pair is too deep)
@@ -864,13 +860,13 @@ std::vector<double> World::time_pair_kernel(int threads, int reps, bool private_
   PairKernelArgs shared = base;
   shared.packed = pack ? packed.data() : nullptr;
   writes_into(shared, shear, fric, damp, sfx, sfy, st);
-  const std::int64_t blocks = (P + kPairKernelBlock - 1) / kPairKernelBlock;
+  const std::int64_t blocks = (P + kPairBlock - 1) / kPairBlock;
   std::vector<double> ns(static_cast<std::size_t>(threads), 0.0);
 #pragma omp parallel num_threads(threads)
   {
     const int me = omp_get_thread_num(), team = omp_get_num_threads();
-    const std::int64_t p0 = std::min(P, blocks * me / team * kPairKernelBlock);
-    const std::int64_t p1 = std::min(P, blocks * (me + 1) / team * kPairKernelBlock);
+    const std::int64_t p0 = std::min(P, blocks * me / team * kPairBlock);
+    const std::int64_t p1 = std::min(P, blocks * (me + 1) / team * kPairBlock);
     // private copies: this thread's range of the pair arrays from 0, whole element and
     // slot arrays (the slots are indexed by element)
     Ints ci, cj, csi, csj;
@@ -896,7 +892,7 @@ std::vector<double> World::time_pair_kernel(int threads, int reps, bool private_
       q1 = p1 - p0;
     }
     const auto pass = [&] {
-      for (std::int64_t b = q0; b < q1; b += kPairKernelBlock) pair_forces(a, b, std::min(q1, b + kPairKernelBlock));
+      for (std::int64_t b = q0; b < q1; b += kPairBlock) pair_forces(a, b, std::min(q1, b + kPairBlock));
     };
     for (int k = 0; k < std::max(3, reps / 10); ++k) pass();  // into the caches
 #pragma omp barrier

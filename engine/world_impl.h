@@ -12,8 +12,8 @@
 #include "engine/contact_law.h"
 #include "engine/fields.h"
 #include "engine/frame.h"
-#include "engine/pair_kernel.h"
 #include "engine/neighbour_list.h"
+#include "engine/pair_kernel.h"
 #include "engine/rng.h"
 #include "engine/world.h"
 
@@ -135,10 +135,10 @@ struct World::Impl {
   void refresh_wall_candidates();
   bool needs_rebuild() const;
   void drift();  // velocity Verlet: kick half, drift
-  // pair contacts, wall contacts, then the sum and update of every element, in one
-  // OpenMP region (one fork, one barrier between the pairs and the elements)
   // The pair kernel's arguments on this World's arrays (the packed records not set).
   PairKernelArgs pair_kernel_args();
+  // pair contacts, wall contacts, then the sum and update of every element, in one
+  // OpenMP region (one fork, one barrier between the pairs and the elements)
   void forces_and_update(bool check_settled);
   void rebalance_pairs();  // pair_share from thread_busy_s
   Phase step_once();
