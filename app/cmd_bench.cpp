@@ -401,6 +401,12 @@ int cmd_bench(int argc, char** argv) {
     const double budget = a.get_double("budget");
     const std::int64_t settle_cap = a.get_int("settle-steps");
     if (threads.empty() || scales.empty()) throw ConfigError("", 0, "--threads/--scale", "an empty list");
+    if (a.get_int("repeat") < 1) throw ConfigError("", 0, "--repeat", "at least 1 round");
+    if (a.get_int("repeat") > 1 && !a.has("lammps"))
+      throw ConfigError("", 0, "--repeat", "rounds of DECM against LAMMPS: needs --lammps DIR");
+    if (a.get_int("kernel") < 0) throw ConfigError("", 0, "--kernel", "a number of passes, 0 or more");
+    if (a.get_int("kernel") > 0 && scaling)
+      throw ConfigError("", 0, "--kernel", "times the pack as it is, not with --scale");
 
     std::vector<Result> all;
     std::vector<double> decm_rate;
@@ -518,7 +524,7 @@ int cmd_bench(int argc, char** argv) {
       write_lammps_input(fresh, a.get("lammps"), damped, free_steps, steps);
       // round 1: the DECM timings above, then LAMMPS on each thread count; further rounds
       // (--repeat) time DECM and LAMMPS on one thread count right after each other
-      const int rounds = std::max<int>(1, static_cast<int>(a.get_int("repeat")));
+      const int rounds = static_cast<int>(a.get_int("repeat"));
       std::vector<std::vector<double>> ratios(threads.size());
       const std::string snap =
           (std::filesystem::temp_directory_path() / ("decm-bench-" + std::to_string(::getpid()) + "-r.bin")).string();

@@ -27,4 +27,10 @@ out=$("$DECM" run "$WORK/nonexistent.toml" --out "$WORK/x" 2>&1); code=$?
 [ $code -eq 2 ] && echo "$out" | grep -q "no such preset" || fail "missing file: $code $out"
 out=$("$DECM" run 2>&1); [ $? -eq 2 ] || fail "no arguments should be a usage error"
 out=$("$DECM" run table1 --out "$WORK/y" --bogus 2>&1); [ $? -eq 2 ] && echo "$out" | grep -q -- "--bogus" || fail "unknown option: $out"
+for args in "--repeat 3" "--repeat 0" "--kernel -1" "--kernel 5 --scale 0.5"; do
+  # shellcheck disable=SC2086
+  out=$("$DECM" bench table1-paper --steps 10 $args 2>&1); code=$?
+  key=${args%% *}
+  [ $code -eq 2 ] && echo "$out" | grep -q -- "'$key'" || fail "bench $args: exit $code, expected 2 naming $key: $out"
+done
 echo "bad input: all passed"
