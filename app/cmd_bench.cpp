@@ -312,6 +312,11 @@ void print_comparison(const World& settled, const std::string& dir, double conv,
   std::printf("  wall time: DECM %.2f s, LAMMPS %.2f s\n", r.decm_s, r.lammps_s);
   std::fflush(stdout);
 }
+// A snapshot file of this bench's own in the temporary directory.
+std::string scratch_snapshot(const std::string& tag) {
+  return (std::filesystem::temp_directory_path() / ("decm-bench-" + std::to_string(::getpid()) + tag + ".bin")).string();
+}
+
 // decm bench --kernel: the pair kernel alone, per path, on one thread and on `most`
 // threads, in shared arrays and in per-thread copies (World::time_pair_kernel).
 void time_kernel_paths(World& w, const std::string& preset, int passes, int most, bool json) {
@@ -319,8 +324,8 @@ void time_kernel_paths(World& w, const std::string& preset, int passes, int most
   if (!json)
     std::printf("\npair kernel alone: %d passes over %zu pairs, ns per pair (each thread its own range)\n", passes,
                 pairs);
-  for (const char* path : {"avx512", "avx2", "avx2-gather", "generic"}) {
-    if (!set_pair_kernel(path)) continue;
+  for (const char* path : pair_kernel_paths()) {
+    if (!set_pair_kernel(path)) continue;  // not on this CPU
     struct Case {
       int threads;
       bool copies;
@@ -436,8 +441,7 @@ int cmd_bench(int argc, char** argv) {
                                                                      std::max<std::int64_t>(steps, 20))
                                           : steps;
       const std::int64_t nwarm = scaling ? std::min<std::int64_t>(warm, std::max<std::int64_t>(nsteps / 10, 5)) : warm;
-      const std::string snap =
-          (std::filesystem::temp_directory_path() / ("decm-bench-" + std::to_string(::getpid()) + ".bin")).string();
+      const std::string snap = scratch_snapshot("");
       w->save(snap);
       if (!json)
         std::printf(
@@ -526,8 +530,7 @@ int cmd_bench(int argc, char** argv) {
       // (--repeat) time DECM and LAMMPS on one thread count right after each other
       const int rounds = static_cast<int>(a.get_int("repeat"));
       std::vector<std::vector<double>> ratios(threads.size());
-      const std::string snap =
-          (std::filesystem::temp_directory_path() / ("decm-bench-" + std::to_string(::getpid()) + "-r.bin")).string();
+      const std::string snap = scratch_snapshot("-r");
       if (rounds > 1) w.save(snap);
       for (int round = 1; round <= rounds; ++round) {
         double round_base = 0;  // this round's rate on the first thread count

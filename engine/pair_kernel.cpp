@@ -422,6 +422,12 @@ void pack_elements(const PairKernelArgs& a, double* packed, std::int64_t k0, std
   }
 }
 
+std::vector<const char*> pair_kernel_paths() {
+  std::vector<const char*> names;
+  for (const Path& p : kPaths) names.push_back(p.name);
+  return names;
+}
+
 bool set_pair_kernel(const char* name) {
   if (!name || !*name) {
     g_path.store(choose(), std::memory_order_release);

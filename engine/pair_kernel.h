@@ -8,6 +8,7 @@
 // the scalar contact_force() (no fused multiply-add: the file is built with -ffp-contract=off), so every path gives the
 // same bits, and a pair gives the same bits whichever thread and whichever position in a vector it falls on.
 #include <cstdint>
+#include <vector>
 
 #include "engine/contact_law.h"
 
@@ -60,5 +61,7 @@ const char* pair_kernel_name();
 // Forces a path by name for tests and benchmarks ("" goes back to the CPU's choice);
 // returns false (and changes nothing) for an unknown name or one this CPU cannot run.
 bool set_pair_kernel(const char* name);
+// Every path's name, in the order of preference, whether this CPU can run it or not.
+std::vector<const char*> pair_kernel_paths();
 
 }  // namespace decm

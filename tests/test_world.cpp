@@ -62,9 +62,13 @@ TEST_CASE("the same state hash for 1 and 2 threads", "[world][determinism]") {
 TEST_CASE("timing the pair kernel alone leaves the World as it was", "[world][bench]") {
   Config c = small_wedge(5, 80);
   c.motion.step_m = 0.05;
-  World w(c);
-  while (w.phase() == Phase::Settling) w.step();
-  w.run(50);
+  const auto settled_then_50 = [&] {
+    World x(c);
+    while (x.phase() == Phase::Settling) x.step();
+    x.run(50);
+    return x;
+  };
+  World w = settled_then_50();
   const auto before = w.state_hash();
   for (const bool copies : {false, true}) {
     const std::vector<double> ns = w.time_pair_kernel(2, 3, copies);
@@ -73,9 +77,7 @@ TEST_CASE("timing the pair kernel alone leaves the World as it was", "[world][be
   }
   CHECK(w.state_hash() == before);
   // and it steps on as an untimed copy does
-  World u(c);
-  while (u.phase() == Phase::Settling) u.step();
-  u.run(50);
+  World u = settled_then_50();
   w.run(100);
   u.run(100);
   CHECK(w.state_hash() == u.state_hash());
