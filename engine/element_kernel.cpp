@@ -10,6 +10,7 @@
 
 #include <cstring>
 
+#include "engine/packed_records.h"
 #include "engine/pair_kernel.h"
 
 #if defined(__x86_64__) && defined(__GNUC__)
@@ -73,6 +74,7 @@ inline void integrate_one(const ElementKernelArgs& A, std::int64_t k, double ax,
     maxd2 = maxd2 < d2 ? d2 : maxd2;  // std::max's order
     const double v2 = nvx * nvx + nvy * nvy;
     bad |= !(v2 <= v2_limit);
+    if (A.packed) store_record(A.packed + kPackedStride * k, X[k], Y[k], nvx, nvy, nw_, DX[k], DY[k], DTH[k]);
   } else {
     VX[k] += 0.5 * h * ax;
     VY[k] += 0.5 * h * ay;
@@ -110,10 +112,12 @@ void update_generic(const ElementKernelArgs& A, std::int64_t k0, std::int64_t k1
 }
 
 #ifdef DECM_ELEMENT_KERNEL_X86
-// The end of both AVX2 updates for elements k..k+3: the step's displacement (dx, dy, dth)
-// stored and added to the positions, and the largest squared displacement since the last
+// The end of both AVX2 updates for elements k..k+3, whose new velocities are vx, vy, w:
+// the step's displacement (dx, dy, dth) stored and added to the positions, the packed
+// records written when asked for, and the largest squared displacement since the last
 // build kept in vmax (std::max's order).
 __attribute__((target("avx2"), always_inline)) inline __m256d advance_avx2(const ElementKernelArgs& A, std::int64_t k,
+                                                                           __m256d vx, __m256d vy, __m256d w,
                                                                            __m256d dx, __m256d dy, __m256d dth,
                                                                            __m256d vmax) {
   _mm256_storeu_pd(A.dx + k, dx);
@@ -123,6 +127,7 @@ __attribute__((target("avx2"), always_inline)) inline __m256d advance_avx2(const
   _mm256_storeu_pd(A.x + k, x);
   _mm256_storeu_pd(A.y + k, y);
   _mm256_storeu_pd(A.th + k, _mm256_add_pd(_mm256_loadu_pd(A.th + k), dth));
+  if (A.packed) store_records4(A.packed + kPackedStride * k, x, y, vx, vy, w, dx, dy, dth);
   const __m256d ex = _mm256_sub_pd(x, _mm256_loadu_pd(A.x_ref + k)),
                 ey = _mm256_sub_pd(y, _mm256_loadu_pd(A.y_ref + k));
   const __m256d d2 = _mm256_add_pd(_mm256_mul_pd(ex, ex), _mm256_mul_pd(ey, ey));
@@ -177,7 +182,7 @@ __attribute__((target("avx2"))) void update_avx2(const ElementKernelArgs& A, std
       _mm256_storeu_pd(VX + k, nvx);
       _mm256_storeu_pd(VY + k, nvy);
       _mm256_storeu_pd(W + k, nw);
-      vmax = advance_avx2(A, k, dx, dy, dth, vmax);
+      vmax = advance_avx2(A, k, nvx, nvy, nw, dx, dy, dth, vmax);
       const __m256d v2 = _mm256_add_pd(_mm256_mul_pd(nvx, nvx), _mm256_mul_pd(nvy, nvy));
       vbad = _mm256_or_pd(vbad, _mm256_cmp_pd(v2, vlimit, _CMP_NLE_UQ));  // !(v2 <= limit)
     } else {
@@ -213,6 +218,7 @@ void drift_generic(const ElementKernelArgs& A, std::int64_t k0, std::int64_t k1,
     const double ex = X[k] - XR[k], ey = Y[k] - YR[k];
     const double d2 = ex * ex + ey * ey;
     maxd2 = maxd2 < d2 ? d2 : maxd2;  // std::max's order
+    if (A.packed) store_record(A.packed + kPackedStride * k, X[k], Y[k], VX[k], VY[k], W[k], DX[k], DY[k], DTH[k]);
   }
   *max_d2 = maxd2;
 }
@@ -239,7 +245,7 @@ __attribute__((target("avx2"))) void drift_avx2(const ElementKernelArgs& A, std:
     _mm256_storeu_pd(VX + k, vx);
     _mm256_storeu_pd(VY + k, vy);
     _mm256_storeu_pd(W + k, w);
-    vmax = advance_avx2(A, k, _mm256_mul_pd(vx, vh), _mm256_mul_pd(vy, vh), _mm256_mul_pd(w, vh), vmax);
+    vmax = advance_avx2(A, k, vx, vy, w, _mm256_mul_pd(vx, vh), _mm256_mul_pd(vy, vh), _mm256_mul_pd(w, vh), vmax);
   }
   *max_d2 = max_of_lanes(vmax, *max_d2);
   drift_generic(A, k, k1, max_d2);

@@ -23,6 +23,11 @@ struct ElementKernelArgs {
   const double *x_ref, *y_ref;                       // positions at the last neighbour build [m]
   double *x, *y, *th, *vx, *vy, *w, *dx, *dy, *dth;  // [m], [rad], [m/s], [rad/s], [m], [rad]
   double *fx, *fy, *tq;                              // total force [N] and torque [N m], written
+  // Not null: the pair kernel's packed records (PairKernelArgs::packed) of the elements
+  // moved, written from the new state by the paper's update and by the drift (the
+  // records the next force evaluation reads, without a pass of its own to copy them);
+  // velocity Verlet's kick leaves them stale.
+  double* packed;
   double g;                                          // gravity [m/s2]
   double dt;                                         // [s]
   double v2_limit;                                   // runaway above this speed squared [m2/s2]

@@ -23,6 +23,8 @@
 #include <cstring>
 #include <limits>
 
+#include "engine/packed_records.h"
+
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <immintrin.h>
 #endif
@@ -385,19 +387,11 @@ __attribute__((target("avx2"))) std::int64_t pack_avx2(const PairKernelArgs& a, 
                                                        std::int64_t k0, std::int64_t k1) {
   const double* const src[8] = {a.x, a.y, a.vx, a.vy, a.w, a.dx, a.dy, a.dth};
   std::int64_t k = k0;
-  for (; k + 4 <= k1; k += 4) {
-    for (int half = 0; half < 2; ++half) {
-      const __m256d r0 = _mm256_loadu_pd(src[4 * half + 0] + k), r1 = _mm256_loadu_pd(src[4 * half + 1] + k);
-      const __m256d r2 = _mm256_loadu_pd(src[4 * half + 2] + k), r3 = _mm256_loadu_pd(src[4 * half + 3] + k);
-      const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
-      const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
-      double* o = packed + kPackedStride * k + 4 * half;
-      _mm256_store_pd(o, _mm256_permute2f128_pd(t0, t2, 0x20));
-      _mm256_store_pd(o + kPackedStride, _mm256_permute2f128_pd(t1, t3, 0x20));
-      _mm256_store_pd(o + 2 * kPackedStride, _mm256_permute2f128_pd(t0, t2, 0x31));
-      _mm256_store_pd(o + 3 * kPackedStride, _mm256_permute2f128_pd(t1, t3, 0x31));
-    }
-  }
+  for (; k + 4 <= k1; k += 4)
+    for (int half = 0; half < 2; ++half)
+      store_records4_half(packed + kPackedStride * k, half, _mm256_loadu_pd(src[4 * half + 0] + k),
+                          _mm256_loadu_pd(src[4 * half + 1] + k), _mm256_loadu_pd(src[4 * half + 2] + k),
+                          _mm256_loadu_pd(src[4 * half + 3] + k));
   return k;
 }
 #endif
@@ -409,17 +403,8 @@ void pack_elements(const PairKernelArgs& a, double* packed, std::int64_t k0, std
   static const bool avx2 = __builtin_cpu_supports("avx2");
   if (avx2) k0 = pack_avx2(a, packed, k0, k1);
 #endif
-  for (std::int64_t k = k0; k < k1; ++k) {
-    double* __restrict o = packed + kPackedStride * k;
-    o[0] = a.x[k];
-    o[1] = a.y[k];
-    o[2] = a.vx[k];
-    o[3] = a.vy[k];
-    o[4] = a.w[k];
-    o[5] = a.dx[k];
-    o[6] = a.dy[k];
-    o[7] = a.dth[k];
-  }
+  for (std::int64_t k = k0; k < k1; ++k)
+    store_record(packed + kPackedStride * k, a.x[k], a.y[k], a.vx[k], a.vy[k], a.w[k], a.dx[k], a.dy[k], a.dth[k]);
 }
 
 std::vector<const char*> pair_kernel_paths() {

@@ -350,6 +350,10 @@ void World::Impl::drift() {
   a.fx = FX, a.fy = FY, a.tq = TQ, a.inv_m = INV_M, a.inv_i = INV_I, a.x_ref = XR, a.y_ref = YR;
   a.x = X, a.y = Y, a.th = TH, a.vx = VX, a.vy = VY, a.w = W, a.dx = DX, a.dy = DY, a.dth = DTH;
   a.dt = dt;
+  // the records of the force evaluation that follows (see packed)
+  const bool pack = pair_kernel_reads_packed();
+  if (pack) packed.resize(static_cast<std::size_t>(kPackedStride) * n);
+  a.packed = pack ? packed.data() : nullptr;
   // each thread its block of schedule(static)'s split; the largest of the maxima is the
   // same number in any order (squares, never -0)
 #pragma omp parallel reduction(max : maxd2)
@@ -358,6 +362,7 @@ void World::Impl::drift() {
     element_drift(a, N * id / nt, N * (id + 1) / nt, &maxd2);
   }
   max_disp_since_build = maxd2;
+  packed_fresh = pack;
 }
 
 void World::Impl::rebalance_pairs() {
@@ -450,6 +455,9 @@ void World::Impl::forces_and_update(bool check_settled) {
   const bool pack = pair_kernel_reads_packed();
   if (pack) packed.resize(static_cast<std::size_t>(kPackedStride) * n);
   kargs.packed = pack ? packed.data() : nullptr;
+  // the records are copied here unless the last update or this step's drift wrote them
+  const bool repack = pack && !packed_fresh;
+  packed_fresh = false;
   const bool fast_update = !check_settled && gamma == 0 && !(top_s > 0);
   ElementKernelArgs eargs{};
   eargs.sfx = sfx;
@@ -482,6 +490,7 @@ void World::Impl::forces_and_update(bool check_settled) {
   eargs.dt = h;
   eargs.v2_limit = v2_limit;
   eargs.verlet = !update_paper;
+  eargs.packed = pack && update_paper ? packed.data() : nullptr;  // Verlet's kick does not write them
   // this step's split of the pair blocks (see pair_share)
   const int team = omp_get_max_threads();
   if (pair_share.size() != static_cast<std::size_t>(team)) pair_share.assign(static_cast<std::size_t>(team), 1.0 / team);
@@ -520,7 +529,8 @@ void World::Impl::forces_and_update(bool check_settled) {
   Clock::time_point t_pairs_done{}, t_walls_done{}, t_forces_done{};
   const auto t0 = Clock::now();
   // One region per step: a fork costs as much as a barrier. Each thread packs its
-  // elements, evaluates its share of the pairs and then the wall contacts of its
+  // elements (unless the last update or the drift wrote their records: then the pairs
+  // start at once), evaluates its share of the pairs and then the wall contacts of its
   // elements; after one barrier, it sums and updates its elements.
 #pragma omp parallel reduction(max : maxd2, max_ratio) reduction(| : runaway)
   {
@@ -530,7 +540,7 @@ void World::Impl::forces_and_update(bool check_settled) {
     const auto u = static_cast<std::size_t>(me);
     const std::int64_t k0 = shared_split ? elem_start[u] : N * me / nthreads;
     const std::int64_t k1 = shared_split ? elem_start[u + 1] : N * (me + 1) / nthreads;
-    if (pack) {
+    if (repack) {
       // each thread packs its own elements; every pair may read any element, so all wait
       pack_elements(kargs, packed.data(), k0, k1);
 #pragma omp barrier
@@ -743,6 +753,7 @@ void World::Impl::forces_and_update(bool check_settled) {
     for (std::size_t k = 0; k < n; ++k) m = std::max(m, SCRATCH[k]);
     last_max_force_ratio = m;
   }
+  packed_fresh = eargs.packed != nullptr;  // every element's record written by its update
 }
 
 Phase World::Impl::step_once() {
@@ -833,7 +844,10 @@ const std::vector<double>& World::x() const { return impl_->x; }
 const std::vector<double>& World::y() const { return impl_->y; }
 const std::vector<double>& World::radius() const { return impl_->r; }
 
-Phase World::step() { return impl_->step_once(); }
+Phase World::step() {
+  impl_->packed_fresh = false;
+  return impl_->step_once();
+}
 
 std::vector<double> World::time_pair_kernel(int threads, int reps, bool private_copies) {
   Impl& m = *impl_;
@@ -905,6 +919,7 @@ std::vector<double> World::time_pair_kernel(int threads, int reps, bool private_
 }
 
 std::int64_t World::run(std::int64_t steps) {
+  impl_->packed_fresh = false;
   std::int64_t done = 0;
   while (done < steps && impl_->phase != Phase::Done) {
     impl_->step_once();

@@ -71,10 +71,15 @@ struct World::Impl {
   std::vector<double> elem_damping_J;   // wall-contact damping [J]
   std::vector<double> scratch;          // per-element scratch (force ratios while settling)
   NeighbourList pairs;
-  // the element state the pair kernel reads, interleaved (PairKernelArgs::packed):
-  // copied from the arrays above at the start of every force evaluation when the kernel
-  // path reads it, so it is never stale and never saved
+  // the element state the pair kernel reads, interleaved (PairKernelArgs::packed), when
+  // the kernel path reads it: written by the element kernel as it moves the elements (the
+  // paper's update, Verlet's drift), or else copied from the arrays above at the start of
+  // the force evaluation. Never saved.
   std::vector<double, CacheLineAllocator<double>> packed;
+  // packed holds the arrays' values: set by the steps that wrote every record, cleared by
+  // any other step and on entering step() or run() (between calls the state may have
+  // been changed through state())
+  bool packed_fresh = false;
   // walls each element may touch before the next rebuild (bit q: wall q), and where the
   // walls were at that rebuild [m]
   std::vector<std::uint8_t> wall_mask;

@@ -245,3 +245,38 @@ TEST_CASE("a small wedge steps to the same state on every pair-kernel path", "[p
     }
   }
 }
+
+// The element kernel writes the pair kernel's packed records as it moves the elements,
+// so that a step need not copy them; a change made through state() between two calls of
+// run() must still reach the next step's pairs, as it does on the path that reads the
+// plain arrays.
+TEST_CASE("a state changed between runs reaches the pairs on every path", "[pair_kernel][determinism]") {
+  for (const char* integrator : {"paper", "verlet"}) {
+    INFO("integrator " << integrator);
+    Config c = test::small_wedge(5, 80);
+    c.motion.step_m = 0.05;
+    c.time.integrator = integrator;
+    const auto paths = runnable_paths();
+    std::vector<std::uint64_t> hashes;
+    for (const auto& name : paths) {
+      REQUIRE(set_pair_kernel(name.c_str()));
+      World w(c);
+      while (w.phase() == Phase::Settling) w.step();
+      w.run(200);
+      // kick one element in the middle of the pack, and nudge another, between two runs
+      auto& s = w.state();
+      const std::size_t k = s.n / 2;
+      s.vx[k] += 0.5;
+      s.w[k] -= 0.2;
+      s.x[k + 1] += 1e-3 * s.r[k + 1];
+      w.run(1);
+      w.run(300);
+      hashes.push_back(w.state_hash());
+    }
+    set_pair_kernel("");
+    for (std::size_t q = 1; q < hashes.size(); ++q) {
+      INFO(paths[q] << " against " << paths[0]);
+      CHECK(hashes[q] == hashes[0]);
+    }
+  }
+}
