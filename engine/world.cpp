@@ -373,12 +373,12 @@ void World::Impl::rebalance_pairs() {
   const std::size_t team = pair_share.size();
   double total_rate = 0;
   for (std::size_t t = 0; t < team; ++t) {
-    if (!(thread_busy_s[t] > 0)) return;  // a thread did not take part: keep the split
-    total_rate += pair_share[t] / thread_busy_s[t];
+    if (!(tally[t].busy_s > 0)) return;  // a thread did not take part: keep the split
+    total_rate += pair_share[t] / tally[t].busy_s;
   }
   double sum = 0;
   for (std::size_t t = 0; t < team; ++t) {
-    const double target = pair_share[t] / thread_busy_s[t] / total_rate;
+    const double target = pair_share[t] / tally[t].busy_s / total_rate;
     pair_share[t] = std::clamp(pair_share[t] + 0.1 * (target - pair_share[t]), 0.25 / team, 4.0 / team);
     sum += pair_share[t];
   }
@@ -494,7 +494,8 @@ void World::Impl::forces_and_update(bool check_settled) {
   // this step's split of the pair blocks (see pair_share)
   const int team = omp_get_max_threads();
   if (pair_share.size() != static_cast<std::size_t>(team)) pair_share.assign(static_cast<std::size_t>(team), 1.0 / team);
-  thread_busy_s.assign(static_cast<std::size_t>(team), 0.0);
+  tally.assign(static_cast<std::size_t>(team), ThreadTally{});
+  if (team_barrier.size() != team) team_barrier.reset(team);
   // A boundary moves only when the share wants it a whole block away: rounded, it
   // flipped between two neighbouring blocks on every few steps (0.1-0.6 times a step),
   // and each flip hands the elements of a block (about 90) and their lines to the other
@@ -525,25 +526,35 @@ void World::Impl::forces_and_update(bool check_settled) {
     elem_start[u] = P == 0 ? N * t / team : t == 0 ? 0 : p < P ? std::max<std::int64_t>(elem_start[u - 1], pi[p]) : N;
     cand_start[u] = std::lower_bound(cand, cand + n_cand, static_cast<std::int32_t>(elem_start[u])) - cand;
   }
-  thread_excess.assign(static_cast<std::size_t>(team), -kInf);
   Clock::time_point t_pairs_done{}, t_walls_done{}, t_forces_done{};
+  int ran_threads = 1;
   const auto t0 = Clock::now();
   // One region per step: a fork costs as much as a barrier. Each thread packs its
   // elements (unless the last update or the drift wrote their records: then the pairs
   // start at once), evaluates its share of the pairs and then the wall contacts of its
-  // elements; after one barrier, it sums and updates its elements.
-#pragma omp parallel reduction(max : maxd2, max_ratio) reduction(| : runaway)
-  {
-    const int nthreads = omp_get_num_threads(), me = omp_get_thread_num();
+  // elements; after one barrier, it sums and updates its elements. One thread runs the
+  // same code without a region (libgomp's barriers make a system call even then).
+  const auto region = [&](int nthreads, int me) {
     // (a team smaller than asked for, as in a nested region, splits evenly)
     const bool shared_split = nthreads == team;
+    const auto sync = [&] {
+      if (nthreads == 1) return;
+      if (shared_split) {
+        team_barrier.wait();
+      } else {
+#pragma omp barrier
+      }
+    };
+    if (me == 0) ran_threads = nthreads;
     const auto u = static_cast<std::size_t>(me);
     const std::int64_t k0 = shared_split ? elem_start[u] : N * me / nthreads;
     const std::int64_t k1 = shared_split ? elem_start[u + 1] : N * (me + 1) / nthreads;
+    double my_maxd2 = max_disp_since_build, my_max_ratio = 0;
+    int my_runaway = 0;
     if (repack) {
       // each thread packs its own elements; every pair may read any element, so all wait
       pack_elements(kargs, packed.data(), k0, k1);
-#pragma omp barrier
+      sync();
     }
     const auto t_start = Clock::now();
     const std::int64_t b0 = shared_split ? block_start[static_cast<std::size_t>(me)] : pair_blocks * me / nthreads;
@@ -551,7 +562,7 @@ void World::Impl::forces_and_update(bool check_settled) {
     double excess = -kInf;
     for (std::int64_t b = b0; b < b1; ++b)
       excess = std::max(excess, pair_forces(kargs, b * kPairBlock, std::min(P, (b + 1) * kPairBlock)));
-    thread_excess[static_cast<std::size_t>(me)] = excess;
+    tally[u].excess = excess;
     if (me == 0) t_pairs_done = Clock::now();
     // walls: each acts like a contact neighbour moving with the wall
     for (std::int64_t c = shared_split ? cand_start[u] : n_cand * me / nthreads,
@@ -616,27 +627,27 @@ void World::Impl::forces_and_update(bool check_settled) {
         W_FRIC[qk] += f.friction_J;
         E_DAMP[k] += f.damping_J;
         E_WORK[k] += (cfx * wvx + cfy * wvy) * h;
-        max_ratio = std::max(max_ratio, overlap / RAD[k]);
+        my_max_ratio = std::max(my_max_ratio, overlap / RAD[k]);
       }
       WFX[k] = Fx;
       WFY[k] = Fy;
       WTQ[k] = T;
     }
-    if (shared_split) thread_busy_s[static_cast<std::size_t>(me)] = seconds_since(t_start);
+    if (shared_split) tally[u].busy_s = seconds_since(t_start);
     if (me == 0) t_walls_done = Clock::now();
-#pragma omp barrier
+    sync();
     if (me == 0) t_forces_done = Clock::now();
     // A pair too deep stops the run before anything moves (the message names the pair
     // as it is); every thread sees the same largest excess.
     double pair_excess_all = -kInf;
-    for (int t = 0; t < nthreads; ++t) pair_excess_all = std::max(pair_excess_all, thread_excess[static_cast<std::size_t>(t)]);
+    for (int t = 0; t < nthreads; ++t) pair_excess_all = std::max(pair_excess_all, tally[static_cast<std::size_t>(t)].excess);
     if (me == 0) pair_excess = pair_excess_all;
     if (pair_excess_all <= 0) {
       // this thread's elements (elem_start)
       if (fast_update) {
         // compression: the slot sums, walls, gravity and update in one pass
         // (engine/element_kernel.h)
-        element_update(eargs, k0, k1, &maxd2, &runaway);
+        element_update(eargs, k0, k1, &my_maxd2, &my_runaway);
       } else {
         // settling or the shear box: the same sums and update, with the force-ratio check,
         // the extra damping and the top stress
@@ -672,9 +683,24 @@ void World::Impl::forces_and_update(bool check_settled) {
           TQ[k] = T;
         }
         // the update (engine/element_kernel.h, the same as compression's)
-        element_integrate(eargs, k0, k1, &maxd2, &runaway);
+        element_integrate(eargs, k0, k1, &my_maxd2, &my_runaway);
       }
     }
+    tally[u].maxd2 = my_maxd2;
+    tally[u].max_ratio = my_max_ratio;
+    tally[u].runaway = my_runaway;
+  };
+  if (team == 1) {
+    region(1, 0);
+  } else {
+#pragma omp parallel
+    region(omp_get_num_threads(), omp_get_thread_num());
+  }
+  for (int t = 0; t < ran_threads; ++t) {
+    const ThreadTally& mine = tally[static_cast<std::size_t>(t)];
+    maxd2 = std::max(maxd2, mine.maxd2);
+    max_ratio = std::max(max_ratio, mine.max_ratio);
+    runaway |= mine.runaway;
   }
   const auto t_end = Clock::now();
   // as thread 0 saw it: its pairs; its walls; the wait for the other threads' pairs and

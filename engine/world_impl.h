@@ -15,6 +15,7 @@
 #include "engine/neighbour_list.h"
 #include "engine/pair_kernel.h"
 #include "engine/rng.h"
+#include "engine/spin_barrier.h"
 #include "engine/world.h"
 
 namespace decm {
@@ -122,13 +123,21 @@ struct World::Impl {
   // a core another program is using gets less). Which thread evaluates a pair changes no
   // bit of its result. Not saved: it is relearnt in a few steps.
   std::vector<double> pair_share;
-  std::vector<double> thread_busy_s;  // each thread's pairs and walls in the last step [s]
+  // What each thread of the last step's region hands back, a cache line each (no line
+  // written by two cores): its pairs' and walls' time [s] (0: not part of the shared
+  // split), its pairs' largest overlap excess [m], and its share of the step's maxima
+  // and runaway flag, combined in thread order after the region.
+  struct alignas(64) ThreadTally {
+    double busy_s = 0, excess = 0, maxd2 = 0, max_ratio = 0;
+    int runaway = 0;
+  };
+  std::vector<ThreadTally> tally;
+  SpinBarrier team_barrier;  // the region's barriers (engine/spin_barrier.h says why)
   // This step's split, derived from pair_share at its start (members only so that a step
   // allocates nothing): each thread's first pair block, element and wall candidate, the
-  // team's end last; each thread's largest overlap excess of its pairs. block_start is
-  // kept from step to step (a boundary moves only by a whole block or more).
+  // team's end last. block_start is kept from step to step (a boundary moves only by a
+  // whole block or more).
   std::vector<std::int64_t> block_start, elem_start, cand_start;
-  std::vector<double> thread_excess;
   MeasureTracker measure;  // positions at past metrics rows (diagnostics, saved)
 
   // phases of a step (world.cpp)
@@ -145,7 +154,7 @@ struct World::Impl {
   // pair contacts, wall contacts, then the sum and update of every element, in one
   // OpenMP region (one fork, one barrier between the pairs and the elements)
   void forces_and_update(bool check_settled);
-  void rebalance_pairs();  // pair_share from thread_busy_s
+  void rebalance_pairs();  // pair_share from tally's busy_s
   Phase step_once();
 
   // bytes held by the state's arrays (their capacity), for `decm bench`

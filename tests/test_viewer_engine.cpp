@@ -110,13 +110,17 @@ TEST_CASE("engine thread: the snapshot's metrics measure over the run's measure 
 TEST_CASE("engine thread: keeps stepping while the UI reads nothing, stops promptly") {
   EngineThread::Options o;
   o.threads = 1;
-  auto e = std::make_unique<EngineThread>(small_pack(), o);
+  // ten times small_pack()'s length (780 discs): small_pack() compresses to the end in
+  // 0.06 s on one thread, before the stalled UI below looks again
+  auto e = std::make_unique<EngineThread>(
+      decm::load_preset(decm::resolve_preset("table1-paper"), {"pack.rows=4", "pack.bottom_row=200"}), o);
   auto s = wait_for(*e, [](const Snapshot& x) { return x.status.phase == Phase::Compressing; });
   REQUIRE(s);
   const auto before = s->status.step;
   std::this_thread::sleep_for(300ms);  // a stalled UI: no latest() calls
   s = e->latest();
   CHECK(s->status.step > before);
+  CHECK(s->status.phase == Phase::Compressing);
   CHECK(s->status.steps_per_s > 0);
   const auto t0 = Clock::now();
   e.reset();  // joins the engine thread mid-run
