@@ -1,5 +1,6 @@
 #pragma once
-// A barrier for the threads of one OpenMP team that spins before it sleeps.
+// A barrier for the threads of one OpenMP team that spins before it sleeps, and a
+// one-way hand-over between two threads.
 //
 // Why not `#pragma omp barrier`: libgomp's barrier makes a futex wake system call on
 // every barrier, whether or not a thread sleeps on it, and on this project's VMs that
@@ -10,12 +11,30 @@
 // cheap when nobody sleeps).
 #include <atomic>
 #include <cstdint>
+#include <thread>
 
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
 #endif
 
 namespace decm {
+
+inline void cpu_pause() {
+#if defined(__x86_64__) || defined(__i386__)
+  _mm_pause();
+#endif
+}
+
+// Returns once a holds v (acquire): spins, then yields the core (a preempted or
+// oversubscribed partner). For one thread's hand-over to another within a step.
+inline void wait_for_value(const std::atomic<std::uint64_t>& a, std::uint64_t v) {
+  for (int i = 0; a.load(std::memory_order_acquire) != v; ++i) {
+    if (i < (1 << 16))
+      cpu_pause();
+    else
+      std::this_thread::yield();
+  }
+}
 
 class SpinBarrier {
  public:
@@ -38,9 +57,7 @@ class SpinBarrier {
     }
     for (int i = 0; i < kSpins; ++i) {
       if (gen_.load(std::memory_order_acquire) != gen) return;
-#if defined(__x86_64__) || defined(__i386__)
-      _mm_pause();
-#endif
+      cpu_pause();
     }
     for (std::uint32_t g = gen; g == gen; g = gen_.load(std::memory_order_acquire)) gen_.wait(gen, std::memory_order_acquire);
   }

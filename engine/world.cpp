@@ -19,6 +19,7 @@
 #include "engine/packing.h"
 #include "engine/pair_kernel.h"
 #include "engine/preset.h"
+#include "engine/spin_barrier.h"
 #include "engine/world_impl.h"
 
 // The element arrays as restrict pointers for the step loops, declared by one macro so
@@ -367,7 +368,8 @@ void World::Impl::drift() {
 
 void World::Impl::rebalance_pairs() {
   // Thread t's share moves a tenth of the way towards its blocks per second over all
-  // threads' (the split at which every thread takes the same time, walls included);
+  // threads' (the split at which every thread takes the same time, walls and the update
+  // of its elements included);
   // a tenth, so that one step disturbed by the system (an interrupt, a preempted
   // thread) shifts little.
   const std::size_t team = pair_share.size();
@@ -526,14 +528,33 @@ void World::Impl::forces_and_update(bool check_settled) {
     elem_start[u] = P == 0 ? N * t / team : t == 0 ? 0 : p < P ? std::max<std::int64_t>(elem_start[u - 1], pi[p]) : N;
     cand_start[u] = std::lower_bound(cand, cand + n_cand, static_cast<std::int32_t>(elem_start[u])) - cand;
   }
+  // each thread's tail (see handoff): from the block of its first pair whose i is within
+  // pair_gap of the next thread's first element
+  if (pair_gap_builds != pairs.builds || pair_gap_pairs != P) {
+    std::int64_t gap = 0;
+    for (std::int64_t p = 0; p < P; ++p) gap = std::max<std::int64_t>(gap, pj[p] - pi[p]);
+    pair_gap = gap, pair_gap_builds = pairs.builds, pair_gap_pairs = P;
+  }
+  tail_block.assign(static_cast<std::size_t>(team), 0);
+  for (int t = 0; t < team; ++t) {
+    const auto u = static_cast<std::size_t>(t);
+    const std::int64_t lo = std::min(P, block_start[u] * kPairBlock), hi = std::min(P, block_start[u + 1] * kPairBlock);
+    const std::int64_t p_tail =
+        t + 1 == team ? hi : std::lower_bound(pi + lo, pi + hi, elem_start[u + 1] - pair_gap) - pi;
+    tail_block[u] = std::clamp<std::int64_t>(p_tail / kPairBlock, block_start[u], block_start[u + 1]);
+  }
+  if (handoff.size() != static_cast<std::size_t>(team)) handoff = std::vector<Handoff>(static_cast<std::size_t>(team));
+  const std::uint64_t seq = ++region_seq;
   Clock::time_point t_pairs_done{}, t_walls_done{}, t_forces_done{};
   int ran_threads = 1;
   const auto t0 = Clock::now();
   // One region per step: a fork costs as much as a barrier. Each thread packs its
   // elements (unless the last update or the drift wrote their records: then the pairs
-  // start at once), evaluates its share of the pairs and then the wall contacts of its
-  // elements; after one barrier, it sums and updates its elements. One thread runs the
-  // same code without a region (libgomp's barriers make a system call even then).
+  // start at once), evaluates its share of the pairs (its tail first, handed over to the
+  // next threads) and then the wall contacts of its elements; once the earlier threads'
+  // tails are in, it sums and updates its elements. One thread runs the same code
+  // without a region (libgomp's barriers make a system call even then). A team smaller
+  // than asked for (a nested region) splits evenly and waits at a barrier instead.
   const auto region = [&](int nthreads, int me) {
     // (a team smaller than asked for, as in a nested region, splits evenly)
     const bool shared_split = nthreads == team;
@@ -557,11 +578,22 @@ void World::Impl::forces_and_update(bool check_settled) {
       sync();
     }
     const auto t_start = Clock::now();
+    const bool hand_over = shared_split && nthreads > 1;
     const std::int64_t b0 = shared_split ? block_start[static_cast<std::size_t>(me)] : pair_blocks * me / nthreads;
     const std::int64_t b1 = shared_split ? block_start[static_cast<std::size_t>(me) + 1] : pair_blocks * (me + 1) / nthreads;
-    double excess = -kInf;
-    for (std::int64_t b = b0; b < b1; ++b)
-      excess = std::max(excess, pair_forces(kargs, b * kPairBlock, std::min(P, (b + 1) * kPairBlock)));
+    const std::int64_t bt = hand_over ? tail_block[u] : b0;
+    const auto blocks = [&](std::int64_t from, std::int64_t to) {
+      double e = -kInf;
+      for (std::int64_t b = from; b < to; ++b)
+        e = std::max(e, pair_forces(kargs, b * kPairBlock, std::min(P, (b + 1) * kPairBlock)));
+      return e;
+    };
+    double excess = blocks(bt, b1);
+    if (hand_over && me + 1 < nthreads) {
+      handoff[u].excess = excess;
+      handoff[u].seq.store(seq, std::memory_order_release);
+    }
+    excess = std::max(excess, blocks(b0, bt));
     tally[u].excess = excess;
     if (me == 0) t_pairs_done = Clock::now();
     // walls: each acts like a contact neighbour moving with the wall
@@ -633,16 +665,23 @@ void World::Impl::forces_and_update(bool check_settled) {
       WFY[k] = Fy;
       WTQ[k] = T;
     }
-    if (shared_split) tally[u].busy_s = seconds_since(t_start);
+    const double busy_forces_s = seconds_since(t_start);
     if (me == 0) t_walls_done = Clock::now();
-    sync();
+    // A pair too deep stops the run (the message names the pair as it is): a thread
+    // whose pairs, or the tails handed to it, hold one does not move its elements.
+    double deepest = excess;
+    if (hand_over) {
+      for (int t = 0; t < me; ++t) {
+        wait_for_value(handoff[static_cast<std::size_t>(t)].seq, seq);
+        deepest = std::max(deepest, handoff[static_cast<std::size_t>(t)].excess);
+      }
+    } else {
+      sync();
+      for (int t = 0; t < nthreads; ++t) deepest = std::max(deepest, tally[static_cast<std::size_t>(t)].excess);
+    }
     if (me == 0) t_forces_done = Clock::now();
-    // A pair too deep stops the run before anything moves (the message names the pair
-    // as it is); every thread sees the same largest excess.
-    double pair_excess_all = -kInf;
-    for (int t = 0; t < nthreads; ++t) pair_excess_all = std::max(pair_excess_all, tally[static_cast<std::size_t>(t)].excess);
-    if (me == 0) pair_excess = pair_excess_all;
-    if (pair_excess_all <= 0) {
+    const auto t_elements = Clock::now();
+    if (deepest <= 0) {
       // this thread's elements (elem_start)
       if (fast_update) {
         // compression: the slot sums, walls, gravity and update in one pass
@@ -686,6 +725,8 @@ void World::Impl::forces_and_update(bool check_settled) {
         element_integrate(eargs, k0, k1, &my_maxd2, &my_runaway);
       }
     }
+    // the thread's time at work, its wait for the hand-over left out (rebalance_pairs)
+    if (shared_split) tally[u].busy_s = busy_forces_s + seconds_since(t_elements);
     tally[u].maxd2 = my_maxd2;
     tally[u].max_ratio = my_max_ratio;
     tally[u].runaway = my_runaway;
@@ -698,6 +739,7 @@ void World::Impl::forces_and_update(bool check_settled) {
   }
   for (int t = 0; t < ran_threads; ++t) {
     const ThreadTally& mine = tally[static_cast<std::size_t>(t)];
+    pair_excess = std::max(pair_excess, mine.excess);
     maxd2 = std::max(maxd2, mine.maxd2);
     max_ratio = std::max(max_ratio, mine.max_ratio);
     runaway |= mine.runaway;

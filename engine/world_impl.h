@@ -1,6 +1,7 @@
 #pragma once
 // World::Impl: the engine's state and the phases of a step. Private to engine/*.cpp
 // (world.cpp steps it, diagnostics.cpp measures it, snapshot.cpp saves it).
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -124,8 +125,8 @@ struct World::Impl {
   // bit of its result. Not saved: it is relearnt in a few steps.
   std::vector<double> pair_share;
   // What each thread of the last step's region hands back, a cache line each (no line
-  // written by two cores): its pairs' and walls' time [s] (0: not part of the shared
-  // split), its pairs' largest overlap excess [m], and its share of the step's maxima
+  // written by two cores): its time at its pairs, walls and elements [s] (0: not part of
+  // the shared split), its pairs' largest overlap excess [m], and its share of the step's maxima
   // and runaway flag, combined in thread order after the region.
   struct alignas(64) ThreadTally {
     double busy_s = 0, excess = 0, maxd2 = 0, max_ratio = 0;
@@ -133,6 +134,20 @@ struct World::Impl {
   };
   std::vector<ThreadTally> tally;
   SpinBarrier team_barrier;  // the region's barriers (engine/spin_barrier.h says why)
+  // The hand-over between the pair phase of thread t and the update of the later threads
+  // (forces_and_update): thread t's pairs that write into a later thread's elements are
+  // the last of its range (the pairs are sorted by i, and j - i is at most pair_gap),
+  // from block tail_block[t] on. It evaluates them first, then stores their largest
+  // excess and the region's number here; a later thread updates its elements once it
+  // has seen every earlier thread's hand-over, instead of all waiting at a barrier.
+  struct alignas(64) Handoff {
+    std::atomic<std::uint64_t> seq{0};
+    double excess = 0;
+  };
+  std::vector<Handoff> handoff;
+  std::vector<std::int64_t> tail_block;
+  std::uint64_t region_seq = 0;
+  std::int64_t pair_gap = 0, pair_gap_builds = -1, pair_gap_pairs = -1;  // of the list of that build
   // This step's split, derived from pair_share at its start (members only so that a step
   // allocates nothing): each thread's first pair block, element and wall candidate, the
   // team's end last. block_start is kept from step to step (a boundary moves only by a
