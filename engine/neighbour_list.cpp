@@ -6,6 +6,8 @@
 #include <cmath>
 #include <span>
 
+#include "engine/team.h"
+
 namespace decm {
 
 void NeighbourList::build(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& r,
@@ -30,10 +32,9 @@ void NeighbourList::build(const std::vector<double>& x, const std::vector<double
   // same i, which falls in the same block. An element's incidences are numbered in pair
   // order by starting each block's count at the element's incidences in the blocks before
   // it. At 33 x Table 1's dt the list is rebuilt every ~13 steps.
-#pragma omp parallel if (n >= 1024)
-  {
-    const auto nt = static_cast<std::size_t>(omp_get_num_threads()),
-               me = static_cast<std::size_t>(omp_get_thread_num());
+  // (on World::run's team when it hosts one: engine/team.h)
+  parallel_region(n >= 1024, [&](int team_size, int thread) {
+    const auto nt = static_cast<std::size_t>(team_size), me = static_cast<std::size_t>(thread);
 #pragma omp single
     blocks.resize(nt);
     Block& b = blocks[me];
@@ -146,7 +147,7 @@ void NeighbourList::build(const std::vector<double>& x, const std::vector<double
       for (auto q = static_cast<std::size_t>(inc_start[e + 1] - inc_start[e]); q < static_cast<std::size_t>(slot_cols);
            ++q)
         sfx[q * n + e] = sfy[q * n + e] = st[q * n + e] = 0.0;
-  }
+  });
   // the tallies of the pairs that are gone, and any stored shear energy, summed in the
   // old list's order as a serial merge adds them: the same bits for any thread count
   for (const Block& c : blocks)

@@ -20,6 +20,7 @@
 #include "engine/pair_kernel.h"
 #include "engine/preset.h"
 #include "engine/spin_barrier.h"
+#include "engine/team.h"
 #include "engine/world_impl.h"
 
 // The element arrays as restrict pointers for the step loops, declared by one macro so
@@ -242,16 +243,19 @@ void World::Impl::rebuild() {
   wall_mask.resize(n);
   wall_pos_ref.resize(walls.size());
   for (std::size_t q = 0; q < walls.size(); ++q) wall_pos_ref[q] = walls[q].pos;
-#pragma omp parallel for if (n >= 1024)
-  for (std::size_t k = 0; k < n; ++k) {
-    std::uint8_t mask = 0;
-    for (std::size_t q = 0; q < walls.size(); ++q) {
-      const Wall& wa = walls[q];
-      const double across = wa.vertical ? x[k] : y[k];
-      if (wa.side * (across - wa.pos) < r[k] + skin) mask |= static_cast<std::uint8_t>(1u << q);
+  parallel_region(n >= 1024, [&](int nt, int me) {
+    for (std::size_t k = n * static_cast<std::size_t>(me) / static_cast<std::size_t>(nt),
+                     k_end = n * static_cast<std::size_t>(me + 1) / static_cast<std::size_t>(nt);
+         k < k_end; ++k) {
+      std::uint8_t mask = 0;
+      for (std::size_t q = 0; q < walls.size(); ++q) {
+        const Wall& wa = walls[q];
+        const double across = wa.vertical ? x[k] : y[k];
+        if (wa.side * (across - wa.pos) < r[k] + skin) mask |= static_cast<std::uint8_t>(1u << q);
+      }
+      wall_mask[k] = mask;
     }
-    wall_mask[k] = mask;
-  }
+  });
   refresh_wall_candidates();
   max_disp_since_build = 0;
   ++profile.rebuilds;
@@ -357,11 +361,16 @@ void World::Impl::drift() {
   a.packed = pack ? packed.data() : nullptr;
   // each thread its block of schedule(static)'s split; the largest of the maxima is the
   // same number in any order (squares, never -0)
-#pragma omp parallel reduction(max : maxd2)
-  {
-    const std::int64_t nt = omp_get_num_threads(), id = omp_get_thread_num();
-    element_drift(a, N * id / nt, N * (id + 1) / nt, &maxd2);
-  }
+  const int team = omp_get_max_threads();
+  tally.resize(std::max(tally.size(), static_cast<std::size_t>(team)));
+  int ran_threads = 1;
+  parallel_region(team > 1, [&](int nt, int id) {
+    if (id == 0) ran_threads = nt;
+    double m = maxd2;
+    element_drift(a, N * id / nt, N * (id + 1) / nt, &m);
+    tally[static_cast<std::size_t>(id)].maxd2 = m;
+  });
+  for (int t = 0; t < ran_threads; ++t) maxd2 = std::max(maxd2, tally[static_cast<std::size_t>(t)].maxd2);
   max_disp_since_build = maxd2;
   packed_fresh = pack;
 }
@@ -731,12 +740,7 @@ void World::Impl::forces_and_update(bool check_settled) {
     tally[u].max_ratio = my_max_ratio;
     tally[u].runaway = my_runaway;
   };
-  if (team == 1) {
-    region(1, 0);
-  } else {
-#pragma omp parallel
-    region(omp_get_num_threads(), omp_get_thread_num());
-  }
+  parallel_region(team > 1, region);
   for (int t = 0; t < ran_threads; ++t) {
     const ThreadTally& mine = tally[static_cast<std::size_t>(t)];
     pair_excess = std::max(pair_excess, mine.excess);
@@ -989,10 +993,18 @@ std::vector<double> World::time_pair_kernel(int threads, int reps, bool private_
 std::int64_t World::run(std::int64_t steps) {
   impl_->packed_fresh = false;
   std::int64_t done = 0;
-  while (done < steps && impl_->phase != Phase::Done) {
-    impl_->step_once();
-    ++done;
-  }
+  const auto loop = [&] {
+    while (done < steps && impl_->phase != Phase::Done) {
+      impl_->step_once();
+      ++done;
+    }
+  };
+  // the steps' parallel phases on one team (engine/team.h), not a region each
+  const int threads = omp_get_max_threads();
+  if (threads > 1 && steps > 1 && !omp_in_parallel())
+    host_team(threads, loop);
+  else
+    loop();
   return done;
 }
 
