@@ -11,7 +11,6 @@
 // cheap when nobody sleeps).
 #include <atomic>
 #include <cstdint>
-#include <thread>
 
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
@@ -25,15 +24,26 @@ inline void cpu_pause() {
 #endif
 }
 
-// Returns once a holds v (acquire): spins, then yields the core (a preempted or
-// oversubscribed partner). For one thread's hand-over to another within a step.
-inline void wait_for_value(const std::atomic<std::uint64_t>& a, std::uint64_t v) {
-  for (int i = 0; a.load(std::memory_order_acquire) != v; ++i) {
-    if (i < (1 << 16))
-      cpu_pause();
-    else
-      std::this_thread::yield();
+// Pauses a waiting thread spins before it sleeps: tens of microseconds (a pause is
+// 10-140 cycles, by CPU), several times the waits of a step but short of a scheduler's
+// time slice, so that a waiter whose partner was preempted (another program on its core)
+// gives its own core up and the partner can be moved there.
+constexpr int kSpinsBeforeSleep = 4096;
+
+// Returns once a holds v (acquire): spins, then sleeps in std::atomic::wait. The
+// thread that stores v must call a.notify_all() after the store. For one thread's
+// hand-over to another within a step. 32 bits, as the barrier's generation: libstdc++
+// waits on such an atomic's own futex, and its notify_all only reads whether anyone
+// sleeps; on a 64-bit atomic it also increments a counter shared by all waits of the
+// process, a cache line that then crosses between the cores at every notify (2-3 % of
+// a step at 250 ns between them).
+inline void wait_for_value(const std::atomic<std::uint32_t>& a, std::uint32_t v) {
+  for (int i = 0; i < kSpinsBeforeSleep; ++i) {
+    if (a.load(std::memory_order_acquire) == v) return;
+    cpu_pause();
   }
+  for (std::uint32_t now = a.load(std::memory_order_acquire); now != v; now = a.load(std::memory_order_acquire))
+    a.wait(now, std::memory_order_acquire);
 }
 
 class SpinBarrier {
@@ -50,12 +60,12 @@ class SpinBarrier {
   void wait() {
     const std::uint32_t gen = gen_.load(std::memory_order_acquire);
     if (count_.fetch_add(1, std::memory_order_acq_rel) + 1 == n_) {
-      count_.store(0, std::memory_order_relaxed);  // before the release below
-      gen_.store(gen + 1, std::memory_order_release);
+      count_.store(0, std::memory_order_relaxed);  // before the store below releases the others
+      gen_.store(gen + 1);  // seq_cst: ordered before notify_all's look for sleepers
       gen_.notify_all();
       return;
     }
-    for (int i = 0; i < kSpins; ++i) {
+    for (int i = 0; i < kSpinsBeforeSleep; ++i) {
       if (gen_.load(std::memory_order_acquire) != gen) return;
       cpu_pause();
     }
@@ -63,7 +73,6 @@ class SpinBarrier {
   }
 
  private:
-  static constexpr int kSpins = 1 << 16;  // pauses before sleeping: a few ms at most
   alignas(64) std::atomic<int> count_{0};
   alignas(64) std::atomic<std::uint32_t> gen_{0};
   int n_ = 1;

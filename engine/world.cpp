@@ -553,7 +553,7 @@ void World::Impl::forces_and_update(bool check_settled) {
     tail_block[u] = std::clamp<std::int64_t>(p_tail / kPairBlock, block_start[u], block_start[u + 1]);
   }
   if (handoff.size() != static_cast<std::size_t>(team)) handoff = std::vector<Handoff>(static_cast<std::size_t>(team));
-  const std::uint64_t seq = ++region_seq;
+  const std::uint32_t seq = ++region_seq;
   Clock::time_point t_pairs_done{}, t_walls_done{}, t_forces_done{};
   int ran_threads = 1;
   const auto t0 = Clock::now();
@@ -600,7 +600,8 @@ void World::Impl::forces_and_update(bool check_settled) {
     double excess = blocks(bt, b1);
     if (hand_over && me + 1 < nthreads) {
       handoff[u].excess = excess;
-      handoff[u].seq.store(seq, std::memory_order_release);
+      handoff[u].seq.store(seq);  // seq_cst: ordered before notify_all's look for sleepers
+      handoff[u].seq.notify_all();
     }
     excess = std::max(excess, blocks(b0, bt));
     tally[u].excess = excess;

@@ -141,12 +141,12 @@ struct World::Impl {
   // excess and the region's number here; a later thread updates its elements once it
   // has seen every earlier thread's hand-over, instead of all waiting at a barrier.
   struct alignas(64) Handoff {
-    std::atomic<std::uint64_t> seq{0};
+    std::atomic<std::uint32_t> seq{0};  // (wraps: compared for equality with this region's)
     double excess = 0;
   };
   std::vector<Handoff> handoff;
   std::vector<std::int64_t> tail_block;
-  std::uint64_t region_seq = 0;
+  std::uint32_t region_seq = 0;
   std::int64_t pair_gap = 0, pair_gap_builds = -1, pair_gap_pairs = -1;  // of the list of that build
   // This step's split, derived from pair_share at its start (members only so that a step
   // allocates nothing): each thread's first pair block, element and wall candidate, the
