@@ -565,7 +565,6 @@ void World::Impl::forces_and_update(bool check_settled) {
   // without a region (libgomp's barriers make a system call even then). A team smaller
   // than asked for (a nested region) splits evenly and waits at a barrier instead.
   const auto region = [&](int nthreads, int me) {
-    // (a team smaller than asked for, as in a nested region, splits evenly)
     const bool shared_split = nthreads == team;
     const auto sync = [&] {
       if (nthreads == 1) return;

@@ -221,36 +221,11 @@ TEST_CASE("the pair kernel gives the scalar contact law's bits on every path", "
   WARN("pair kernel paths compared on this CPU: " << paths.size() << " (the engine uses " << pair_kernel_name() << ")");
 }
 
-// The path also chooses the element kernel (engine/element_kernel.h: scalar with
-// "generic", AVX2 with the others), so this compares both kernels, with each integrator.
-TEST_CASE("a small wedge steps to the same state on every pair-kernel path", "[pair_kernel][determinism]") {
-  for (const char* integrator : {"paper", "verlet"}) {
-    INFO("integrator " << integrator);
-    Config c = test::small_wedge(5, 80);
-    c.motion.step_m = 0.05;  // a fast backstop: contacts open, close and slide within few steps
-    c.time.integrator = integrator;
-    const auto paths = runnable_paths();
-    std::vector<std::uint64_t> hashes;
-    for (const auto& name : paths) {
-      REQUIRE(set_pair_kernel(name.c_str()));
-      World w(c);
-      while (w.phase() == Phase::Settling) w.step();
-      w.run(1500);
-      hashes.push_back(w.state_hash());
-    }
-    set_pair_kernel("");
-    for (std::size_t q = 1; q < hashes.size(); ++q) {
-      INFO(paths[q] << " against " << paths[0]);
-      CHECK(hashes[q] == hashes[0]);
-    }
-  }
-}
-
-// The element kernel writes the pair kernel's packed records as it moves the elements,
-// so that a step need not copy them; a change made through state() between two calls of
-// run() must still reach the next step's pairs, as it does on the path that reads the
-// plain arrays.
-TEST_CASE("a state changed between runs reaches the pairs on every path", "[pair_kernel][determinism]") {
+// A small wedge with a fast backstop (contacts open, close and slide within few steps),
+// settled and then driven by `drive` on every path this CPU can run, with each
+// integrator: every path must end in the first path's state.
+template <class Drive>
+void same_state_on_every_path(Drive drive) {
   for (const char* integrator : {"paper", "verlet"}) {
     INFO("integrator " << integrator);
     Config c = test::small_wedge(5, 80);
@@ -262,15 +237,7 @@ TEST_CASE("a state changed between runs reaches the pairs on every path", "[pair
       REQUIRE(set_pair_kernel(name.c_str()));
       World w(c);
       while (w.phase() == Phase::Settling) w.step();
-      w.run(200);
-      // kick one element in the middle of the pack, and nudge another, between two runs
-      auto& s = w.state();
-      const std::size_t k = s.n / 2;
-      s.vx[k] += 0.5;
-      s.w[k] -= 0.2;
-      s.x[k + 1] += 1e-3 * s.r[k + 1];
-      w.run(1);
-      w.run(300);
+      drive(w);
       hashes.push_back(w.state_hash());
     }
     set_pair_kernel("");
@@ -279,4 +246,28 @@ TEST_CASE("a state changed between runs reaches the pairs on every path", "[pair
       CHECK(hashes[q] == hashes[0]);
     }
   }
+}
+
+// The path also chooses the element kernel (engine/element_kernel.h: scalar with
+// "generic", AVX2 with the others), so this compares both kernels, with each integrator.
+TEST_CASE("a small wedge steps to the same state on every pair-kernel path", "[pair_kernel][determinism]") {
+  same_state_on_every_path([](World& w) { w.run(1500); });
+}
+
+// The element kernel writes the pair kernel's packed records as it moves the elements,
+// so that a step need not copy them; a change made through state() between two calls of
+// run() must still reach the next step's pairs, as it does on the path that reads the
+// plain arrays.
+TEST_CASE("a state changed between runs reaches the pairs on every path", "[pair_kernel][determinism]") {
+  same_state_on_every_path([](World& w) {
+    w.run(200);
+    // kick one element in the middle of the pack, and nudge another, between two runs
+    auto& s = w.state();
+    const std::size_t k = s.n / 2;
+    s.vx[k] += 0.5;
+    s.w[k] -= 0.2;
+    s.x[k + 1] += 1e-3 * s.r[k + 1];
+    w.run(1);
+    w.run(300);
+  });
 }
