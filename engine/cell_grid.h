@@ -11,9 +11,10 @@
 namespace decm {
 
 // The grid: elements bucketed by cell. Built, then queried per element (from any number
-// of threads: queries only read it). build() may be called again on new positions: the
-// neighbour list keeps one grid and rebuilds it in place, so that its arrays are
-// allocated once, not at every rebuild.
+// of threads: queries only read it). build() may be called again on new positions. The
+// neighbour list keeps one grid and fills these arrays itself at each rebuild, the same
+// counting sort split over its threads (neighbour_list.cpp), so that they are allocated
+// once, not at every rebuild.
 template <class T>
 struct CellGrid {
   std::span<const T> x, y;

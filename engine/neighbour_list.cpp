@@ -17,7 +17,9 @@ void NeighbourList::build(const std::vector<double>& x, const std::vector<double
   ++builds;
   double rmax = 0;
   for (double v : r) rmax = std::max(rmax, v);
-  grid.build(std::span<const double>(x), std::span<const double>(y), 2.0 * rmax + skin_m);
+  grid.x = std::span<const double>(x);
+  grid.y = std::span<const double>(y);
+  grid.cell = std::max(2.0 * rmax + skin_m, 1e-9);
   const auto reach = [&](std::size_t a, std::size_t b) { return r[a] + r[b] + skin_m; };
   const double ks_inv = ks > 0 ? 1.0 / ks : 0.0;
   const auto rows = static_cast<std::int32_t>(n);
@@ -39,6 +41,66 @@ void NeighbourList::build(const std::vector<double>& x, const std::vector<double
     blocks.resize(nt);
     Block& b = blocks[me];
     const std::size_t lo = n * me / nt, hi = n * (me + 1) / nt;
+    // The cell grid: CellGrid::build's counting sort, each thread binning its own block,
+    // so that the grid lines a thread searches are the ones it wrote (one thread building
+    // the grid for both made the other's search twice as slow per element with the cores
+    // 220 ns apart). Within a cell the blocks' elements follow in block order, each block's
+    // in index order: the order the serial sort gives.
+    if (lo < hi) b.box = {x[lo], x[lo], y[lo], y[lo]};
+    for (std::size_t k = lo; k < hi; ++k) {
+      b.box[0] = std::min(b.box[0], x[k]);
+      b.box[1] = std::max(b.box[1], x[k]);
+      b.box[2] = std::min(b.box[2], y[k]);
+      b.box[3] = std::max(b.box[3], y[k]);
+    }
+#pragma omp barrier
+    double xmin = 0, xmax = 0, ymin = 0, ymax = 0;
+    for (std::size_t t = 0, seen = 0; t < nt; ++t) {
+      if (n * t / nt == n * (t + 1) / nt) continue;  // an empty block
+      const std::array<double, 4>& c = blocks[t].box;
+      xmin = seen ? std::min(xmin, c[0]) : c[0];
+      xmax = seen ? std::max(xmax, c[1]) : c[1];
+      ymin = seen ? std::min(ymin, c[2]) : c[2];
+      ymax = seen++ ? std::max(ymax, c[3]) : c[3];
+    }
+    const std::int64_t gx = static_cast<std::int64_t>((xmax - xmin) / grid.cell) + 1;
+    const std::int64_t gy = static_cast<std::int64_t>((ymax - ymin) / grid.cell) + 1;
+    const auto cells = static_cast<std::size_t>(gx * gy);
+#pragma omp single
+    {
+      grid.nx = gx;
+      grid.ny = gy;
+      grid.start.resize(cells + 1);
+      grid.order.resize(n);
+      grid.cell_x.resize(n);
+      grid.cell_y.resize(n);
+    }
+    b.cell_count.assign(cells, 0);
+    for (std::size_t k = lo; k < hi; ++k) {
+      grid.cell_x[k] =
+          static_cast<std::int32_t>(std::clamp<std::int64_t>(static_cast<std::int64_t>((x[k] - xmin) / grid.cell), 0, gx - 1));
+      grid.cell_y[k] =
+          static_cast<std::int32_t>(std::clamp<std::int64_t>(static_cast<std::int64_t>((y[k] - ymin) / grid.cell), 0, gy - 1));
+      ++b.cell_count[grid.cell_of(k)];
+    }
+#pragma omp barrier
+#pragma omp single
+    {
+      // each cell's start, and each block's first place in it (its count becomes that)
+      std::int32_t at = 0;
+      for (std::size_t c = 0; c < cells; ++c) {
+        grid.start[c] = at;
+        for (std::size_t t = 0; t < nt; ++t) {
+          const std::int32_t here = blocks[t].cell_count[c];
+          blocks[t].cell_count[c] = at;
+          at += here;
+        }
+      }
+      grid.start[cells] = at;
+    }
+    for (std::size_t k = lo; k < hi; ++k)
+      grid.order[static_cast<std::size_t>(b.cell_count[grid.cell_of(k)]++)] = static_cast<std::int32_t>(k);
+#pragma omp barrier
     b.j.clear();
     b.fill.assign(n, 0);
     for (std::size_t a = lo; a < hi; ++a) {

@@ -5,6 +5,7 @@
 // element has moved more than skin/2 since the last build; pairs that persist across a
 // rebuild keep their history (merge of two lists sorted by (i, j)). Owned by the World;
 // the engine thread only.
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -69,6 +70,8 @@ struct NeighbourList {
     std::vector<std::int32_t> gone;            // old pairs of the block's elements that vanished
     std::vector<std::int32_t> fill;            // [element] incidences in earlier blocks, then so far
     std::size_t first = 0;                     // the block's first pair in the new list
+    std::array<double, 4> box{};               // its elements' x min, x max, y min, y max [m]
+    std::vector<std::int32_t> cell_count;      // [cell] its elements there, then its first place in order
   };
   CellGrid<double> grid;
   std::vector<Block> blocks;

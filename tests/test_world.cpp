@@ -130,6 +130,16 @@ TEST_CASE("a rebuild of the neighbour list is the same for 1 and 2 threads and a
   CHECK(totals[0].second == totals[1].second);
   CHECK(masks[0] == masks[1]);
   CHECK(std::count(masks[0].begin(), masks[0].end(), 0) < static_cast<std::ptrdiff_t>(n));
+  // the cell grid each thread binned its block into is the serial counting sort's
+  const CellGrid<double> serial(std::span<const double>(s.x), std::span<const double>(s.y), l2.grid.cell);
+  for (const NeighbourList* l : {&l1, &l2}) {
+    CHECK(l->grid.nx == serial.nx);
+    CHECK(l->grid.ny == serial.ny);
+    CHECK(l->grid.start == serial.start);
+    CHECK(l->grid.order == serial.order);
+    CHECK(l->grid.cell_x == serial.cell_x);
+    CHECK(l->grid.cell_y == serial.cell_y);
+  }
 
   // the pairs of the cell-grid search; a pair's history from the old pair (i, j), if any;
   // the tallies of the old pairs that are gone added in their order
