@@ -19,6 +19,7 @@ template <class T>
 struct CellGrid {
   std::span<const T> x, y;
   double cell = 0;
+  double x_min = 0, y_min = 0;  // the grid's corner [m]
   std::int64_t nx = 0, ny = 0;
   std::vector<std::int32_t> start, order, fill;
   std::vector<std::int32_t> cell_x, cell_y;  // each element's cell (kept apart: no division per query)
@@ -39,25 +40,35 @@ struct CellGrid {
       ymax = std::max<double>(ymax, y[k]);
     }
     cell = std::max(cell_size, 1e-9);
-    nx = static_cast<std::int64_t>((xmax - xmin) / cell) + 1;
-    ny = static_cast<std::int64_t>((ymax - ymin) / cell) + 1;
+    size_for(xmin, xmax, ymin, ymax);
     start.assign(static_cast<std::size_t>(nx * ny) + 1, 0);
-    order.resize(n);
-    cell_x.resize(n);
-    cell_y.resize(n);
-    for (std::size_t k = 0; k < n; ++k) {
-      cell_x[k] = static_cast<std::int32_t>(
-          std::clamp<std::int64_t>(static_cast<std::int64_t>((x[k] - xmin) / cell), 0, nx - 1));
-      cell_y[k] = static_cast<std::int32_t>(
-          std::clamp<std::int64_t>(static_cast<std::int64_t>((y[k] - ymin) / cell), 0, ny - 1));
-      ++start[cell_of(k) + 1];
-    }
+    for (std::size_t k = 0; k < n; ++k) ++start[bin(k) + 1];
     for (std::size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
     fill.assign(start.begin(), start.end() - 1);
     for (std::size_t k = 0; k < n; ++k)
       order[static_cast<std::size_t>(fill[cell_of(k)]++)] = static_cast<std::int32_t>(k);
   }
 
+  // The grid's cells for elements within [xmin, xmax] x [ymin, ymax] (cell set), and
+  // room for each element's cell: build()'s first part, also for a build split over
+  // threads (the neighbour list's).
+  void size_for(double xmin, double xmax, double ymin, double ymax) {
+    nx = static_cast<std::int64_t>((xmax - xmin) / cell) + 1;
+    ny = static_cast<std::int64_t>((ymax - ymin) / cell) + 1;
+    x_min = xmin;
+    y_min = ymin;
+    order.resize(x.size());
+    cell_x.resize(x.size());
+    cell_y.resize(x.size());
+  }
+  // Element k's cell, kept in cell_x and cell_y; returns its index (after size_for).
+  std::size_t bin(std::size_t k) {
+    cell_x[k] = static_cast<std::int32_t>(
+        std::clamp<std::int64_t>(static_cast<std::int64_t>((x[k] - x_min) / cell), 0, nx - 1));
+    cell_y[k] = static_cast<std::int32_t>(
+        std::clamp<std::int64_t>(static_cast<std::int64_t>((y[k] - y_min) / cell), 0, ny - 1));
+    return cell_of(k);
+  }
   std::size_t cell_of(std::size_t k) const {
     return static_cast<std::size_t>(std::int64_t{cell_y[k]} * nx + std::int64_t{cell_x[k]});
   }

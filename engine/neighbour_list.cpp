@@ -63,26 +63,14 @@ void NeighbourList::build(const std::vector<double>& x, const std::vector<double
       ymin = seen ? std::min(ymin, c[2]) : c[2];
       ymax = seen++ ? std::max(ymax, c[3]) : c[3];
     }
-    const std::int64_t gx = static_cast<std::int64_t>((xmax - xmin) / grid.cell) + 1;
-    const std::int64_t gy = static_cast<std::int64_t>((ymax - ymin) / grid.cell) + 1;
-    const auto cells = static_cast<std::size_t>(gx * gy);
 #pragma omp single
     {
-      grid.nx = gx;
-      grid.ny = gy;
-      grid.start.resize(cells + 1);
-      grid.order.resize(n);
-      grid.cell_x.resize(n);
-      grid.cell_y.resize(n);
+      grid.size_for(xmin, xmax, ymin, ymax);
+      grid.start.resize(static_cast<std::size_t>(grid.nx * grid.ny) + 1);
     }
+    const auto cells = static_cast<std::size_t>(grid.nx * grid.ny);
     b.cell_count.assign(cells, 0);
-    for (std::size_t k = lo; k < hi; ++k) {
-      grid.cell_x[k] =
-          static_cast<std::int32_t>(std::clamp<std::int64_t>(static_cast<std::int64_t>((x[k] - xmin) / grid.cell), 0, gx - 1));
-      grid.cell_y[k] =
-          static_cast<std::int32_t>(std::clamp<std::int64_t>(static_cast<std::int64_t>((y[k] - ymin) / grid.cell), 0, gy - 1));
-      ++b.cell_count[grid.cell_of(k)];
-    }
+    for (std::size_t k = lo; k < hi; ++k) ++b.cell_count[grid.bin(k)];
 #pragma omp barrier
 #pragma omp single
     {
