@@ -65,11 +65,8 @@ class SpinBarrier {
       gen_.notify_all();
       return;
     }
-    for (int i = 0; i < kSpinsBeforeSleep; ++i) {
-      if (gen_.load(std::memory_order_acquire) != gen) return;
-      cpu_pause();
-    }
-    for (std::uint32_t g = gen; g == gen; g = gen_.load(std::memory_order_acquire)) gen_.wait(gen, std::memory_order_acquire);
+    // no thread can be a generation ahead: the next one needs this thread's arrival
+    wait_for_value(gen_, gen + 1);
   }
 
  private:

@@ -4,12 +4,12 @@
 //
 // Why: a libgomp fork and join cost 2-5 us each on this project's VMs with the two
 // virtual cores far apart (a futex wake system call at each, and the team's bookkeeping
-// lines crossing between the cores), several per cent of a 190 us step. Inside host(),
+// lines crossing between the cores), several per cent of a 190 us step. Inside host_team(),
 // parallel_region() called on the hosting thread hands its function to the team through
 // two spin barriers (engine/spin_barrier.h); called anywhere else, it opens an OpenMP
 // region as before. Code that runs inside a region's function may use `omp barrier` and
 // `omp single`: every thread of the team runs the function, so they bind to the host's
-// region as they would to a region of its own. OpenMP regions opened inside host() by
+// region as they would to a region of its own. OpenMP regions opened inside host_team() by
 // other code are nested and run on one thread.
 #include <omp.h>
 
@@ -28,7 +28,7 @@ struct State {
   bool quit = false;
   int n = 1;
 };
-// the team hosted by this thread (host()'s caller), if any
+// the team hosted by this thread (host_team()'s caller), if any
 inline thread_local State* hosted = nullptr;
 }  // namespace team_detail
 

@@ -557,7 +557,7 @@ void World::Impl::forces_and_update(bool check_settled) {
   Clock::time_point t_pairs_done{}, t_walls_done{}, t_forces_done{};
   int ran_threads = 1;
   const auto t0 = Clock::now();
-  // One region per step: a fork costs as much as a barrier. Each thread packs its
+  // One region per step (on World::run's team, engine/team.h). Each thread packs its
   // elements (unless the last update or the drift wrote their records: then the pairs
   // start at once), evaluates its share of the pairs (its tail first, handed over to the
   // next threads) and then the wall contacts of its elements; once the earlier threads'

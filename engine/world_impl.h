@@ -167,7 +167,7 @@ struct World::Impl {
   // The pair kernel's arguments on this World's arrays (the packed records not set).
   PairKernelArgs pair_kernel_args();
   // pair contacts, wall contacts, then the sum and update of every element, in one
-  // OpenMP region (one fork, one barrier between the pairs and the elements)
+  // parallel region (engine/team.h), the pairs handed over to the update without a barrier
   void forces_and_update(bool check_settled);
   void rebalance_pairs();  // pair_share from tally's busy_s
   Phase step_once();
