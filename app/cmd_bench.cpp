@@ -61,6 +61,40 @@ double load_average() {
   }
   return l;
 }
+// The CPUs this process may run on, in order.
+std::vector<int> allowed_cpus() {
+  cpu_set_t mask;
+  CPU_ZERO(&mask);
+  std::vector<int> cpus;
+  if (sched_getaffinity(0, sizeof mask, &mask) != 0) return cpus;
+  for (int c = 0; c < CPU_SETSIZE; ++c)
+    if (CPU_ISSET(c, &mask)) cpus.push_back(c);
+  return cpus;
+}
+
+// The calling thread on one CPU for the scope's life (none for cpu < 0), then given its
+// mask back. Threads and processes it starts meanwhile inherit the one CPU.
+class PinnedTo {
+ public:
+  explicit PinnedTo(int cpu) {
+    if (cpu < 0 || pthread_getaffinity_np(pthread_self(), sizeof before_, &before_) != 0) return;
+    cpu_set_t one;
+    CPU_ZERO(&one);
+    CPU_SET(cpu, &one);
+    pinned_ = pthread_setaffinity_np(pthread_self(), sizeof one, &one) == 0;
+  }
+  ~PinnedTo() {
+    if (pinned_) pthread_setaffinity_np(pthread_self(), sizeof before_, &before_);
+  }
+  PinnedTo(const PinnedTo&) = delete;
+  PinnedTo& operator=(const PinnedTo&) = delete;
+  bool pinned() const { return pinned_; }
+
+ private:
+  cpu_set_t before_{};
+  bool pinned_ = false;
+};
+
 // The time a cache line takes from one core to another [ns], one way: a flag passed back
 // and forth between threads pinned to the first two CPUs this process may use (NaN with
 // fewer). The two threads' rate depends on it: on this project's VMs it moved between
@@ -68,24 +102,14 @@ double load_average() {
 // two threads did 7-15 % less work at 240 ns (docs/PERFORMANCE.md). One process's threads
 // share lines at every barrier and across their halves of the pack; LAMMPS's ranks do not.
 double core_to_core_ns() {
-  cpu_set_t mask;
-  CPU_ZERO(&mask);
-  if (sched_getaffinity(0, sizeof mask, &mask) != 0) return std::nan("");
-  int cpus[2], found = 0;
-  for (int c = 0; c < CPU_SETSIZE && found < 2; ++c)
-    if (CPU_ISSET(c, &mask)) cpus[found++] = c;
-  if (found < 2) return std::nan("");
-  const auto pin = [](int c) {
-    cpu_set_t one;
-    CPU_ZERO(&one);
-    CPU_SET(c, &one);
-    return pthread_setaffinity_np(pthread_self(), sizeof one, &one) == 0;
-  };
+  const std::vector<int> cpus = allowed_cpus();
+  if (cpus.size() < 2) return std::nan("");
   constexpr int kTrips = 20000;
   alignas(64) std::atomic<int> flag{0};
   std::atomic<bool> ok{true};
   std::thread other([&] {
-    ok = pin(cpus[1]);
+    const PinnedTo pin(cpus[1]);
+    ok = pin.pinned();
     for (int i = 0; i < kTrips; ++i) {
       while (flag.load(std::memory_order_acquire) != 2 * i + 1) {
       }
@@ -94,10 +118,8 @@ double core_to_core_ns() {
   });
   double one_way = std::nan("");
   {
-    // the calling thread pinned for the measurement only, then given its mask back
-    cpu_set_t before;
-    pthread_getaffinity_np(pthread_self(), sizeof before, &before);
-    const bool pinned = pin(cpus[0]);
+    // the calling thread pinned for the measurement only
+    const PinnedTo pin(cpus[0]);
     const auto t0 = Clock::now();
     for (int i = 0; i < kTrips; ++i) {
       flag.store(2 * i + 1, std::memory_order_release);
@@ -106,8 +128,7 @@ double core_to_core_ns() {
     }
     const double s = since(t0);
     other.join();
-    pthread_setaffinity_np(pthread_self(), sizeof before, &before);
-    if (pinned && ok) one_way = s / kTrips / 2 * 1e9;
+    if (pin.pinned() && ok) one_way = s / kTrips / 2 * 1e9;
   }
   return one_way;
 }
@@ -154,6 +175,7 @@ struct Result {
   std::size_t state_bytes = 0;
   double dt_s = 0;
   double load = -1;
+  int cpu = -1;  // the CPU a one-thread timing was pinned to (-1: not pinned)
 };
 
 StepProfile minus(const StepProfile& a, const StepProfile& b) {
@@ -182,11 +204,13 @@ double time_call(F&& f) {
 // Times `steps` compression steps (after `warm`) for each thread count, each from the
 // state saved in `snap`. The diagnostics are timed as single calls and charged at the
 // intervals a run makes them (a short timing window would otherwise hold none or one).
+// A one-thread timing runs on CPU one_cpu when that is 0 or more.
 std::vector<Result> time_threads(const Config& c, const std::string& snap, const std::vector<double>& threads,
-                                 std::int64_t steps, std::int64_t warm) {
+                                 std::int64_t steps, std::int64_t warm, int one_cpu = -1) {
   std::vector<Result> out;
   for (double tf : threads) {
     const int t = static_cast<int>(tf);
+    const PinnedTo pin(t == 1 ? one_cpu : -1);
     omp_set_num_threads(t);
     World b = World::load(snap, c);
     Result r;
@@ -222,6 +246,7 @@ std::vector<Result> time_threads(const Config& c, const std::string& snap, const
                       (rows_per_step * (r.metrics_call_s + r.faults_call_s) + r.frame_call_s / double(r.stage_every));
     r.state_bytes = b.state().bytes();
     r.dt_s = b.dt_s();
+    r.cpu = pin.pinned() ? one_cpu : -1;
     // the engine's own rate (comparable with LAMMPS's loop time); the diagnostics are
     // reported as their share beside it
     r.rate = double(r.steps) * double(r.elements) / r.wall_s;
@@ -255,13 +280,14 @@ void print_json(const Config& c, const Result& r, const std::string& machine) {
       "\"frame_call_s\":%.6f,"
       "\"rebuilds\":%lld,\"state_bytes_per_element\":%.1f,\"integrator\":\"%s\",\"dt_s\":%.6g,"
       "\"load_average\":%.2f,\"core_to_core_ns\":%s,\"core_to_core_after_ns\":%s,\"machine\":\"%s\","
-      "\"pair_kernel\":\"%s\"}\n",
+      "\"pair_kernel\":\"%s\",\"cpu\":%d}\n",
       c.name.c_str(), r.scale, r.elements, r.threads, static_cast<long long>(r.steps),
       static_cast<long long>(r.settle_steps), r.settled ? "true" : "false", r.wall_s, double(r.steps) / r.wall_s,
       r.rate, 1e9 / r.rate, p.neighbour_s, p.pairs_s, p.walls_s, p.integrate_s, p.walls_s + p.integrate_s,
       r.diagnostics_s, r.metrics_call_s, r.faults_call_s, r.frame_call_s, static_cast<long long>(p.rebuilds),
       double(r.state_bytes) / double(r.elements), c.time.integrator.c_str(), r.dt_s, r.load,
-      json_number(r.core_ns).c_str(), json_number(r.core_ns_after).c_str(), machine.c_str(), pair_kernel_name());
+      json_number(r.core_ns).c_str(), json_number(r.core_ns_after).c_str(), machine.c_str(), pair_kernel_name(),
+      r.cpu);
 }
 
 void print_human(const Result& r, double base_rate) {
@@ -269,11 +295,11 @@ void print_human(const Result& r, double base_rate) {
   const double tot = std::max(r.wall_s + r.diagnostics_s, 1e-300);
   const double other = std::max(0.0, r.wall_s - p.neighbour_s - p.pairs_s - p.walls_s - p.integrate_s);
   std::printf(
-      "threads %d: %8.1f steps/s  %7.2f M element-steps/s  (x%.2f)  load %.1f  pair kernel %s%s\n"
+      "threads %d: %8.1f steps/s  %7.2f M element-steps/s  (x%.2f)  load %.1f  pair kernel %s%s%s\n"
       "  phases: neighbour list %.1f%% (%lld rebuilds), pair contacts %.1f%%, walls %.1f%%, integration %.1f%%, "
       "diagnostics %.2f%%, other %.1f%%\n",
       r.threads, double(r.steps) / r.wall_s, r.rate / 1e6, r.rate / base_rate, r.load, pair_kernel_name(),
-      cores_apart(r).c_str(),
+      cores_apart(r).c_str(), r.cpu >= 0 ? ("  on CPU " + std::to_string(r.cpu)).c_str() : "",
       100 * p.neighbour_s / tot, static_cast<long long>(p.rebuilds), 100 * p.pairs_s / tot, 100 * p.walls_s / tot,
       100 * p.integrate_s / tot, 100 * r.diagnostics_s / tot, 100 * other / tot);
 }
@@ -373,7 +399,9 @@ int cmd_bench(int argc, char** argv) {
         .option("warmup", "N", "compression steps before timing", "200")
         .option("threads", "T[,T...]", "thread counts to measure", "1,2")
         .option("json", "", "one JSON object per line")
-        .option("lammps", "DIR", "also run LAMMPS on the same pack and work in DIR, 1 rank per thread")
+        .option("lammps", "DIR",
+                "also run LAMMPS on the same pack and work in DIR, 1 rank per thread; one thread and one rank run "
+                "on the same CPU (round k on the k-th CPU in turn: a host's virtual CPUs need not be equally fast)")
         .option("compare-m", "M",
                 "with --lammps: convergence [m] over which DECM and LAMMPS are compared from DECM's settled pack "
                 "(0: none)",
@@ -413,6 +441,11 @@ int cmd_bench(int argc, char** argv) {
     if (a.get_int("kernel") > 0 && scaling)
       throw ConfigError("", 0, "--kernel", "times the pack as it is, not with --scale");
 
+    // one thread against one rank: both on one CPU, round k on the k-th in turn
+    const std::vector<int> cpus = allowed_cpus();
+    const auto cpu_of_round = [&](int round) {
+      return a.has("lammps") && !cpus.empty() ? cpus[static_cast<std::size_t>(round - 1) % cpus.size()] : -1;
+    };
     std::vector<Result> all;
     std::vector<double> decm_rate;
     double rss_per_element = 0;
@@ -451,7 +484,7 @@ int cmd_bench(int argc, char** argv) {
             settled ? "settled in" : "NOT settled: compression starts after", static_cast<long long>(w->settle_steps()),
             settle_s, static_cast<long long>(nsteps), static_cast<long long>(nwarm), machine.c_str(),
             omp_get_num_procs());
-      auto rs = time_threads(c, snap, threads, nsteps, nwarm);
+      auto rs = time_threads(c, snap, threads, nsteps, nwarm, cpu_of_round(1));
       std::remove(snap.c_str());
       for (auto& r : rs) {
         r.scale = s;
@@ -530,6 +563,7 @@ int cmd_bench(int argc, char** argv) {
       // (--repeat) time DECM and LAMMPS on one thread count right after each other
       const int rounds = static_cast<int>(a.get_int("repeat"));
       std::vector<std::vector<double>> ratios(threads.size());
+      std::vector<std::vector<std::pair<int, double>>> one_cpu_ratios(threads.size());  // (CPU, ratio) of 1 v 1
       const std::string snap = scratch_snapshot("-r");
       if (rounds > 1) w.save(snap);
       for (int round = 1; round <= rounds; ++round) {
@@ -538,7 +572,7 @@ int cmd_bench(int argc, char** argv) {
           const int t = static_cast<int>(threads[q]);
           double ours = decm_rate[q];
           if (round > 1) {
-            Result r = time_threads(c, snap, {threads[q]}, steps, warm).front();
+            Result r = time_threads(c, snap, {threads[q]}, steps, warm, cpu_of_round(round)).front();
             r.settled = w.phase() != Phase::Settling;
             r.settle_steps = w.settle_steps();
             if (q == 0) round_base = r.rate;
@@ -548,21 +582,29 @@ int cmd_bench(int argc, char** argv) {
               print_human(r, round_base);
             ours = r.rate;
           }
-          const LammpsRun lr = run_lammps(a.get("lammps"), t);
+          const int cpu = t == 1 ? cpu_of_round(round) : -1;
+          LammpsRun lr;
+          {
+            const PinnedTo pin(cpu);  // the rank inherits the CPU
+            lr = run_lammps(a.get("lammps"), t);
+          }
           const double rate = double(lr.steps) * double(lr.atoms) / lr.loop_s;
           ratios[q].push_back(ours / rate);
+          if (cpu >= 0) one_cpu_ratios[q].emplace_back(cpu, ours / rate);
           if (json) {
             std::printf(
                 "{\"engine\":\"lammps\",\"preset\":\"%s\",\"elements\":%lld,\"threads\":%d,\"steps\":%lld,"
                 "\"wall_s\":%.6f,\"element_steps_per_s\":%.1f,\"decm_over_lammps\":%.3f,"
-                "\"settled_base_over_weight\":%.6f,\"decm_settled_base_over_weight\":%.6f,\"round\":%d}\n",
+                "\"settled_base_over_weight\":%.6f,\"decm_settled_base_over_weight\":%.6f,\"round\":%d,"
+                "\"cpu\":%d}\n",
                 c.name.c_str(), lr.atoms, t, lr.steps, lr.loop_s, rate, ours / rate, lr.base_over_weight,
-                m0.base_force_N / m0.weight_N, round);
+                m0.base_force_N / m0.weight_N, round, cpu);
           } else {
             std::printf(
                 "LAMMPS %d rank%s: %7.2f M element-steps/s; DECM / LAMMPS = %.2f; settled base force / weight: "
-                "LAMMPS %.5f, DECM %.5f\n",
-                t, t > 1 ? "s" : "", rate / 1e6, ours / rate, lr.base_over_weight, m0.base_force_N / m0.weight_N);
+                "LAMMPS %.5f, DECM %.5f%s\n",
+                t, t > 1 ? "s" : "", rate / 1e6, ours / rate, lr.base_over_weight, m0.base_force_N / m0.weight_N,
+                cpu >= 0 ? ("; both on CPU " + std::to_string(cpu)).c_str() : "");
           }
           std::fflush(stdout);
         }
@@ -576,6 +618,16 @@ int cmd_bench(int argc, char** argv) {
             const double med = v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
             std::printf("DECM / LAMMPS on %d thread%s over %d rounds: median %.2f (%.2f-%.2f)\n",
                         static_cast<int>(threads[q]), threads[q] > 1 ? "s" : "", rounds, med, v.front(), v.back());
+            // one against one, CPU by CPU
+            for (int cpu : cpus) {
+              std::vector<double> on;
+              for (const auto& [c_, ratio] : one_cpu_ratios[q])
+                if (c_ == cpu) on.push_back(ratio);
+              if (on.empty() || on.size() == one_cpu_ratios[q].size()) continue;
+              std::sort(on.begin(), on.end());
+              std::printf("  on CPU %d: %zu round%s, %.2f-%.2f\n", cpu, on.size(), on.size() > 1 ? "s" : "", on.front(),
+                          on.back());
+            }
           }
       }
       if (const double conv = a.get_double("compare-m"); conv > 0) print_comparison(w, a.get("lammps"), conv, json);

@@ -21,4 +21,12 @@ out=$("$DECM" bench table1-paper "${SMALL[@]}" --steps 50 --threads 1 --lammps "
 [ "$(echo "$out" | grep -c '^threads 1:')" = 3 ] || fail "bench --repeat 3: three DECM timings: $out"
 echo "$out" | grep -Eq '^DECM / LAMMPS on 1 thread over 3 rounds: median [0-9.]+ \([0-9.]+-[0-9.]+\)' ||
   fail "bench --repeat: no median: $out"
-echo "ok: --repeat 3: $(echo "$out" | grep median)"
+# one thread against one rank on the same CPU, the rounds taking the CPUs in turn
+ours=$(echo "$out" | sed -n 's/^threads 1:.* on CPU \([0-9]*\)$/\1/p' | tr '\n' ' ')
+theirs=$(echo "$out" | sed -n 's/^LAMMPS 1 rank:.*; both on CPU \([0-9]*\)$/\1/p' | tr '\n' ' ')
+[ "$(echo $ours | wc -w)" = 3 ] && [ "$ours" = "$theirs" ] || fail "bench --repeat 3: CPUs $ours against $theirs: $out"
+if [ "$(nproc)" -ge 2 ]; then
+  [ "$(echo $ours | tr ' ' '\n' | sort -u | wc -l)" -ge 2 ] || fail "bench --repeat 3: one CPU only ($ours): $out"
+fi
+echo "ok: --repeat 3: $(echo "$out" | grep median); one against one on CPUs $ours"
+
