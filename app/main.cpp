@@ -1,10 +1,13 @@
 // decm: the distinct-element crustal model. One executable, one subcommand per job.
+#include <omp.h>
+#include <sched.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <vector>
 
 #include "app/commands.h"
 
@@ -44,9 +47,25 @@ void usage(std::FILE* out) {
 // 2.4 M against 14 M element-steps/s on a loaded machine). A short spin and then sleep
 // keeps that case at 12 M. libgomp reads this at start-up, so set it and start again;
 // a user's own OMP_WAIT_POLICY or GOMP_SPINCOUNT is left alone.
+//
+// With OMP_PROC_BIND (or OMP_PLACES) set, libgomp has already bound this thread to its
+// first place, and the new image would inherit that one place as all the CPUs it may use:
+// every thread then ran on CPU 0 (decm run 2.8 times slower on two cores). So the thread
+// gets every place's CPUs back before the exec.
 static void bounded_spin(char** argv) {
   if (std::getenv("OMP_WAIT_POLICY") || std::getenv("GOMP_SPINCOUNT")) return;
   ::setenv("GOMP_SPINCOUNT", "20000", 1);
+  if (const int places = omp_get_num_places(); places > 0) {
+    cpu_set_t all;
+    CPU_ZERO(&all);
+    for (int p = 0; p < places; ++p) {
+      std::vector<int> ids(static_cast<std::size_t>(omp_get_place_num_procs(p)));
+      omp_get_place_proc_ids(p, ids.data());
+      for (const int id : ids)
+        if (id >= 0 && id < CPU_SETSIZE) CPU_SET(id, &all);
+    }
+    if (CPU_COUNT(&all) > 0) sched_setaffinity(0, sizeof all, &all);
+  }
   ::execv("/proc/self/exe", argv);  // returns only if it failed: carry on as we are
 }
 
