@@ -387,6 +387,74 @@ void time_kernel_paths(World& w, const std::string& preset, int passes, int most
 }
 }  // namespace
 
+// Copies of the settled pack (from `snap`), each a one-thread World on its own thread
+// pinned to its own CPU, all in this process: `steps` steps of each copy alone in turn,
+// then of all at once. Two threads of one process that share nothing should each run as
+// fast as alone; on this project's VMs with the virtual CPUs far apart they did not,
+// while two processes did (docs/PERFORMANCE.md, "One process or two").
+struct CopyRates {
+  int cpu = -1;
+  double alone = 0, together = 0;  // element-steps per second
+};
+std::vector<CopyRates> time_copies(const Config& c, const std::string& snap, int copies, std::int64_t steps,
+                                   std::int64_t warm) {
+  const std::vector<int> cpus = allowed_cpus();
+  std::vector<CopyRates> out(static_cast<std::size_t>(copies));
+  // the phase each copy is asked for and the last it finished (1: loaded and warmed; -1 in
+  // order: stop, in done: failed)
+  std::vector<std::atomic<int>> order(out.size()), done(out.size());
+  for (auto& o : order) o = 1;
+  std::vector<double> rate(out.size(), 0.0);
+  std::atomic<bool> failed{false};
+  std::vector<std::thread> team;
+  for (int k = 0; k < copies; ++k) {
+    const auto u = static_cast<std::size_t>(k);
+    out[u].cpu = cpus.empty() ? -1 : cpus[u % cpus.size()];
+    team.emplace_back([&, u] {
+      const PinnedTo pin(out[u].cpu);
+      omp_set_num_threads(1);
+      try {
+        World w = World::load(snap, c);  // loaded, warmed and timed on its own CPU
+        w.run(warm);
+        done[u] = 1;
+        for (int last = 1;;) {
+          int p;
+          while ((p = order[u].load()) == last) std::this_thread::sleep_for(std::chrono::microseconds(100));
+          if (p < 0) return;
+          last = p;
+          const auto t0 = Clock::now();
+          const std::int64_t ran = w.run(steps);
+          rate[u] = double(ran) * double(w.size()) / since(t0);
+          done[u] = p;
+        }
+      } catch (...) {
+        failed = true;
+        done[u] = -1;
+      }
+    });
+  }
+  const auto wait_done = [&](std::size_t u, int phase) {
+    while (done[u].load() != phase && done[u].load() >= 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  };
+  for (std::size_t u = 0; u < out.size(); ++u) wait_done(u, 1);
+  int phase = 1;
+  for (std::size_t u = 0; u < out.size() && !failed; ++u) {  // each alone
+    order[u] = ++phase;
+    wait_done(u, phase);
+    out[u].alone = rate[u];
+  }
+  ++phase;  // all at once
+  for (std::size_t u = 0; u < out.size() && !failed; ++u) order[u] = phase;
+  for (std::size_t u = 0; u < out.size() && !failed; ++u) wait_done(u, phase);
+  for (std::size_t u = 0; u < out.size(); ++u) {
+    out[u].together = rate[u];
+    order[u] = -1;
+  }
+  for (auto& t : team) t.join();
+  if (failed) throw std::runtime_error("a copy of the pack failed to load or run");
+  return out;
+}
+
 int cmd_bench(int argc, char** argv) {
   return guarded("bench", [&] {
     Args a("bench", "PRESET [options]",
@@ -417,6 +485,11 @@ int cmd_bench(int argc, char** argv) {
                 "after the other (on a noisy machine, or one whose cores move, a ratio is of two timings made "
                 "together); prints the median ratio",
                 "1")
+        .option("copies", "N",
+                "also time N copies of the settled pack in this one process, each a one-thread World on its own "
+                "thread and CPU: each alone, then all at once (threads that share nothing; compare with N "
+                "one-thread benches run at once as separate processes, `taskset -c K`)",
+                "0")
         .option("kernel", "N",
                 "also time the pair kernel alone on the settled pack: N passes over its pairs for each kernel path "
                 "the CPU has, on 1 thread and on the most threads asked for, in one set of arrays (as a step) and in "
@@ -438,6 +511,9 @@ int cmd_bench(int argc, char** argv) {
     if (a.get_int("repeat") > 1 && !a.has("lammps"))
       throw ConfigError("", 0, "--repeat", "rounds of DECM against LAMMPS: needs --lammps DIR");
     if (a.get_int("kernel") < 0) throw ConfigError("", 0, "--kernel", "a number of passes, 0 or more");
+    if (a.get_int("copies") < 0) throw ConfigError("", 0, "--copies", "a number of copies, 0 or more");
+    if (a.get_int("copies") > 0 && scaling)
+      throw ConfigError("", 0, "--copies", "times the pack as it is, not with --scale");
     if (a.get_int("kernel") > 0 && scaling)
       throw ConfigError("", 0, "--kernel", "times the pack as it is, not with --scale");
 
@@ -485,6 +561,9 @@ int cmd_bench(int argc, char** argv) {
             settle_s, static_cast<long long>(nsteps), static_cast<long long>(nwarm), machine.c_str(),
             omp_get_num_procs());
       auto rs = time_threads(c, snap, threads, nsteps, nwarm, cpu_of_round(1));
+      const std::vector<CopyRates> copies =
+          a.get_int("copies") > 0 ? time_copies(c, snap, static_cast<int>(a.get_int("copies")), nsteps, nwarm)
+                                  : std::vector<CopyRates>{};
       std::remove(snap.c_str());
       for (auto& r : rs) {
         r.scale = s;
@@ -496,6 +575,22 @@ int cmd_bench(int argc, char** argv) {
           print_human(r, rs.front().rate);
         all.push_back(r);
         if (!scaling) decm_rate.push_back(r.rate);
+      }
+      if (!copies.empty()) {
+        double alone = 0, together = 0;
+        for (const CopyRates& k : copies) {
+          alone += k.alone, together += k.together;
+          if (json)
+            std::printf(
+                "{\"bench\":\"copies\",\"preset\":\"%s\",\"elements\":%zu,\"threads\":1,\"steps\":%lld,"
+                "\"copies\":%zu,\"cpu\":%d,\"element_steps_per_s\":%.1f,\"alone_element_steps_per_s\":%.1f}\n",
+                c.name.c_str(), w->size(), static_cast<long long>(nsteps), copies.size(), k.cpu, k.together, k.alone);
+        }
+        if (!json) {
+          std::printf("%zu copies in one process, one thread each (alone, then all at once):", copies.size());
+          for (const CopyRates& k : copies) std::printf("  CPU %d %.2f -> %.2f M", k.cpu, k.alone / 1e6, k.together / 1e6);
+          std::printf(";  sum %.2f -> %.2f M (x%.2f)\n", alone / 1e6, together / 1e6, together / alone);
+        }
       }
       if (!json) {
         const Result& r = rs.front();

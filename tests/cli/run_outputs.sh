@@ -47,6 +47,15 @@ echo "$b" | grep '"threads":2,' | grep -F '"kernel":"generic","arrays":"shared"'
 for k in elements threads steps element_steps_per_s; do  # the keys every bench line has
   [ "$(echo "$b" | grep -c "\"$k\":")" = "$(echo "$b" | wc -l)" ] || fail "bench --kernel --json: a line without $k: $b"
 done
+# --copies: two copies of the pack in one process, each alone and then both at once
+b=$("$DECM" bench table1-paper "${SMALL[@]}" --steps 20 --threads 1 --copies 2 --json)
+[ "$(echo "$b" | grep -c '"bench":"copies"')" = 2 ] || fail "bench --copies 2: two copy lines: $b"
+for r in $(echo "$b" | grep '"bench":"copies"' | sed 's/.*"element_steps_per_s":\([0-9.]*\),"alone_element_steps_per_s":\([0-9.]*\).*/\1 \2/'); do
+  awk -v r="$r" 'BEGIN { exit !(r > 0) }' || fail "bench --copies: a rate of $r: $b"
+done
+for k in elements threads steps element_steps_per_s; do
+  [ "$(echo "$b" | grep -c "\"$k\":")" = "$(echo "$b" | wc -l)" ] || fail "bench --copies --json: a line without $k: $b"
+done
 b=$("$DECM" bench table1-paper --set pack.rows=4 --scale 0.25,0.5 --budget 1e5 --threads 1 --json --csv "$WORK/scaling.csv")
 [ "$(echo "$b" | grep -c '"scale"')" = 2 ] || fail "bench --scale: two sizes"
 echo "$b" | grep -q '"peak_rss_bytes_per_element"' || fail "bench --scale: peak RSS"
