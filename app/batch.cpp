@@ -1,10 +1,17 @@
 #include "app/batch.h"
 
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <chrono>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
@@ -19,6 +26,40 @@ namespace {
 namespace fs = std::filesystem;
 std::atomic<bool> g_batch_stop{false};
 void on_batch_signal(int) { g_batch_stop.store(true); }
+
+// One run as a `decm run` child process; returns its exit status (130 when a signal ended
+// it). When the batch is asked to stop, the child gets SIGTERM: it checkpoints and exits
+// 130, as an interrupted `decm run` does.
+//
+// Why a process and not a thread: on this project's VMs two runs side by side as threads of
+// one process took 7.3 s each where the same two as processes took 4.6-5.0 s (table1-paper,
+// 6,000 steps, one engine thread each; docs/PERFORMANCE.md, "One process or two"): a World
+// whose memory its own thread allocated ran at 0.5-0.6 of its speed alone while another ran
+// in the same process, but not in another process.
+int run_child(const RunOptions& o) {
+  std::vector<std::string> args = {"decm", "run", o.preset, "--out", o.out_dir, "--threads", std::to_string(o.threads)};
+  if (o.max_steps >= 0) args.insert(args.end(), {"--steps", std::to_string(o.max_steps)});
+  if (o.resume) args.push_back("--resume");
+  if (o.quiet) args.push_back("--quiet");
+  for (const std::string& kv : o.overrides) args.insert(args.end(), {"--set", kv});
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  if (const int e = posix_spawn(&pid, "/proc/self/exe", nullptr, nullptr, argv.data(), environ); e != 0)
+    throw std::runtime_error("cannot start decm run for " + o.out_dir + ": " + std::strerror(e));
+  bool told = false;
+  for (int st = 0;;) {
+    const pid_t got = waitpid(pid, &st, WNOHANG);
+    if (got == pid) return WIFEXITED(st) ? WEXITSTATUS(st) : 130;
+    if (got < 0 && errno != EINTR) throw std::runtime_error("lost decm run for " + o.out_dir);
+    if (g_batch_stop.load() && !told) {
+      kill(pid, SIGTERM);
+      told = true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
 }  // namespace
 
 std::string summary_field(const std::string& path, const std::string& key) {
@@ -65,12 +106,12 @@ int run_batch(std::vector<BatchRun>& runs, const std::string& out_dir, int jobs,
         o.resume = fs::exists(dir + "/snapshot.bin");
         o.quiet = true;
         o.threads = threads;
-        o.stop = &g_batch_stop;
+
         {
           std::lock_guard<std::mutex> l(print);
           std::fprintf(stderr, "decm %s: %s %s\n", who, o.resume ? "resuming" : "starting", r.name.c_str());
         }
-        r.status = guarded(who, [&] { return run_experiment(o); });
+        r.status = guarded(who, [&] { return run_child(o); });
         std::lock_guard<std::mutex> l(print);
         std::fprintf(stderr, "decm %s: %s: %s\n", who, r.name.c_str(),
                      r.status == 0     ? "done"

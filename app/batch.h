@@ -1,6 +1,6 @@
 #pragma once
 // Batch: many experiments, several side by side (each a single- or few-threaded
-// run_experiment on its own thread), each into DIR/<name>/. A run whose summary.json says
+// `decm run` in a process of its own, app/batch.cpp says why), each into DIR/<name>/. A run whose summary.json says
 // "done" (or "stopped" at or beyond the steps asked) is skipped; one with a snapshot is
 // resumed. SIGINT/SIGTERM checkpoint every running experiment and return 130. Used by
 // `decm sweep` and `decm validate`.

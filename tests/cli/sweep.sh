@@ -47,6 +47,37 @@ before=$(stat -c %Y "$WORK/out/base.mu=0.2_material.mu=0.5/summary.json")
 sleep 1
 "$DECM" sweep "$WORK/s.toml" --out "$WORK/out" 2>/dev/null || fail "second sweep"
 [ "$(stat -c %Y "$WORK/out/base.mu=0.2_material.mu=0.5/summary.json")" = "$before" ] || fail "a finished run was run again"
+# SIGTERM to the sweep: its runs (child processes) checkpoint, the sweep exits 130, and the
+# next call resumes them to the end
+cat > "$WORK/long.toml" <<TOML
+preset = "table1-paper"
+jobs = 2
+threads = 1
+set = ["pack.rows=8", "pack.bottom_row=120", "output.checkpoint_every_s=0.2"]
+[vary]
+"base.mu,left.mu" = [0.3, 0.6]
+TOML
+"$DECM" sweep "$WORK/long.toml" --out "$WORK/long" 2>/dev/null & pid=$!
+for _ in $(seq 1 100); do  # until both runs have written a checkpoint
+  n=$(ls "$WORK"/long/*/snapshot.bin 2>/dev/null | wc -l)
+  [ "$n" -ge 2 ] && break
+  sleep 0.1
+done
+sleep 0.5
+kill -TERM $pid
+wait $pid; code=$?
+[ $code -eq 130 ] || fail "sweep after SIGTERM: exit $code, expected 130"
+for d in "$WORK"/long/*/; do
+  grep -q '"status": "interrupted"' "$d/summary.json" || fail "$d after SIGTERM: $(cat "$d/summary.json" 2>&1 | head -5)"
+  [ -f "$d/snapshot.bin" ] || fail "$d: no checkpoint"
+done
+# resumed, and stopped 2000 steps beyond the further of the two
+n=$(cat "$WORK"/long/*/summary.json | sed -n 's/.*"steps": \([0-9]*\).*/\1/p' | sort -n | tail -1)
+n=$((n + 2000))
+sed -i "s/^jobs = 2\$/jobs = 2\nsteps = $n/" "$WORK/long.toml"
+"$DECM" sweep "$WORK/long.toml" --out "$WORK/long" 2>"$WORK/long.err" || fail "resumed sweep: $(cat "$WORK/long.err")"
+[ "$(grep -c resuming "$WORK/long.err")" -eq 2 ] || fail "both runs should resume: $(cat "$WORK/long.err")"
+[ "$(grep -c ",stopped,$n," "$WORK/long/sweep.csv")" -eq 2 ] || fail "resumed runs should reach $n steps: $(cat "$WORK/long/sweep.csv")"
 printf 'preset = "table1"\nvary = 3\nbogus = 1\n' > "$WORK/bad.toml"
 out=$("$DECM" sweep "$WORK/bad.toml" --out "$WORK/bad" 2>&1); code=$?
 [ $code -eq 2 ] && echo "$out" | grep -q "'bogus'" || fail "bad sweep: $code $out"
