@@ -5,11 +5,11 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <atomic>
+#include <cerrno>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
-#include <cerrno>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -27,15 +27,16 @@ namespace fs = std::filesystem;
 std::atomic<bool> g_batch_stop{false};
 void on_batch_signal(int) { g_batch_stop.store(true); }
 
-// One run as a `decm run` child process; returns its exit status (130 when a signal ended
-// it). When the batch is asked to stop, the child gets SIGTERM: it checkpoints and exits
-// 130, as an interrupted `decm run` does.
+// One run as a `decm run` child process; returns its exit status (130 when SIGINT or
+// SIGTERM ended it, 1 for another signal). When the batch is asked to stop, the child gets
+// SIGTERM: it checkpoints and exits 130, as an interrupted `decm run` does.
 //
 // Why a process and not a thread: on this project's VMs two runs side by side as threads of
-// one process took 7.3 s each where the same two as processes took 4.6-5.0 s (table1-paper,
-// 6,000 steps, one engine thread each; docs/PERFORMANCE.md, "One process or two"): a World
-// whose memory its own thread allocated ran at 0.5-0.6 of its speed alone while another ran
-// in the same process, but not in another process.
+// one process took 7.2-7.3 s each where the same two as processes took 4.6-5.0 s
+// (table1-paper, settling and 6,000 steps, one engine thread each; docs/PERFORMANCE.md,
+// "One process or two"): a World whose memory its own thread allocated ran at 0.6 of its
+// speed alone while another such World ran in the same process, and at full speed beside
+// another process.
 int run_child(const RunOptions& o) {
   std::vector<std::string> args = {"decm", "run", o.preset, "--out", o.out_dir, "--threads", std::to_string(o.threads)};
   if (o.max_steps >= 0) args.insert(args.end(), {"--steps", std::to_string(o.max_steps)});
@@ -51,7 +52,10 @@ int run_child(const RunOptions& o) {
   bool told = false;
   for (int st = 0;;) {
     const pid_t got = waitpid(pid, &st, WNOHANG);
-    if (got == pid) return WIFEXITED(st) ? WEXITSTATUS(st) : 130;
+    if (got == pid)
+      return WIFEXITED(st)                                                            ? WEXITSTATUS(st)
+             : WIFSIGNALED(st) && (WTERMSIG(st) == SIGINT || WTERMSIG(st) == SIGTERM) ? 130
+                                                                                      : 1;
     if (got < 0 && errno != EINTR) throw std::runtime_error("lost decm run for " + o.out_dir);
     if (g_batch_stop.load() && !told) {
       kill(pid, SIGTERM);
@@ -106,7 +110,6 @@ int run_batch(std::vector<BatchRun>& runs, const std::string& out_dir, int jobs,
         o.resume = fs::exists(dir + "/snapshot.bin");
         o.quiet = true;
         o.threads = threads;
-
         {
           std::lock_guard<std::mutex> l(print);
           std::fprintf(stderr, "decm %s: %s %s\n", who, o.resume ? "resuming" : "starting", r.name.c_str());

@@ -165,7 +165,7 @@ struct Result {
   std::int64_t steps = 0;
   double wall_s = 0, rate = 0;
   double core_ns = 0, core_ns_after = 0;  // core_to_core_ns() just before and just after the timing
-  StepProfile prof;  // of the timed steps only
+  StepProfile prof;                       // of the timed steps only
   // what a run's outputs cost at the preset's intervals, amortised over the steps [s]: a
   // metrics row (metrics() and the fault finder) at every metrics or stage step, a frame
   // at every stage
@@ -286,8 +286,7 @@ void print_json(const Config& c, const Result& r, const std::string& machine) {
       r.rate, 1e9 / r.rate, p.neighbour_s, p.pairs_s, p.walls_s, p.integrate_s, p.walls_s + p.integrate_s,
       r.diagnostics_s, r.metrics_call_s, r.faults_call_s, r.frame_call_s, static_cast<long long>(p.rebuilds),
       double(r.state_bytes) / double(r.elements), c.time.integrator.c_str(), r.dt_s, r.load,
-      json_number(r.core_ns).c_str(), json_number(r.core_ns_after).c_str(), machine.c_str(), pair_kernel_name(),
-      r.cpu);
+      json_number(r.core_ns).c_str(), json_number(r.core_ns_after).c_str(), machine.c_str(), pair_kernel_name(), r.cpu);
 }
 
 void print_human(const Result& r, double base_rate) {
@@ -340,7 +339,8 @@ void print_comparison(const World& settled, const std::string& dir, double conv,
 }
 // A snapshot file of this bench's own in the temporary directory.
 std::string scratch_snapshot(const std::string& tag) {
-  return (std::filesystem::temp_directory_path() / ("decm-bench-" + std::to_string(::getpid()) + tag + ".bin")).string();
+  return (std::filesystem::temp_directory_path() / ("decm-bench-" + std::to_string(::getpid()) + tag + ".bin"))
+      .string();
 }
 
 // decm bench --kernel: the pair kernel alone, per path, on one thread and on `most`
@@ -372,11 +372,12 @@ void time_kernel_paths(World& w, const std::string& preset, int passes, int most
       // whole step (a pass takes the slowest thread's share of the pairs)
       const double pass_ns = *std::max_element(ns.begin(), ns.end()) * double(pairs) / double(k.threads);
       if (json)
-        std::printf("{\"engine\":\"decm pair kernel\",\"preset\":\"%s\",\"elements\":%zu,\"threads\":%d,"
-                    "\"steps\":%d,\"element_steps_per_s\":%.1f,\"kernel\":\"%s\",\"arrays\":\"%s\","
-                    "\"pairs\":%zu,\"ns_per_pair\":[%s]}\n",
-                    preset.c_str(), w.size(), k.threads, passes, pass_ns > 0 ? 1e9 * double(w.size()) / pass_ns : 0.0,
-                    path, k.copies ? "per-thread copies" : "shared", pairs, list.c_str());
+        std::printf(
+            "{\"engine\":\"decm pair kernel\",\"preset\":\"%s\",\"elements\":%zu,\"threads\":%d,"
+            "\"steps\":%d,\"element_steps_per_s\":%.1f,\"kernel\":\"%s\",\"arrays\":\"%s\","
+            "\"pairs\":%zu,\"ns_per_pair\":[%s]}\n",
+            preset.c_str(), w.size(), k.threads, passes, pass_ns > 0 ? 1e9 * double(w.size()) / pass_ns : 0.0, path,
+            k.copies ? "per-thread copies" : "shared", pairs, list.c_str());
       else
         line += "  " + std::string(k.threads == 1 ? "1 thread " : k.copies ? "| copies " : "| shared ") + list;
     }
@@ -390,8 +391,8 @@ void time_kernel_paths(World& w, const std::string& preset, int passes, int most
 // Copies of the settled pack (from `snap`), each a one-thread World on its own thread
 // pinned to its own CPU, all in this process: `steps` steps of each copy alone in turn,
 // then of all at once. Two threads of one process that share nothing should each run as
-// fast as alone; on this project's VMs with the virtual CPUs far apart they did not,
-// while two processes did (docs/PERFORMANCE.md, "One process or two").
+// fast as alone; this measures whether they do (docs/PERFORMANCE.md, "One process or two":
+// on this project's VMs it depended on which thread had allocated a World's memory).
 struct CopyRates {
   int cpu = -1;
   double alone = 0, together = 0;  // element-steps per second
@@ -588,7 +589,8 @@ int cmd_bench(int argc, char** argv) {
         }
         if (!json) {
           std::printf("%zu copies in one process, one thread each (alone, then all at once):", copies.size());
-          for (const CopyRates& k : copies) std::printf("  CPU %d %.2f -> %.2f M", k.cpu, k.alone / 1e6, k.together / 1e6);
+          for (const CopyRates& k : copies)
+            std::printf("  CPU %d %.2f -> %.2f M", k.cpu, k.alone / 1e6, k.together / 1e6);
           std::printf(";  sum %.2f -> %.2f M (x%.2f)\n", alone / 1e6, together / 1e6, together / alone);
         }
       }
