@@ -34,7 +34,7 @@ void on_batch_signal(int) { g_batch_stop.store(true); }
 // Why a process and not a thread: on this project's VMs two runs side by side as threads of
 // one process took 7.2-7.3 s each where the same two as processes took 4.6-5.0 s
 // (table1-paper, settling and 6,000 steps, one engine thread each; docs/PERFORMANCE.md,
-// "One process or two"): a World whose memory its own thread allocated ran at 0.6 of its
+// "One process or two"): a World whose memory its own thread allocated ran at 0.6-0.9 of its
 // speed alone while another such World ran in the same process, and at full speed beside
 // another process.
 int run_child(const RunOptions& o) {
