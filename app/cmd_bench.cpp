@@ -22,6 +22,7 @@
 
 #include "app/cli.h"
 #include "app/commands.h"
+#include "app/cpus.h"
 #include "app/lammps.h"
 #include "app/runner.h"
 #include "engine/pair_kernel.h"
@@ -61,40 +62,6 @@ double load_average() {
   }
   return l;
 }
-// The CPUs this process may run on, in order.
-std::vector<int> allowed_cpus() {
-  cpu_set_t mask;
-  CPU_ZERO(&mask);
-  std::vector<int> cpus;
-  if (sched_getaffinity(0, sizeof mask, &mask) != 0) return cpus;
-  for (int c = 0; c < CPU_SETSIZE; ++c)
-    if (CPU_ISSET(c, &mask)) cpus.push_back(c);
-  return cpus;
-}
-
-// The calling thread on one CPU for the scope's life (none for cpu < 0), then given its
-// mask back. Threads and processes it starts meanwhile inherit the one CPU.
-class PinnedTo {
- public:
-  explicit PinnedTo(int cpu) {
-    if (cpu < 0 || pthread_getaffinity_np(pthread_self(), sizeof before_, &before_) != 0) return;
-    cpu_set_t one;
-    CPU_ZERO(&one);
-    CPU_SET(cpu, &one);
-    pinned_ = pthread_setaffinity_np(pthread_self(), sizeof one, &one) == 0;
-  }
-  ~PinnedTo() {
-    if (pinned_) pthread_setaffinity_np(pthread_self(), sizeof before_, &before_);
-  }
-  PinnedTo(const PinnedTo&) = delete;
-  PinnedTo& operator=(const PinnedTo&) = delete;
-  bool pinned() const { return pinned_; }
-
- private:
-  cpu_set_t before_{};
-  bool pinned_ = false;
-};
-
 // The time a cache line takes from one core to another [ns], one way: a flag passed back
 // and forth between threads pinned to the first two CPUs this process may use (NaN with
 // fewer). The two threads' rate depends on it: on this project's VMs it moved between
@@ -102,7 +69,7 @@ class PinnedTo {
 // two threads did 7-15 % less work at 240 ns (docs/PERFORMANCE.md). One process's threads
 // share lines at every barrier and across their halves of the pack; LAMMPS's ranks do not.
 double core_to_core_ns() {
-  const std::vector<int> cpus = allowed_cpus();
+  const std::vector<int> cpus = process_cpus();
   if (cpus.size() < 2) return std::nan("");
   constexpr int kTrips = 20000;
   alignas(64) std::atomic<int> flag{0};
@@ -399,7 +366,7 @@ struct CopyRates {
 };
 std::vector<CopyRates> time_copies(const Config& c, const std::string& snap, int copies, std::int64_t steps,
                                    std::int64_t warm) {
-  const std::vector<int> cpus = allowed_cpus();
+  const std::vector<int> cpus = process_cpus();
   std::vector<CopyRates> out(static_cast<std::size_t>(copies));
   // the phase each copy is asked for and the last it finished (1: loaded and warmed; -1 in
   // order: stop, in done: failed)
@@ -519,7 +486,7 @@ int cmd_bench(int argc, char** argv) {
       throw ConfigError("", 0, "--kernel", "times the pack as it is, not with --scale");
 
     // one thread against one rank: both on one CPU, round k on the k-th in turn
-    const std::vector<int> cpus = allowed_cpus();
+    const std::vector<int> cpus = process_cpus();
     const auto cpu_of_round = [&](int round) {
       return a.has("lammps") && !cpus.empty() ? cpus[static_cast<std::size_t>(round - 1) % cpus.size()] : -1;
     };

@@ -1,5 +1,4 @@
 // decm: the distinct-element crustal model. One executable, one subcommand per job.
-#include <omp.h>
 #include <sched.h>
 #include <unistd.h>
 
@@ -10,6 +9,7 @@
 #include <vector>
 
 #include "app/commands.h"
+#include "app/cpus.h"
 
 namespace {
 struct Command {
@@ -55,16 +55,11 @@ void usage(std::FILE* out) {
 static void bounded_spin(char** argv) {
   if (std::getenv("OMP_WAIT_POLICY") || std::getenv("GOMP_SPINCOUNT")) return;
   ::setenv("GOMP_SPINCOUNT", "20000", 1);
-  if (const int places = omp_get_num_places(); places > 0) {
+  if (const std::vector<int> cpus = decm::app::process_cpus(); !cpus.empty()) {
     cpu_set_t all;
     CPU_ZERO(&all);
-    for (int p = 0; p < places; ++p) {
-      std::vector<int> ids(static_cast<std::size_t>(omp_get_place_num_procs(p)));
-      omp_get_place_proc_ids(p, ids.data());
-      for (const int id : ids)
-        if (id >= 0 && id < CPU_SETSIZE) CPU_SET(id, &all);
-    }
-    if (CPU_COUNT(&all) > 0) sched_setaffinity(0, sizeof all, &all);
+    for (const int c : cpus) CPU_SET(c, &all);
+    sched_setaffinity(0, sizeof all, &all);
   }
   ::execv("/proc/self/exe", argv);  // returns only if it failed: carry on as we are
 }
