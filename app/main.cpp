@@ -50,7 +50,7 @@ void usage(std::FILE* out) {
 //
 // With OMP_PROC_BIND (or OMP_PLACES) set, libgomp has already bound this thread to its
 // first place, and the new image would inherit that one place as all the CPUs it may use:
-// every thread then ran on CPU 0 (decm run 2.8 times slower on two cores). So the thread
+// every thread then ran on CPU 0 (decm run twice as slow on two cores). So the thread
 // gets every place's CPUs back before the exec.
 static void bounded_spin(char** argv) {
   if (std::getenv("OMP_WAIT_POLICY") || std::getenv("GOMP_SPINCOUNT")) return;
