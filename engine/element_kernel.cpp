@@ -84,6 +84,24 @@ inline void integrate_one(const ElementKernelArgs& A, std::int64_t k, double ax,
   }
 }
 
+// Velocity Verlet's first half kick and drift of element k from the forces in fx, fy, tq.
+inline void drift_one(const ElementKernelArgs& A, std::int64_t k, double& maxd2) {
+  DECM_ELEMENT_KERNEL_POINTERS;
+  VX[k] += 0.5 * h * FX[k] * INV_M[k];
+  VY[k] += 0.5 * h * FY[k] * INV_M[k];
+  W[k] += 0.5 * h * TQ[k] * INV_I[k];
+  DX[k] = VX[k] * h;
+  DY[k] = VY[k] * h;
+  DTH[k] = W[k] * h;
+  X[k] += DX[k];
+  Y[k] += DY[k];
+  TH[k] += DTH[k];
+  const double ex = X[k] - XR[k], ey = Y[k] - YR[k];
+  const double d2 = ex * ex + ey * ey;
+  maxd2 = maxd2 < d2 ? d2 : maxd2;  // std::max's order
+  if (A.packed) store_record(A.packed + kPackedStride * k, X[k], Y[k], VX[k], VY[k], W[k], DX[k], DY[k], DTH[k]);
+}
+
 // One element at a time: the portable path, and the elements after the last full vector.
 void update_generic(const ElementKernelArgs& A, std::int64_t k0, std::int64_t k1, double* max_d2, int* runaway) {
   DECM_ELEMENT_KERNEL_POINTERS;
@@ -106,6 +124,7 @@ void update_generic(const ElementKernelArgs& A, std::int64_t k0, std::int64_t k1
     FY[k] = Fy;
     TQ[k] = T;
     integrate_one(A, k, Fx * INV_M[k], Fy * INV_M[k], T * INV_I[k], maxd2, bad);
+    if (A.drift_next) drift_one(A, k, maxd2);
   }
   *max_d2 = maxd2;
   *runaway |= bad;
@@ -188,11 +207,24 @@ __attribute__((target("avx2"))) void update_avx2(const ElementKernelArgs& A, std
     } else {
       const __m256d nvx = _mm256_add_pd(vx, _mm256_mul_pd(half_h, ax)),
                     nvy = _mm256_add_pd(vy, _mm256_mul_pd(half_h, ay));
-      _mm256_storeu_pd(VX + k, nvx);
-      _mm256_storeu_pd(VY + k, nvy);
-      _mm256_storeu_pd(W + k, _mm256_add_pd(w, _mm256_mul_pd(half_h, al)));
+      const __m256d nw = _mm256_add_pd(w, _mm256_mul_pd(half_h, al));
       const __m256d v2 = _mm256_add_pd(_mm256_mul_pd(nvx, nvx), _mm256_mul_pd(nvy, nvy));
       vbad = _mm256_or_pd(vbad, _mm256_cmp_pd(v2, vlimit, _CMP_NLE_UQ));
+      if (A.drift_next) {
+        // drift_avx2's operations on the values just stored (the same bits)
+        const __m256d vx2 = _mm256_add_pd(nvx, _mm256_mul_pd(_mm256_mul_pd(half_h, Fx), im));
+        const __m256d vy2 = _mm256_add_pd(nvy, _mm256_mul_pd(_mm256_mul_pd(half_h, Fy), im));
+        const __m256d w2 = _mm256_add_pd(nw, _mm256_mul_pd(_mm256_mul_pd(half_h, T), _mm256_loadu_pd(INV_I + k)));
+        _mm256_storeu_pd(VX + k, vx2);
+        _mm256_storeu_pd(VY + k, vy2);
+        _mm256_storeu_pd(W + k, w2);
+        vmax = advance_avx2(A, k, vx2, vy2, w2, _mm256_mul_pd(vx2, vh), _mm256_mul_pd(vy2, vh), _mm256_mul_pd(w2, vh),
+                            vmax);
+      } else {
+        _mm256_storeu_pd(VX + k, nvx);
+        _mm256_storeu_pd(VY + k, nvy);
+        _mm256_storeu_pd(W + k, nw);
+      }
     }
   }
   *max_d2 = max_of_lanes(vmax, *max_d2);
@@ -203,23 +235,8 @@ __attribute__((target("avx2"))) void update_avx2(const ElementKernelArgs& A, std
 
 // The drift, one element at a time, in World::Impl's order of operations.
 void drift_generic(const ElementKernelArgs& A, std::int64_t k0, std::int64_t k1, double* max_d2) {
-  DECM_ELEMENT_KERNEL_POINTERS;
   double maxd2 = *max_d2;
-  for (std::int64_t k = k0; k < k1; ++k) {
-    VX[k] += 0.5 * h * FX[k] * INV_M[k];
-    VY[k] += 0.5 * h * FY[k] * INV_M[k];
-    W[k] += 0.5 * h * TQ[k] * INV_I[k];
-    DX[k] = VX[k] * h;
-    DY[k] = VY[k] * h;
-    DTH[k] = W[k] * h;
-    X[k] += DX[k];
-    Y[k] += DY[k];
-    TH[k] += DTH[k];
-    const double ex = X[k] - XR[k], ey = Y[k] - YR[k];
-    const double d2 = ex * ex + ey * ey;
-    maxd2 = maxd2 < d2 ? d2 : maxd2;  // std::max's order
-    if (A.packed) store_record(A.packed + kPackedStride * k, X[k], Y[k], VX[k], VY[k], W[k], DX[k], DY[k], DTH[k]);
-  }
+  for (std::int64_t k = k0; k < k1; ++k) drift_one(A, k, maxd2);
   *max_d2 = maxd2;
 }
 

@@ -32,11 +32,16 @@ struct ElementKernelArgs {
   double dt;                                         // [s]
   double v2_limit;                                   // runaway above this speed squared [m2/s2]
   bool verlet;                                       // velocity Verlet's kick (else the paper's scheme)
+  // Velocity Verlet only: after the second half kick, the next step's first half kick and
+  // drift (element_drift's operations, on the forces just summed), so that the next step
+  // begins at its force evaluation without a pass of its own over the elements; *max_d2
+  // then takes the drift's displacement and the records (packed) are written.
+  bool drift_next;
 };
 
 // Elements [k0, k1). *max_d2 takes the largest squared displacement since the last build
-// (paper's scheme only) [m2]; *runaway is set when a speed is above the limit or not a
-// number.
+// (the paper's scheme, or Verlet's drift_next) [m2]; *runaway is set when a speed (the
+// step's, before any drift_next) is above the limit or not a number.
 void element_update(const ElementKernelArgs& a, std::int64_t k0, std::int64_t k1, double* max_d2, int* runaway);
 
 // The update alone of elements [k0, k1), from the forces already in fx, fy, tq (settling

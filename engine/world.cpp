@@ -425,7 +425,7 @@ PairKernelArgs World::Impl::pair_kernel_args() {
   return a;
 }
 
-void World::Impl::forces_and_update(bool check_settled) {
+void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
   // pairs
   const auto P = static_cast<std::int64_t>(pairs.size());
   const std::int32_t* pi = pairs.i.data();
@@ -501,7 +501,9 @@ void World::Impl::forces_and_update(bool check_settled) {
   eargs.dt = h;
   eargs.v2_limit = v2_limit;
   eargs.verlet = !update_paper;
-  eargs.packed = pack && update_paper ? packed.data() : nullptr;  // Verlet's kick does not write them
+  eargs.drift_next = drift_next && !update_paper && fast_update;
+  // Verlet's kick alone does not write them
+  eargs.packed = pack && (update_paper || eargs.drift_next) ? packed.data() : nullptr;
   // this step's split of the pair blocks (see pair_share)
   const int team = omp_get_max_threads();
   if (pair_share.size() != static_cast<std::size_t>(team)) pair_share.assign(static_cast<std::size_t>(team), 1.0 / team);
@@ -826,9 +828,10 @@ void World::Impl::forces_and_update(bool check_settled) {
     last_max_force_ratio = m;
   }
   packed_fresh = eargs.packed != nullptr;  // every element's record written by its update
+  drifted = eargs.drift_next;
 }
 
-Phase World::Impl::step_once() {
+Phase World::Impl::step_once(bool another_follows) {
   if (phase == Phase::Done) return phase;
   if (phase == Phase::Compressing && backstop_fraction > kMaxBackstopFraction) {
     char msg[400];
@@ -843,7 +846,8 @@ Phase World::Impl::step_once() {
   // walls at the time of this step's force evaluation
   auto t0 = Clock::now();
   if (verlet) {
-    drift();
+    if (!drifted) drift();
+    drifted = false;
     if (!settling) time += dt;
   }
   for (auto& wa : walls) wa.pos = wa.pos0 + (settling ? 0.0 : wa.speed * time);
@@ -855,7 +859,9 @@ Phase World::Impl::step_once() {
 
   // pairs, walls and the update (timed inside)
   const bool check = settling && (settle_steps % std::max<std::int64_t>(1, cfg.settle.check_every) == 0);
-  forces_and_update(check);
+  // Verlet: when another step of compression follows at once, this update makes its drift
+  // too (one pass over the elements and one parallel region less per step, the same bits)
+  forces_and_update(check, verlet && another_follows && !settling && step + 1 < total_steps);
   if (!verlet && !settling) time += dt;
   ++profile.steps;
 
@@ -995,7 +1001,7 @@ std::int64_t World::run(std::int64_t steps) {
   std::int64_t done = 0;
   const auto loop = [&] {
     while (done < steps && impl_->phase != Phase::Done) {
-      impl_->step_once();
+      impl_->step_once(done + 1 < steps);
       ++done;
     }
   };

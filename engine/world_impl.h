@@ -82,6 +82,10 @@ struct World::Impl {
   // any other step and on entering step() or run() (between calls the state may have
   // been changed through state())
   bool packed_fresh = false;
+  // Velocity Verlet: the last step's update already made this step's first half kick and
+  // drift (forces_and_update's drift_next). Only within World::run, between two of its
+  // steps: never set between calls, so the state as saved or measured is a whole step's.
+  bool drifted = false;
   // walls each element may touch before the next rebuild (bit q: wall q), and where the
   // walls were at that rebuild [m]
   std::vector<std::uint8_t> wall_mask;
@@ -168,9 +172,13 @@ struct World::Impl {
   PairKernelArgs pair_kernel_args();
   // pair contacts, wall contacts, then the sum and update of every element, in one
   // parallel region (engine/team.h), the pairs handed over to the update without a barrier
-  void forces_and_update(bool check_settled);
+  // drift_next (velocity Verlet, compression): the update also makes the next step's first
+  // half kick and drift (ElementKernelArgs::drift_next), and sets drifted.
+  void forces_and_update(bool check_settled, bool drift_next = false);
   void rebalance_pairs();  // pair_share from tally's busy_s
-  Phase step_once();
+  // another_follows: the caller steps again at once (World::run), so that Verlet's drift
+  // of that step may be made in this one's update.
+  Phase step_once(bool another_follows = false);
 
   // bytes held by the state's arrays (their capacity), for `decm bench`
   std::size_t bytes() const;

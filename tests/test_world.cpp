@@ -59,6 +59,44 @@ TEST_CASE("the same state hash for 1 and 2 threads", "[world][determinism]") {
   omp_set_num_threads(omp_get_num_procs());
 }
 
+TEST_CASE("velocity Verlet: one run of N steps, N single steps and uneven runs end in the same bits",
+          "[world][determinism]") {
+  // World::run makes each step's first half kick and drift in the update of the step
+  // before; step() and the last step of a run do not, so that between calls the state is
+  // a whole step's. Any difference in the fused pass, or a drift made twice or not at all
+  // at a call's end, changes the bits.
+  Config c = small_wedge(5, 80);
+  c.motion.step_m = 0.05;
+  c.time.integrator = "verlet";
+  const auto settled = [&] {
+    World w(c);
+    while (w.phase() == Phase::Settling) w.step();
+    return w;
+  };
+  for (const char* path : {"", "generic"}) {
+    REQUIRE(set_pair_kernel(path));
+    for (int threads : {1, 2}) {
+      INFO("pair kernel " << pair_kernel_name() << ", " << threads << " threads");
+      omp_set_num_threads(threads);
+      World one = settled(), single = settled(), chunks = settled();
+      one.run(600);
+      for (int k = 0; k < 600; ++k) single.step();
+      std::vector<double> ke;
+      for (int n : {1, 250, 2, 347}) {
+        chunks.run(n);
+        ke.push_back(chunks.metrics().kinetic_energy_J);
+      }
+      CHECK(one.step_count() == chunks.step_count());
+      CHECK(one.state_hash() == single.state_hash());
+      CHECK(one.state_hash() == chunks.state_hash());
+      CHECK(one.metrics().kinetic_energy_J == ke.back());
+      CHECK(single.metrics().kinetic_energy_J == ke.back());
+    }
+  }
+  REQUIRE(set_pair_kernel(""));
+  omp_set_num_threads(omp_get_num_procs());
+}
+
 TEST_CASE("timing the pair kernel alone leaves the World as it was", "[world][bench]") {
   Config c = small_wedge(5, 80);
   c.motion.step_m = 0.05;
