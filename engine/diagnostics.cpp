@@ -78,7 +78,10 @@ Metrics World::Impl::metrics() const {
     for (std::int64_t sp = 0; sp < snp; ++sp) {
       const auto p = static_cast<std::size_t>(sp);
       const auto a = static_cast<std::size_t>(pairs.i[p]), b = static_cast<std::size_t>(pairs.j[p]);
-      const double ov = r[a] + r[b] - std::hypot(x[b] - x[a], y[b] - y[a]);
+      // the pair kernel's distance and overlap, bit for bit (std::hypot, which avoids an
+      // overflow no pack comes near, took half of a row's metrics() at Table 1's size)
+      const double ex = x[b] - x[a], ey = y[b] - y[a];
+      const double ov = r[a] + r[b] - std::sqrt(ex * ex + ey * ey);
       ratio[p] = ov > 0 ? ov / std::min(r[a], r[b]) : -1.0;
       elp[p] = contact_elastic_energy(pair_law, std::max(ov, 0.0), pairs.shear[p]);
     }
