@@ -28,10 +28,10 @@ struct ElementKernelArgs {
   // records the next force evaluation reads, without a pass of its own to copy them);
   // velocity Verlet's kick leaves them stale.
   double* packed;
-  double g;                                          // gravity [m/s2]
-  double dt;                                         // [s]
-  double v2_limit;                                   // runaway above this speed squared [m2/s2]
-  bool verlet;                                       // velocity Verlet's kick (else the paper's scheme)
+  double g;         // gravity [m/s2]
+  double dt;        // [s]
+  double v2_limit;  // runaway above this speed squared [m2/s2]
+  bool verlet;      // velocity Verlet's kick (else the paper's scheme)
   // Velocity Verlet only: after the second half kick, the next step's first half kick and
   // drift (element_drift's operations, on the forces just summed), so that the next step
   // begins at its force evaluation without a pass of its own over the elements; *max_d2

@@ -506,7 +506,8 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
   eargs.packed = pack && (update_paper || eargs.drift_next) ? packed.data() : nullptr;
   // this step's split of the pair blocks (see pair_share)
   const int team = omp_get_max_threads();
-  if (pair_share.size() != static_cast<std::size_t>(team)) pair_share.assign(static_cast<std::size_t>(team), 1.0 / team);
+  if (pair_share.size() != static_cast<std::size_t>(team))
+    pair_share.assign(static_cast<std::size_t>(team), 1.0 / team);
   tally.assign(static_cast<std::size_t>(team), ThreadTally{});
   if (team_barrier.size() != team) team_barrier.reset(team);
   // A boundary moves only when the share wants it a whole block away: rounded, it
@@ -514,7 +515,8 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
   // and each flip hands the elements of a block (about 90) and their lines to the other
   // core. With far-apart cores (230 ns one way) this saved 0.7-0.9 % of the step time,
   // measured in one run alternating 50 steps with and without (docs/PERFORMANCE.md).
-  if (block_start.size() != static_cast<std::size_t>(team) + 1) block_start.assign(static_cast<std::size_t>(team) + 1, -1);
+  if (block_start.size() != static_cast<std::size_t>(team) + 1)
+    block_start.assign(static_cast<std::size_t>(team) + 1, -1);
   {
     double acc = 0;
     block_start[0] = 0;
@@ -557,15 +559,20 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
   if (handoff.size() != static_cast<std::size_t>(team)) handoff = std::vector<Handoff>(static_cast<std::size_t>(team));
   const std::uint32_t seq = ++region_seq;
   Clock::time_point t_pairs_done{}, t_walls_done{}, t_forces_done{};
+  double chunk_walls_s = -1, chunk_elements_s = 0;  // thread 0's, when it ran in chunks
   int ran_threads = 1;
   const auto t0 = Clock::now();
   // One region per step (on World::run's team, engine/team.h). Each thread packs its
   // elements (unless the last update or the drift wrote their records: then the pairs
   // start at once), evaluates its share of the pairs (its tail first, handed over to the
   // next threads) and then the wall contacts of its elements; once the earlier threads'
-  // tails are in, it sums and updates its elements. One thread runs the same code
-  // without a region (libgomp's barriers make a system call even then). A team smaller
-  // than asked for (a nested region) splits evenly and waits at a barrier instead.
+  // tails are in, it sums and updates its elements. During compression it does so chunk
+  // by chunk of its pairs (chunk_blocks; against one pass of each, alternating on Table
+  // 1's pack with the cores 220-270 ns apart: 2 threads 56.0-57.8 -> 57.8-61.8 M
+  // element-steps/s, faster in 6 of 6 rounds; 1 thread about 1 % faster). One thread
+  // runs the same code without a region (libgomp's barriers make a system call even
+  // then). A team smaller than asked for (a nested region) splits evenly and waits at a
+  // barrier instead.
   const auto region = [&](int nthreads, int me) {
     const bool shared_split = nthreads == team;
     const auto sync = [&] {
@@ -590,8 +597,12 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
     const auto t_start = Clock::now();
     const bool hand_over = shared_split && nthreads > 1;
     const std::int64_t b0 = shared_split ? block_start[static_cast<std::size_t>(me)] : pair_blocks * me / nthreads;
-    const std::int64_t b1 = shared_split ? block_start[static_cast<std::size_t>(me) + 1] : pair_blocks * (me + 1) / nthreads;
-    const std::int64_t bt = hand_over ? tail_block[u] : b0;
+    const std::int64_t b1 =
+        shared_split ? block_start[static_cast<std::size_t>(me) + 1] : pair_blocks * (me + 1) / nthreads;
+    // compression with this step's split: the pairs in chunks, each followed by the walls
+    // and the update of the elements it completes (see chunk_blocks)
+    const bool chunked = fast_update && shared_split;
+    const std::int64_t bt = hand_over ? tail_block[u] : chunked ? b1 : b0;
     const auto blocks = [&](std::int64_t from, std::int64_t to) {
       double e = -kInf;
       for (std::int64_t b = from; b < to; ++b)
@@ -604,78 +615,139 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
       handoff[u].seq.store(seq);  // seq_cst: ordered before notify_all's look for sleepers
       handoff[u].seq.notify_all();
     }
+    // the wall contacts of the wall candidates [c, c_end) (indices into cand): each wall
+    // acts like a contact neighbour moving with the wall
+    const std::int64_t cand_lo = shared_split ? cand_start[u] : n_cand * me / nthreads;
+    const std::int64_t cand_hi = shared_split ? cand_start[u + 1] : n_cand * (me + 1) / nthreads;
+    const auto walls_of = [&](std::int64_t c, std::int64_t c_end) {
+      for (; c < c_end; ++c) {
+        const auto k = static_cast<std::size_t>(cand[c]);
+        const unsigned wmask = WMASK[k];
+        double Fx = 0, Fy = 0, T = 0;
+        for (std::size_t q = 0; q < nw; ++q) {
+          if (!((wmask >> q) & 1u)) continue;  // not near this wall: no contact, no history
+          const Wall& wa = wl[q];
+          const double along = wa.vertical ? Y[k] : X[k];
+          const double across = wa.vertical ? X[k] : Y[k];
+          const double dist_plane = wa.side * (across - wa.pos);
+          const std::size_t qk = q * n + k;
+          double& s = wshear[qk];
+          if (dist_plane >= RAD[k]) {  // clear of the plane, and so of its ends: most elements
+            if (s != 0.0) {
+              W_FRIC[qk] += 0.5 * s * s * ks_inv_w;
+              s = 0.0;
+            }
+            continue;
+          }
+          double nx, ny, dist;
+          if (along >= wa.lo && along <= wa.hi) {
+            dist = dist_plane;
+            nx = wa.vertical ? -wa.side : 0.0;
+            ny = wa.vertical ? 0.0 : -wa.side;
+          } else {
+            if (dist_plane < 0) {  // beyond a finite wall's end, on its far side
+              s = 0.0;
+              continue;
+            }
+            const double e = std::clamp(along, wa.lo, wa.hi);
+            const double px = wa.vertical ? wa.pos : e, py = wa.vertical ? e : wa.pos;
+            const double ex = px - X[k], ey = py - Y[k];
+            dist = std::sqrt(ex * ex + ey * ey);
+            if (dist <= 0) continue;
+            nx = ex / dist;
+            ny = ey / dist;
+          }
+          if (dist >= RAD[k]) {
+            if (s != 0.0) {
+              W_FRIC[qk] += 0.5 * s * s * ks_inv_w;
+              s = 0.0;
+            }
+            continue;
+          }
+          const double overlap = RAD[k] - dist;
+          const double tx = -ny, ty = nx;
+          const double wvx = wa.vertical && !settling ? wa.speed : 0.0;
+          const double wvy = !wa.vertical && !settling ? wa.speed : 0.0;
+          const double rvx = VX[k] - wvx, rvy = VY[k] - wvy;
+          const double vn = rvx * nx + rvy * ny;
+          const double vt = rvx * tx + rvy * ty + W[k] * dist;
+          const double slip = (DX[k] - wvx * h) * tx + (DY[k] - wvy * h) * ty + DTH[k] * dist;
+          const ContactForce f = contact_force(wa.law, overlap, vn, vt, slip, s, h);
+          const double cfx = -f.fn * nx + f.ft * tx, cfy = -f.fn * ny + f.ft * ty;
+          Fx += cfx;
+          Fy += cfy;
+          T += dist * f.ft;
+          W_FRIC[qk] += f.friction_J;
+          E_DAMP[k] += f.damping_J;
+          E_WORK[k] += (cfx * wvx + cfy * wvy) * h;
+          my_max_ratio = std::max(my_max_ratio, overlap / RAD[k]);
+        }
+        WFX[k] = Fx;
+        WFY[k] = Fy;
+        WTQ[k] = T;
+      }
+    };
+    if (chunked) {
+      // The pairs of blocks [b0, bt) in chunks of chunk_blocks blocks. A pair (i, j) has
+      // i < j and the pairs are sorted by i, so once a chunk's pairs are in, every element
+      // below the first i of the next block has all its pairs in (those that join it to an
+      // earlier thread's elements come with that thread's hand-over): its walls and its
+      // update follow at once, while its slots and records are still in this core's
+      // caches, and no pair evaluated later reads it (they read elements from their own i
+      // on). The tail's elements, whose pairs came first, are the last. Every element gets
+      // the sums and the update it gets in one pass, so the same bits.
+      std::int64_t k_done = k0, c_done = cand_lo;
+      double deepest = excess, waited_s = 0, walls_s = 0, elements_s = 0;
+      bool first = true;
+      const auto finish_to = [&](std::int64_t k_end) {
+        if (k_end <= k_done) return;
+        const auto t_w = Clock::now();
+        const std::int64_t c_end =
+            std::lower_bound(cand + c_done, cand + cand_hi, static_cast<std::int32_t>(k_end)) - cand;
+        walls_of(c_done, c_end);
+        c_done = c_end;
+        auto t_e = Clock::now();
+        walls_s += std::chrono::duration<double>(t_e - t_w).count();
+        if (first) {
+          // before moving any element: the earlier threads' tails read this thread's first
+          // records and write its first slots
+          first = false;
+          if (hand_over)
+            for (int t = 0; t < me; ++t) {
+              wait_for_value(handoff[static_cast<std::size_t>(t)].seq, seq);
+              deepest = std::max(deepest, handoff[static_cast<std::size_t>(t)].excess);
+            }
+          const auto t_now = Clock::now();
+          waited_s = std::chrono::duration<double>(t_now - t_e).count();
+          t_e = t_now;
+        }
+        // a pair too deep stops the run: no element moves once one is seen
+        if (deepest <= 0) element_update(eargs, k_done, k_end, &my_maxd2, &my_runaway);
+        k_done = k_end;
+        elements_s += seconds_since(t_e);
+      };
+      for (std::int64_t b = b0; b < bt; b += chunk_blocks) {
+        const std::int64_t b_end = std::min(b + chunk_blocks, bt);
+        const double e = blocks(b, b_end);
+        excess = std::max(excess, e);
+        deepest = std::max(deepest, e);
+        const std::int64_t p_end = b_end * kPairBlock;
+        finish_to(p_end < P ? std::clamp<std::int64_t>(pi[p_end], k_done, k1) : k1);
+      }
+      finish_to(k1);
+      tally[u].excess = excess;
+      // the thread's time at work, its wait for the hand-over left out (rebalance_pairs)
+      tally[u].busy_s = seconds_since(t_start) - waited_s;
+      tally[u].maxd2 = my_maxd2;
+      tally[u].max_ratio = my_max_ratio;
+      tally[u].runaway = my_runaway;
+      if (me == 0) chunk_walls_s = walls_s, chunk_elements_s = elements_s;
+      return;
+    }
     excess = std::max(excess, blocks(b0, bt));
     tally[u].excess = excess;
     if (me == 0) t_pairs_done = Clock::now();
-    // walls: each acts like a contact neighbour moving with the wall
-    for (std::int64_t c = shared_split ? cand_start[u] : n_cand * me / nthreads,
-                      c_end = shared_split ? cand_start[u + 1] : n_cand * (me + 1) / nthreads;
-         c < c_end; ++c) {
-      const auto k = static_cast<std::size_t>(cand[c]);
-      const unsigned wmask = WMASK[k];
-      double Fx = 0, Fy = 0, T = 0;
-      for (std::size_t q = 0; q < nw; ++q) {
-        if (!((wmask >> q) & 1u)) continue;  // not near this wall: no contact, no history
-        const Wall& wa = wl[q];
-        const double along = wa.vertical ? Y[k] : X[k];
-        const double across = wa.vertical ? X[k] : Y[k];
-        const double dist_plane = wa.side * (across - wa.pos);
-        const std::size_t qk = q * n + k;
-        double& s = wshear[qk];
-        if (dist_plane >= RAD[k]) {  // clear of the plane, and so of its ends: most elements
-          if (s != 0.0) {
-            W_FRIC[qk] += 0.5 * s * s * ks_inv_w;
-            s = 0.0;
-          }
-          continue;
-        }
-        double nx, ny, dist;
-        if (along >= wa.lo && along <= wa.hi) {
-          dist = dist_plane;
-          nx = wa.vertical ? -wa.side : 0.0;
-          ny = wa.vertical ? 0.0 : -wa.side;
-        } else {
-          if (dist_plane < 0) {  // beyond a finite wall's end, on its far side
-            s = 0.0;
-            continue;
-          }
-          const double e = std::clamp(along, wa.lo, wa.hi);
-          const double px = wa.vertical ? wa.pos : e, py = wa.vertical ? e : wa.pos;
-          const double ex = px - X[k], ey = py - Y[k];
-          dist = std::sqrt(ex * ex + ey * ey);
-          if (dist <= 0) continue;
-          nx = ex / dist;
-          ny = ey / dist;
-        }
-        if (dist >= RAD[k]) {
-          if (s != 0.0) {
-            W_FRIC[qk] += 0.5 * s * s * ks_inv_w;
-            s = 0.0;
-          }
-          continue;
-        }
-        const double overlap = RAD[k] - dist;
-        const double tx = -ny, ty = nx;
-        const double wvx = wa.vertical && !settling ? wa.speed : 0.0;
-        const double wvy = !wa.vertical && !settling ? wa.speed : 0.0;
-        const double rvx = VX[k] - wvx, rvy = VY[k] - wvy;
-        const double vn = rvx * nx + rvy * ny;
-        const double vt = rvx * tx + rvy * ty + W[k] * dist;
-        const double slip = (DX[k] - wvx * h) * tx + (DY[k] - wvy * h) * ty + DTH[k] * dist;
-        const ContactForce f = contact_force(wa.law, overlap, vn, vt, slip, s, h);
-        const double cfx = -f.fn * nx + f.ft * tx, cfy = -f.fn * ny + f.ft * ty;
-        Fx += cfx;
-        Fy += cfy;
-        T += dist * f.ft;
-        W_FRIC[qk] += f.friction_J;
-        E_DAMP[k] += f.damping_J;
-        E_WORK[k] += (cfx * wvx + cfy * wvy) * h;
-        my_max_ratio = std::max(my_max_ratio, overlap / RAD[k]);
-      }
-      WFX[k] = Fx;
-      WFY[k] = Fy;
-      WTQ[k] = T;
-    }
+    walls_of(cand_lo, cand_hi);
     const double busy_forces_s = seconds_since(t_start);
     if (me == 0) t_walls_done = Clock::now();
     // A pair too deep stops the run (the message names the pair as it is): a thread
@@ -753,10 +825,20 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
   const auto t_end = Clock::now();
   // as thread 0 saw it: its pairs; its walls; the wait for the other threads' pairs and
   // walls (counted with the pairs); its elements
-  const auto span = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); };
-  profile.pairs_s += span(t0, t_pairs_done) + span(t_walls_done, t_forces_done);
-  profile.walls_s += span(t_pairs_done, t_walls_done);
-  profile.integrate_s += span(t_forces_done, t_end);
+  const auto span = [](Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double>(b - a).count();
+  };
+  if (chunk_walls_s >= 0) {
+    // in chunks: the walls and the elements as timed, the rest (the pairs, the wait for
+    // the hand-over and for the other threads) counted with the pairs
+    profile.walls_s += chunk_walls_s;
+    profile.integrate_s += chunk_elements_s;
+    profile.pairs_s += span(t0, t_end) - chunk_walls_s - chunk_elements_s;
+  } else {
+    profile.pairs_s += span(t0, t_pairs_done) + span(t_walls_done, t_forces_done);
+    profile.walls_s += span(t_pairs_done, t_walls_done);
+    profile.integrate_s += span(t_forces_done, t_end);
+  }
   rebalance_pairs();
 
   if (!(pair_excess <= 0)) {

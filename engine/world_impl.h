@@ -157,6 +157,11 @@ struct World::Impl {
   // team's end last. block_start is kept from step to step (a boundary moves only by a
   // whole block or more).
   std::vector<std::int64_t> block_start, elem_start, cand_start;
+  // Pair blocks (of 256 pairs) per chunk of a compression step: each chunk's pairs are
+  // followed by the walls and the update of the elements they complete, while their slots
+  // and records are in the core's caches (8 blocks: some 700 elements of Table 1's pack,
+  // about 300 kB). Any value gives the same bits (tests vary it).
+  std::int64_t chunk_blocks = 8;
   MeasureTracker measure;  // positions at past metrics rows (diagnostics, saved)
 
   // phases of a step (world.cpp)

@@ -97,6 +97,37 @@ TEST_CASE("velocity Verlet: one run of N steps, N single steps and uneven runs e
   omp_set_num_threads(omp_get_num_procs());
 }
 
+TEST_CASE("a compression step in chunks of any size gives the bits of one pass", "[world][determinism]") {
+  // forces_and_update updates the elements a chunk of pairs completes right after the
+  // chunk: an element moved before all its pairs are in, or a pair reading a moved
+  // element, changes the bits
+  for (const char* integ : {"paper", "verlet"}) {
+    Config c = small_wedge(6, 300);  // about 4,800 pairs: 19 blocks, 9-10 chunks of 1 per thread
+    c.motion.step_m = 0.05;
+    c.time.integrator = integ;
+    omp_set_num_threads(2);
+    World settled(c);
+    while (settled.phase() == Phase::Settling) settled.step();
+    const auto snap =
+        (std::filesystem::temp_directory_path() / ("decm-test-chunks-" + std::to_string(getpid()) + ".bin")).string();
+    settled.save(snap);
+    std::set<std::uint64_t> hashes;
+    for (int threads : {1, 2})
+      for (std::int64_t chunk : {1, 3, 8, 1000000}) {
+        omp_set_num_threads(threads);
+        World w = World::load(snap, c);
+        w.state().chunk_blocks = chunk;
+        w.run(1500);
+        INFO(integ << ", " << threads << " threads, chunks of " << chunk << " blocks");
+        CHECK(w.state().pairs.size() > 16 * 256);
+        hashes.insert(w.state_hash());
+      }
+    CHECK(hashes.size() == 1);
+    std::filesystem::remove(snap);
+  }
+  omp_set_num_threads(omp_get_num_procs());
+}
+
 TEST_CASE("timing the pair kernel alone leaves the World as it was", "[world][bench]") {
   Config c = small_wedge(5, 80);
   c.motion.step_m = 0.05;
