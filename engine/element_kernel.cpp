@@ -51,6 +51,21 @@ namespace {
   [[maybe_unused]] const std::int64_t cols = A.slot_cols, rows = A.rows; \
   [[maybe_unused]] const double g = A.g, h = A.dt, v2_limit = A.v2_limit
 
+// The end of both scalar updates of element k, whose new velocities and displacement are
+// stored: the displacement added to the position, the largest squared displacement since
+// the last build kept in maxd2 (std::max's order), the packed record written when asked
+// for (advance_avx2's scalar twin).
+inline void advance_one(const ElementKernelArgs& A, std::int64_t k, double& maxd2) {
+  DECM_ELEMENT_KERNEL_POINTERS;
+  X[k] += DX[k];
+  Y[k] += DY[k];
+  TH[k] += DTH[k];
+  const double ex = X[k] - XR[k], ey = Y[k] - YR[k];
+  const double d2 = ex * ex + ey * ey;
+  maxd2 = maxd2 < d2 ? d2 : maxd2;
+  if (A.packed) store_record(A.packed + kPackedStride * k, X[k], Y[k], VX[k], VY[k], W[k], DX[k], DY[k], DTH[k]);
+}
+
 // The update of element k from its accelerations ax, ay [m/s2] and al [rad/s2]: the
 // paper's A8-A13 (Euler for velocity, trapezoid for position; maxd2 takes the squared
 // displacement since the last build) or velocity Verlet's second half kick. bad is set
@@ -66,15 +81,9 @@ inline void integrate_one(const ElementKernelArgs& A, std::int64_t k, double ax,
     VX[k] = nvx;
     VY[k] = nvy;
     W[k] = nw_;
-    X[k] += DX[k];
-    Y[k] += DY[k];
-    TH[k] += DTH[k];
-    const double ex = X[k] - XR[k], ey = Y[k] - YR[k];
-    const double d2 = ex * ex + ey * ey;
-    maxd2 = maxd2 < d2 ? d2 : maxd2;  // std::max's order
+    advance_one(A, k, maxd2);
     const double v2 = nvx * nvx + nvy * nvy;
     bad |= !(v2 <= v2_limit);
-    if (A.packed) store_record(A.packed + kPackedStride * k, X[k], Y[k], nvx, nvy, nw_, DX[k], DY[k], DTH[k]);
   } else {
     VX[k] += 0.5 * h * ax;
     VY[k] += 0.5 * h * ay;
@@ -93,13 +102,7 @@ inline void drift_one(const ElementKernelArgs& A, std::int64_t k, double& maxd2)
   DX[k] = VX[k] * h;
   DY[k] = VY[k] * h;
   DTH[k] = W[k] * h;
-  X[k] += DX[k];
-  Y[k] += DY[k];
-  TH[k] += DTH[k];
-  const double ex = X[k] - XR[k], ey = Y[k] - YR[k];
-  const double d2 = ex * ex + ey * ey;
-  maxd2 = maxd2 < d2 ? d2 : maxd2;  // std::max's order
-  if (A.packed) store_record(A.packed + kPackedStride * k, X[k], Y[k], VX[k], VY[k], W[k], DX[k], DY[k], DTH[k]);
+  advance_one(A, k, maxd2);
 }
 
 // One element at a time: the portable path, and the elements after the last full vector.
