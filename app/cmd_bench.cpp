@@ -506,7 +506,8 @@ int cmd_bench(int argc, char** argv) {
       // is measured)
       std::int64_t cap = settle_cap;
       if (scaling && cap < 0) cap = std::max<std::int64_t>(20, static_cast<std::int64_t>(budget / n));
-      while (w->phase() == Phase::Settling && (cap < 0 || w->settle_steps() < cap)) w->step();
+      while (w->phase() == Phase::Settling && (cap < 0 || w->settle_steps() < cap))
+        w->settle(cap < 0 ? 1000 : std::min<std::int64_t>(1000, cap - w->settle_steps()));
       const bool settled = w->phase() != Phase::Settling;
       if (!settled) w->state().begin_compression();
       const double settle_s = since(t0);

@@ -259,11 +259,7 @@ int run_experiment(const RunOptions& o) {
       Progress pr("settling " + cfg.name, cfg.settle.max_steps, o.quiet);
       for (std::int64_t chunk = 1; world->phase() == Phase::Settling; ++chunk) {
         // in chunks of 250 steps, for the thread count's timing
-        timed_run([&] {
-          std::int64_t k = 0;
-          for (; k < 250 && world->phase() == Phase::Settling && !(o.stop && o.stop->load()); ++k) world->step();
-          return k;
-        });
+        timed_run([&] { return o.stop && o.stop->load() ? std::int64_t{0} : world->settle(250); });
         if (world->phase() != Phase::Settling || chunk % 4 == 0) {
           char ex[96];
           std::snprintf(ex, sizeof ex, "max force/weight %.3g", world->metrics().max_force_ratio);

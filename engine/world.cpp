@@ -1078,11 +1078,17 @@ std::vector<double> World::time_pair_kernel(int threads, int reps, bool private_
   return ns;
 }
 
-std::int64_t World::run(std::int64_t steps) {
+std::int64_t World::run(std::int64_t steps) { return run_steps(steps, false); }
+std::int64_t World::settle(std::int64_t steps) { return run_steps(steps, true); }
+
+std::int64_t World::run_steps(std::int64_t steps, bool settling_only) {
   impl_->packed_fresh = false;
   std::int64_t done = 0;
+  const auto going = [&] {
+    return done < steps && impl_->phase != Phase::Done && (!settling_only || impl_->phase == Phase::Settling);
+  };
   const auto loop = [&] {
-    while (done < steps && impl_->phase != Phase::Done) {
+    while (going()) {
       impl_->step_once(done + 1 < steps);
       ++done;
     }

@@ -100,6 +100,9 @@ class World {
   Phase step();
   // Runs n steps or until Done. Returns the steps done.
   std::int64_t run(std::int64_t n);
+  // Runs at most n steps while the pack settles (the last one the step that ends
+  // settling): run()'s steps, stopped where the phase changes. Returns the steps done.
+  std::int64_t settle(std::int64_t n);
 
   Metrics metrics() const;
   // Keeps the current positions as a reference for uplift and shift over the measure
@@ -143,6 +146,7 @@ class World {
   const Impl& state() const { return *impl_; }
 
  private:
+  std::int64_t run_steps(std::int64_t n, bool settling_only);  // run() and settle()
   std::unique_ptr<Impl> impl_;
   explicit World(std::unique_ptr<Impl> p);
 };

@@ -128,6 +128,31 @@ TEST_CASE("a compression step in chunks of any size gives the bits of one pass",
   omp_set_num_threads(omp_get_num_procs());
 }
 
+TEST_CASE("settle() stops at the step that ends settling, with the bits of single steps", "[world][settle]") {
+  Config c = small_wedge(5, 80);
+  for (int threads : {1, 2}) {
+    INFO(threads << " threads");
+    omp_set_num_threads(threads);
+    World single(c), chunks(c);
+    while (single.phase() == Phase::Settling) single.step();
+    std::int64_t calls = 0, steps = 0;
+    while (chunks.phase() == Phase::Settling) {
+      const std::int64_t k = chunks.settle(37);
+      CHECK(k >= 1);
+      CHECK(k <= 37);
+      steps += k;
+      ++calls;
+    }
+    CHECK(calls > 1);
+    CHECK(steps == single.settle_steps());
+    CHECK(chunks.settle_steps() == single.settle_steps());
+    CHECK(chunks.step_count() == 0);  // not one step of compression
+    CHECK(chunks.settle(10) == 0);    // nothing to settle any more
+    CHECK(chunks.state_hash() == single.state_hash());
+  }
+  omp_set_num_threads(omp_get_num_procs());
+}
+
 TEST_CASE("timing the pair kernel alone leaves the World as it was", "[world][bench]") {
   Config c = small_wedge(5, 80);
   c.motion.step_m = 0.05;
