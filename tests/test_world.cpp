@@ -68,11 +68,14 @@ TEST_CASE("velocity Verlet: one run of N steps, N single steps and uneven runs e
   Config c = small_wedge(5, 80);
   c.motion.step_m = 0.05;
   c.time.integrator = "verlet";
-  const auto settled = [&] {
+  const auto snap =
+      (std::filesystem::temp_directory_path() / ("decm-test-verlet-" + std::to_string(getpid()) + ".bin")).string();
+  {
     World w(c);
     while (w.phase() == Phase::Settling) w.step();
-    return w;
-  };
+    w.save(snap);
+  }
+  const auto settled = [&] { return World::load(snap, c); };
   for (const char* path : {"", "generic"}) {
     REQUIRE(set_pair_kernel(path));
     for (int threads : {1, 2}) {
@@ -94,6 +97,7 @@ TEST_CASE("velocity Verlet: one run of N steps, N single steps and uneven runs e
     }
   }
   REQUIRE(set_pair_kernel(""));
+  std::filesystem::remove(snap);
   omp_set_num_threads(omp_get_num_procs());
 }
 
