@@ -26,6 +26,8 @@ void NeighbourList::build(const std::vector<double>& x, const std::vector<double
   inc_start.resize(n + 1);
   inc_start[0] = 0;
   own.resize(n);
+  x_ref.resize(n);
+  y_ref.resize(n);
   // Each OpenMP thread takes a contiguous block of elements: it searches their pairs
   // (a, b > a), counts their incidences, and after the prefix sums merges them with the
   // old list's pairs of the same elements and numbers their slots; the blocks are joined
@@ -190,6 +192,12 @@ void NeighbourList::build(const std::vector<double>& x, const std::vector<double
         }
       }
     }
+    // the positions of this build, each thread its own block's (thread 0 copying them all
+    // after the region read half of them from the other core)
+    std::copy(x.begin() + static_cast<std::ptrdiff_t>(lo), x.begin() + static_cast<std::ptrdiff_t>(hi),
+              x_ref.begin() + static_cast<std::ptrdiff_t>(lo));
+    std::copy(y.begin() + static_cast<std::ptrdiff_t>(lo), y.begin() + static_cast<std::ptrdiff_t>(hi),
+              y_ref.begin() + static_cast<std::ptrdiff_t>(lo));
     // The pair kernel writes each pair's two slots at every force evaluation, and one
     // follows every rebuild before the slots are read (the first build's are +0 as
     // resized): only the slots past an element's pairs, which must hold +0, are cleared.
@@ -211,8 +219,6 @@ void NeighbourList::build(const std::vector<double>& x, const std::vector<double
   shear.swap(next_shear);
   friction_J.swap(next_friction_J);
   damping_J.swap(next_damping_J);
-  x_ref = x;
-  y_ref = y;
 }
 
 std::size_t NeighbourList::scratch_bytes() const {
