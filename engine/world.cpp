@@ -687,6 +687,14 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
         WTQ[k] = T;
       }
     };
+    // Before this thread moves any element: the earlier threads' tails, which read its
+    // first records and write its first slots, and their deepest overlap.
+    const auto wait_for_tails = [&](double& deepest) {
+      for (int t = 0; t < me; ++t) {
+        wait_for_value(handoff[static_cast<std::size_t>(t)].seq, seq);
+        deepest = std::max(deepest, handoff[static_cast<std::size_t>(t)].excess);
+      }
+    };
     if (chunked) {
       // The pairs of blocks [b0, bt) in chunks of chunk_blocks blocks. A pair (i, j) has
       // i < j and the pairs are sorted by i, so once a chunk's pairs are in, every element
@@ -709,14 +717,8 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
         auto t_e = Clock::now();
         walls_s += std::chrono::duration<double>(t_e - t_w).count();
         if (first) {
-          // before moving any element: the earlier threads' tails read this thread's first
-          // records and write its first slots
           first = false;
-          if (hand_over)
-            for (int t = 0; t < me; ++t) {
-              wait_for_value(handoff[static_cast<std::size_t>(t)].seq, seq);
-              deepest = std::max(deepest, handoff[static_cast<std::size_t>(t)].excess);
-            }
+          if (hand_over) wait_for_tails(deepest);
           const auto t_now = Clock::now();
           waited_s = std::chrono::duration<double>(t_now - t_e).count();
           t_e = t_now;
@@ -738,78 +740,72 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
       tally[u].excess = excess;
       // the thread's time at work, its wait for the hand-over left out (rebalance_pairs)
       tally[u].busy_s = seconds_since(t_start) - waited_s;
-      tally[u].maxd2 = my_maxd2;
-      tally[u].max_ratio = my_max_ratio;
-      tally[u].runaway = my_runaway;
       if (me == 0) chunk_walls_s = walls_s, chunk_elements_s = elements_s;
-      return;
-    }
-    excess = std::max(excess, blocks(b0, bt));
-    tally[u].excess = excess;
-    if (me == 0) t_pairs_done = Clock::now();
-    walls_of(cand_lo, cand_hi);
-    const double busy_forces_s = seconds_since(t_start);
-    if (me == 0) t_walls_done = Clock::now();
-    // A pair too deep stops the run (the message names the pair as it is): a thread
-    // whose pairs, or the tails handed to it, hold one does not move its elements.
-    double deepest = excess;
-    if (hand_over) {
-      for (int t = 0; t < me; ++t) {
-        wait_for_value(handoff[static_cast<std::size_t>(t)].seq, seq);
-        deepest = std::max(deepest, handoff[static_cast<std::size_t>(t)].excess);
-      }
     } else {
-      sync();
-      for (int t = 0; t < nthreads; ++t) deepest = std::max(deepest, tally[static_cast<std::size_t>(t)].excess);
-    }
-    if (me == 0) t_forces_done = Clock::now();
-    const auto t_elements = Clock::now();
-    if (deepest <= 0) {
-      // this thread's elements (elem_start)
-      if (fast_update) {
-        // compression: the slot sums, walls, gravity and update in one pass
-        // (engine/element_kernel.h)
-        element_update(eargs, k0, k1, &my_maxd2, &my_runaway);
+      excess = std::max(excess, blocks(b0, bt));
+      tally[u].excess = excess;
+      if (me == 0) t_pairs_done = Clock::now();
+      walls_of(cand_lo, cand_hi);
+      const double busy_forces_s = seconds_since(t_start);
+      if (me == 0) t_walls_done = Clock::now();
+      // A pair too deep stops the run (the message names the pair as it is): a thread
+      // whose pairs, or the tails handed to it, hold one does not move its elements.
+      double deepest = excess;
+      if (hand_over) {
+        wait_for_tails(deepest);
       } else {
-        // settling or the shear box: the same sums and update, with the force-ratio check,
-        // the extra damping and the top stress
-        for (std::int64_t k = k0; k < k1; ++k) {
-          double Fx = 0, Fy = 0, T = 0;
-          for (std::int64_t q = 0; q < cols; ++q) {
-            Fx += sfx[q * N + k];
-            Fy += sfy[q * N + k];
-            T += st[q * N + k];
-          }
-          if (WMASK[k] != 0) {
-            Fx += WFX[k];
-            Fy += WFY[k];
-            T += WTQ[k];
-          }
-          // shear box: constant stress on the elements that reach above the top plate
-          if (top_s > 0 && Y[k] + RAD[k] > top_h) {
-            const double f_top = -top_s * 2.0 * RAD[k];
-            Fy += f_top;
-            E_WORK[k] += f_top * VY[k] * h;
-          }
-          Fy -= MASS[k] * g;
-          if (check_settled) SCRATCH[k] = std::hypot(Fx, Fy) / (MASS[k] * g);
-          // extra global damping while settling only (not part of the net force criterion);
-          // skipped, with its division, when there is none
-          if (gamma != 0) {
-            Fx += -gamma * MASS[k] * VX[k];
-            Fy += -gamma * MASS[k] * VY[k];
-            T += -gamma * W[k] / INV_I[k];
-          }
-          FX[k] = Fx;
-          FY[k] = Fy;
-          TQ[k] = T;
-        }
-        // the update (engine/element_kernel.h, the same as compression's)
-        element_integrate(eargs, k0, k1, &my_maxd2, &my_runaway);
+        sync();
+        for (int t = 0; t < nthreads; ++t) deepest = std::max(deepest, tally[static_cast<std::size_t>(t)].excess);
       }
+      if (me == 0) t_forces_done = Clock::now();
+      const auto t_elements = Clock::now();
+      if (deepest <= 0) {
+        // this thread's elements (elem_start)
+        if (fast_update) {
+          // compression: the slot sums, walls, gravity and update in one pass
+          // (engine/element_kernel.h)
+          element_update(eargs, k0, k1, &my_maxd2, &my_runaway);
+        } else {
+          // settling or the shear box: the same sums and update, with the force-ratio check,
+          // the extra damping and the top stress
+          for (std::int64_t k = k0; k < k1; ++k) {
+            double Fx = 0, Fy = 0, T = 0;
+            for (std::int64_t q = 0; q < cols; ++q) {
+              Fx += sfx[q * N + k];
+              Fy += sfy[q * N + k];
+              T += st[q * N + k];
+            }
+            if (WMASK[k] != 0) {
+              Fx += WFX[k];
+              Fy += WFY[k];
+              T += WTQ[k];
+            }
+            // shear box: constant stress on the elements that reach above the top plate
+            if (top_s > 0 && Y[k] + RAD[k] > top_h) {
+              const double f_top = -top_s * 2.0 * RAD[k];
+              Fy += f_top;
+              E_WORK[k] += f_top * VY[k] * h;
+            }
+            Fy -= MASS[k] * g;
+            if (check_settled) SCRATCH[k] = std::hypot(Fx, Fy) / (MASS[k] * g);
+            // extra global damping while settling only (not part of the net force criterion);
+            // skipped, with its division, when there is none
+            if (gamma != 0) {
+              Fx += -gamma * MASS[k] * VX[k];
+              Fy += -gamma * MASS[k] * VY[k];
+              T += -gamma * W[k] / INV_I[k];
+            }
+            FX[k] = Fx;
+            FY[k] = Fy;
+            TQ[k] = T;
+          }
+          // the update (engine/element_kernel.h, the same as compression's)
+          element_integrate(eargs, k0, k1, &my_maxd2, &my_runaway);
+        }
+      }
+      // the thread's time at work, its wait for the hand-over left out (rebalance_pairs)
+      if (shared_split) tally[u].busy_s = busy_forces_s + seconds_since(t_elements);
     }
-    // the thread's time at work, its wait for the hand-over left out (rebalance_pairs)
-    if (shared_split) tally[u].busy_s = busy_forces_s + seconds_since(t_elements);
     tally[u].maxd2 = my_maxd2;
     tally[u].max_ratio = my_max_ratio;
     tally[u].runaway = my_runaway;
