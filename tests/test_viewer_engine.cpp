@@ -3,6 +3,7 @@
 // stepping while nobody reads its snapshots, and stops promptly when destroyed.
 #include <catch2/catch.hpp>
 #include <chrono>
+#include <cstdio>
 #include <functional>
 #include <memory>
 #include <thread>
@@ -142,4 +143,34 @@ TEST_CASE("engine thread: a restart with an edited Config rebuilds the World wit
   REQUIRE(s);
   CHECK(s->frame->mu_e == Approx(0.8));
   CHECK(s->frame->mu_b == Approx(0.3));
+}
+
+TEST_CASE("engine thread: its batches of steps on two threads end in the bits of single steps") {
+  // The engine thread runs World::run / World::settle batches between its looks (plot
+  // samples, reference rows, --run-steps); the state must be that of one step() at a time.
+  for (const char* integrator : {"paper", "verlet"}) {
+    INFO(integrator);
+    const decm::Config c =
+        decm::load_preset(decm::resolve_preset("table1-paper"),
+                          {"pack.rows=4", "pack.bottom_row=20", std::string("time.integrator=") + integrator});
+    const std::string path = std::string("viewer_batches_") + integrator + ".snap";
+    {
+      EngineThread::Options o;
+      o.threads = 2;
+      o.run_steps = 700;
+      o.final_snapshot = path;
+      EngineThread e(c, o);
+      auto s = wait_for(e, [](const Snapshot& x) { return x.status.target_reached; });
+      REQUIRE(s);
+      CHECK(s->status.step == 700);
+    }  // the thread stops and saves the World
+    decm::World w(c);
+    while (w.phase() == Phase::Settling) w.step();
+    for (int k = 0; k < 700; ++k) w.step();
+    const decm::World batched = decm::World::load(path, c);
+    CHECK(batched.settle_steps() == w.settle_steps());
+    CHECK(batched.step_count() == 700);
+    CHECK(batched.state_hash() == w.state_hash());
+    std::remove(path.c_str());
+  }
 }

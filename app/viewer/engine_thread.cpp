@@ -21,6 +21,7 @@ constexpr double kUnreadPeriod_s = 0.25;         // ... and this often if it doe
 constexpr double kMetricsPeriod_s = 0.1;         // status-line metrics
 constexpr double kPlotSamples = 1000;            // plot points over a full run
 constexpr std::size_t kMaxSamples = 4000;        // more are thinned
+constexpr double kBatch_s = 0.005;               // the engine's steps between looks, about
 
 void append(PlotHistory& h, const Metrics& m) {
   h.convergence_km.push_back(static_cast<float>(m.convergence_m / 1000));
@@ -95,6 +96,7 @@ void EngineThread::main() {
   std::int32_t inspected = -1;
   double compress_wall_s = 0;  // wall time spent in compression batches [s]
   std::int64_t compress_steps = 0;
+  double step_s = 0;  // wall time per step of the last batch [s]
   bool dirty = true;
 
   // A frame costs the engine ~0.8 ms for Table 1 (copy + shift field): make one only
@@ -234,11 +236,34 @@ void EngineThread::main() {
           if (publish_due()) break;
           continue;
         }
-        const Phase ph = world->step();
-        ++steps_total;
+        // A batch of steps on one hosted team (World::run), the same bits as single steps:
+        // up to the next step at which this loop must look (a reference row, --run-steps,
+        // the next plot sample, the single steps asked for, the speed cap), and about
+        // kBatch_s of steps at the last batch's pace, so that publishing, pausing and
+        // quitting wait no longer than that. At one engine thread a batch and single steps
+        // run equally fast; at two, a region per step costs a libgomp fork and join each.
+        std::int64_t n = step_s > 0 ? std::max<std::int64_t>(1, static_cast<std::int64_t>(kBatch_s / step_s)) : 1;
+        const Phase before = world->phase();
+        if (before == Phase::Compressing) {
+          n = std::min(n, reference_every - world->step_count() % reference_every);
+          if (opt_.run_steps >= 0) n = std::min(n, std::max<std::int64_t>(1, opt_.run_steps - world->step_count()));
+          const double step_m = world->speed_m_s() * world->dt_s();
+          if (step_m > 0)
+            n = std::min(n, std::max<std::int64_t>(
+                                1, static_cast<std::int64_t>((next_sample_m - world->convergence_m()) / step_m)));
+        }
+        if (!running) n = std::min<std::int64_t>(n, requested);
+        if (cap > 0)
+          n = std::min(n, std::max<std::int64_t>(
+                              1, static_cast<std::int64_t>(cap * seconds(Clock::now() - cap_t0)) - cap_steps));
+        const auto t_batch = Clock::now();
+        const std::int64_t ran = before == Phase::Settling ? world->settle(n) : world->run(n);
+        if (ran > 0) step_s = seconds(Clock::now() - t_batch) / static_cast<double>(ran);
+        const Phase ph = world->phase();
+        steps_total += ran;
         if (ph == Phase::Compressing && world->step_count() % reference_every == 0) world->keep_measure_reference();
-        ++cap_steps;
-        if (!running) --requested;
+        cap_steps += ran;
+        if (!running) requested -= static_cast<int>(ran);
         if (ph != last_phase) {
           if (last_phase == Phase::Settling) {
             tracker.clear();

@@ -1,7 +1,8 @@
 #pragma once
-// The viewer's engine thread: steps one World at full speed and publishes immutable
-// snapshots (frame + status + plot history) at about 60 Hz of wall time. The UI thread
-// reads the latest snapshot and sends requests; neither waits for the other.
+// The viewer's engine thread: steps one World at full speed, in batches of about 5 ms
+// (World::run, the bits of single steps), and publishes immutable snapshots (frame +
+// status + plot history) at about 60 Hz of wall time. The UI thread reads the latest
+// snapshot and sends requests; neither waits for the other.
 #include <atomic>
 #include <cstdint>
 #include <memory>
