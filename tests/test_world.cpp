@@ -310,6 +310,46 @@ TEST_CASE("a rebuild of the neighbour list is the same for 1 and 2 threads and a
   CHECK(l1.slot_cols == cols);
 }
 
+TEST_CASE("the neighbour list's skin changes no bit of the motion, only how often the list is rebuilt",
+          "[world][neighbours][determinism]") {
+  // A pair the list holds but that does not touch adds +0 to each slot sum, and the pairs
+  // of an element keep their order whatever else is listed, so a wider skin (more pairs,
+  // fewer rebuilds) must give the same positions and velocities to the bit. A list that
+  // misses contacts does not (a search reaching a tenth of the skin fails here).
+  Config c = small_wedge(8, 120);
+  c.motion.step_m = 0.05;  // fast: elements move a skin in tens of steps
+  c.time.integrator = "verlet";
+  omp_set_num_threads(2);
+  std::vector<World> worlds;
+  for (const double skin_r : {0.25, 1.25}) {
+    World& w = worlds.emplace_back(c);
+    auto& s = w.state();
+    s.skin = skin_r * c.pack.radius_m;
+    s.rebuild();
+    while (w.phase() == Phase::Settling) w.step();
+    w.run(2000);
+  }
+  omp_set_num_threads(omp_get_num_procs());
+  const auto &a = worlds[0].state(), &b = worlds[1].state();
+  INFO("rebuilds " << a.pairs.builds << " and " << b.pairs.builds << ", pairs " << a.pairs.size() << " and "
+                   << b.pairs.size());
+  CHECK(a.pairs.builds > 2 * b.pairs.builds);  // the narrow skin is rebuilt far more often
+  CHECK(a.pairs.size() < b.pairs.size());      // the wide one lists more pairs
+  CHECK(worlds[0].settle_steps() == worlds[1].settle_steps());
+  CHECK(a.x == b.x);
+  CHECK(a.y == b.y);
+  CHECK(a.th == b.th);
+  CHECK(a.vx == b.vx);
+  CHECK(a.vy == b.vy);
+  CHECK(a.w == b.w);
+  // the energy tallies are folded at rebuilds, which come at other steps: the same to
+  // rounding only
+  const Metrics ma = worlds[0].metrics(), mb = worlds[1].metrics();
+  CHECK(ma.friction_dissipation_J == Approx(mb.friction_dissipation_J).epsilon(1e-12));
+  CHECK(ma.damping_dissipation_J == Approx(mb.damping_dissipation_J).epsilon(1e-12));
+  CHECK(ma.friction_dissipation_J > 0);
+}
+
 TEST_CASE("a run resumed from a snapshot ends bitwise identical", "[world][resume]") {
   for (const char* integ : {"paper", "verlet"}) {
     Config c = small_wedge(4, 50);
