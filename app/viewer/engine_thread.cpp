@@ -246,7 +246,7 @@ void EngineThread::main() {
         const Phase before = world->phase();
         if (before == Phase::Compressing) {
           n = std::min(n, reference_every - world->step_count() % reference_every);
-          if (opt_.run_steps >= 0) n = std::min(n, std::max<std::int64_t>(1, opt_.run_steps - world->step_count()));
+          if (opt_.run_steps > world->step_count()) n = std::min(n, opt_.run_steps - world->step_count());
           const double step_m = world->speed_m_s() * world->dt_s();
           if (step_m > 0)
             n = std::min(n, std::max<std::int64_t>(
