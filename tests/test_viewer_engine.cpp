@@ -2,6 +2,9 @@
 // --run-steps and pauses there, single-steps, answers an inspection, resets, keeps
 // stepping while nobody reads its snapshots, and stops promptly when destroyed.
 #include <catch2/catch.hpp>
+#include <omp.h>
+
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <functional>
@@ -145,7 +148,7 @@ TEST_CASE("engine thread: a restart with an edited Config rebuilds the World wit
   CHECK(s->frame->mu_b == Approx(0.3));
 }
 
-TEST_CASE("engine thread: its batches of steps on two threads end in the bits of single steps") {
+TEST_CASE("engine thread: its batches of steps (two threads where it may) end in the bits of single steps") {
   // The engine thread runs World::run / World::settle batches between its looks (plot
   // samples, reference rows, --run-steps); the state must be that of one step() at a time.
   for (const char* integrator : {"paper", "verlet"}) {
@@ -156,7 +159,10 @@ TEST_CASE("engine thread: its batches of steps on two threads end in the bits of
     const std::string path = std::string("viewer_batches_") + integrator + ".snap";
     {
       EngineThread::Options o;
-      o.threads = 2;
+      // two threads where OpenMP may use them: the batches then run on one hosted team.
+      // Under ThreadSanitizer CI runs with OMP_NUM_THREADS=1, since Debian's libgomp is not
+      // built for it and its barriers look like races (.ci/run), and this takes one.
+      o.threads = std::min(2, omp_get_max_threads());
       o.run_steps = 700;
       o.final_snapshot = path;
       EngineThread e(c, o);
