@@ -15,6 +15,12 @@
 #include "engine/preset.h"
 #include "tests/scenes.h"
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <cpuid.h>
+#include <immintrin.h>
+#define DECM_TEST_XINUSE 1
+#endif
+
 using namespace decm;
 
 namespace {
@@ -271,3 +277,54 @@ TEST_CASE("a state changed between runs reaches the pairs on every path", "[pair
     w.run(300);
   });
 }
+
+#ifdef DECM_TEST_XINUSE
+namespace {
+// XGETBV with ECX = 1 reads XINUSE, the state components in use: its bit 2 is set while
+// the upper halves of the YMM registers are not all zero. Readable where CPUID says so
+// (leaf 0xD, sub-leaf 1, EAX bit 2) and the system has enabled AVX (OSXSAVE, AVX).
+bool can_read_xinuse() {
+  unsigned a = 0, b = 0, c = 0, d = 0;
+  if (!__get_cpuid(1, &a, &b, &c, &d) || !(c & (1u << 27)) || !(c & (1u << 28))) return false;
+  if (!__get_cpuid_count(0xD, 1, &a, &b, &c, &d)) return false;
+  return (a & 4u) != 0;
+}
+bool upper_halves_in_use() {
+  unsigned lo = 0, hi = 0;
+  asm volatile("xgetbv" : "=a"(lo), "=d"(hi) : "c"(1));
+  return (lo & 4u) != 0;
+}
+__attribute__((target("avx"))) void clear_upper_halves() { _mm256_zeroupper(); }
+}  // namespace
+
+// SSE code run while the upper halves are in use ran 3.5 times slower on this project's
+// machines (engine/element_kernel.cpp, where the update's tail call once left them so):
+// every call into the engine hands them back cleared, on every path, with either
+// integrator, through run() (the update that makes the next step's drift too) and step().
+TEST_CASE("every kernel path hands back the vector registers' upper halves cleared", "[pair_kernel][vzeroupper]") {
+  if (!can_read_xinuse()) {
+    WARN("this CPU does not report XINUSE: nothing to check");
+    return;
+  }
+  clear_upper_halves();
+  REQUIRE_FALSE(upper_halves_in_use());  // the probe itself works
+  for (const char* integrator : {"paper", "verlet"}) {
+    Config c = test::small_wedge(5, 80);
+    c.motion.step_m = 0.05;
+    c.time.integrator = integrator;
+    for (const auto& name : runnable_paths()) {
+      INFO("path " << name << ", integrator " << integrator);
+      REQUIRE(set_pair_kernel(name.c_str()));
+      World w(c);
+      while (w.phase() == Phase::Settling) w.settle(100);
+      clear_upper_halves();
+      w.run(20);
+      CHECK_FALSE(upper_halves_in_use());
+      clear_upper_halves();
+      w.step();
+      CHECK_FALSE(upper_halves_in_use());
+    }
+    set_pair_kernel("");
+  }
+}
+#endif
