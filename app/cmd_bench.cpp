@@ -24,6 +24,7 @@
 #include "app/commands.h"
 #include "app/cpus.h"
 #include "app/lammps.h"
+#include "app/page_probe.h"
 #include "app/runner.h"
 #include "engine/pair_kernel.h"
 #include "engine/preset.h"
@@ -462,6 +463,11 @@ int cmd_bench(int argc, char** argv) {
                 "also time the pair kernel alone on the settled pack: N passes over its pairs for each kernel path "
                 "the CPU has, on 1 thread and on the most threads asked for, in one set of arrays (as a step) and in "
                 "copies each thread makes for itself",
+                "0")
+        .option("pages", "K",
+                "also measure what sharing 4 kB pages (not cache lines) costs two threads on this machine: K "
+                "rounds of a small probe, alternating arrays whose pages both threads touch with arrays laid out so "
+                "that none does (app/page_probe.h)",
                 "0");
     if (!a.parse(argc, argv)) return 0;
     const std::string path = resolve_preset(a.pos(0));
@@ -480,6 +486,7 @@ int cmd_bench(int argc, char** argv) {
       throw ConfigError("", 0, "--repeat", "rounds of DECM against LAMMPS: needs --lammps DIR");
     if (a.get_int("kernel") < 0) throw ConfigError("", 0, "--kernel", "a number of passes, 0 or more");
     if (a.get_int("copies") < 0) throw ConfigError("", 0, "--copies", "a number of copies, 0 or more");
+    if (a.get_int("pages") < 0) throw ConfigError("", 0, "--pages", "a number of rounds, 0 or more");
     if (a.get_int("copies") > 0 && scaling)
       throw ConfigError("", 0, "--copies", "times the pack as it is, not with --scale");
     if (a.get_int("kernel") > 0 && scaling)
@@ -570,6 +577,32 @@ int cmd_bench(int argc, char** argv) {
             double(r.state_bytes) / double(r.elements), 1e3 * (r.metrics_call_s + r.faults_call_s),
             1e3 * r.metrics_call_s, 1e3 * r.faults_call_s, static_cast<long long>(r.metrics_every),
             1e3 * r.frame_call_s, static_cast<long long>(r.stage_every));
+      }
+      if (a.get_int("pages") > 0 && s == scales.front()) {
+        Result around;  // the cores' distance before and after the probe
+        around.core_ns = core_to_core_ns();
+        const PageProbe pg = page_sharing_probe(static_cast<int>(a.get_int("pages")));
+        around.core_ns_after = core_to_core_ns();
+        if (!pg.ran) {
+          if (!json) std::printf("pages: not measured (needs two CPUs this process may pin threads to)\n");
+        } else if (json) {
+          // the keys of every bench line: the probe's arrays, its two threads, the steps of a
+          // round, and the element-steps per second of the slower thread with shared pages
+          std::printf(
+              "{\"bench\":\"pages\",\"elements\":%d,\"threads\":2,\"steps\":%d,\"element_steps_per_s\":%.1f,"
+              "\"own_pages_element_steps_per_s\":%.1f,\"rounds\":%d,\"cpus\":[%d,%d],\"shared_pages_us\":[%.2f,%.2f],"
+              "\"own_pages_us\":[%.2f,%.2f],\"core_to_core_ns\":%s,\"core_to_core_ns_after\":%s}\n",
+              pg.elements, pg.steps, pg.elements / (1e-6 * std::max(pg.shared_us[0], pg.shared_us[1])),
+              pg.elements / (1e-6 * std::max(pg.apart_us[0], pg.apart_us[1])), pg.rounds, pg.cpus[0], pg.cpus[1],
+              pg.shared_us[0], pg.shared_us[1], pg.apart_us[0], pg.apart_us[1], json_number(around.core_ns).c_str(),
+              json_number(around.core_ns_after).c_str());
+        } else {
+          std::printf(
+              "pages (%d rounds): two threads on CPUs %d and %d, a step of each thread's half %.1f and %.1f us with "
+              "4 kB pages that both touch, %.1f and %.1f us with pages of their own (x%.3f, x%.3f)%s\n",
+              pg.rounds, pg.cpus[0], pg.cpus[1], pg.shared_us[0], pg.shared_us[1], pg.apart_us[0], pg.apart_us[1],
+              pg.shared_us[0] / pg.apart_us[0], pg.shared_us[1] / pg.apart_us[1], cores_apart(around).c_str());
+        }
       }
       std::fflush(stdout);
       if (!scaling) {

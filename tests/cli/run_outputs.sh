@@ -56,6 +56,16 @@ done
 for k in elements threads steps element_steps_per_s; do
   [ "$(echo "$b" | grep -c "\"$k\":")" = "$(echo "$b" | wc -l)" ] || fail "bench --copies --json: a line without $k: $b"
 done
+# the page-sharing probe (app/page_probe.h): one line, with the keys of every bench line
+if [ "$(nproc)" -ge 2 ]; then
+  b=$("$DECM" bench table1-paper "${SMALL[@]}" --steps 20 --threads 1 --pages 1 --json | grep '"bench":"pages"')
+  [ "$(echo "$b" | wc -l)" = 1 ] || fail "bench --pages 1: one pages line: $b"
+  for k in elements threads steps element_steps_per_s own_pages_element_steps_per_s shared_pages_us own_pages_us; do
+    echo "$b" | grep -q "\"$k\":" || fail "bench --pages --json: no $k: $b"
+  done
+  r=$(echo "$b" | sed 's/.*"element_steps_per_s":\([0-9.]*\),.*/\1/')
+  awk -v r="$r" 'BEGIN { exit !(r > 0) }' || fail "bench --pages: a rate of $r: $b"
+fi
 b=$("$DECM" bench table1-paper --set pack.rows=4 --scale 0.25,0.5 --budget 1e5 --threads 1 --json --csv "$WORK/scaling.csv")
 [ "$(echo "$b" | grep -c '"scale"')" = 2 ] || fail "bench --scale: two sizes"
 echo "$b" | grep -q '"peak_rss_bytes_per_element"' || fail "bench --scale: peak RSS"
