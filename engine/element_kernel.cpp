@@ -236,10 +236,9 @@ __attribute__((target("avx2"))) void update_avx2(const ElementKernelArgs& A, std
   // vzeroupper before this call, which it compiles as a jump (a tail call), so every
   // SSE instruction after the update ran with the upper halves in use, until the next
   // pair kernel cleared them. On this project's machines SSE code in that state ran
-  // 3.5 times slower: the neighbour-list rebuild, the walls of the next step's first
-  // chunk, and all the serial code between steps (docs/PERFORMANCE.md, "The vector
-  // registers' upper halves"). tests/test_pair_kernel.cpp checks that every path hands
-  // them back cleared.
+  // 3.5 times slower: the neighbour-list rebuild and all the serial code between steps
+  // (docs/PERFORMANCE.md, "Pages both threads touch, and the vector registers' upper
+  // halves"). tests/test_pair_kernel.cpp checks that every path hands them back cleared.
   _mm256_zeroupper();
   update_generic(A, k, k1, max_d2, runaway);
 }
