@@ -55,6 +55,12 @@ namespace {
 // pairs per call of the pair kernel (engine/pair_kernel.h), so that the dispatch costs
 // nothing per pair
 constexpr std::int64_t kPairBlock = 256;
+// The shortest interval between rebuilds [steps] at which the threads' stores are used
+// (World::Impl::stores): each rebuild copies their ranges back and in again.
+constexpr std::int64_t kStoresMinInterval = 64;
+// The fewest steps of a World::run call that uses them (entering and leaving cost some
+// 0.4 ms: the viewer's batches of about 5 ms do not)
+constexpr std::int64_t kStoresMinRun = 256;
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -259,6 +265,10 @@ void World::Impl::rebuild() {
   refresh_wall_candidates();
   max_disp_since_build = 0;
   ++profile.rebuilds;
+  if (phase == Phase::Compressing) {
+    build_interval = build_step < 0 ? -1 : step - build_step;
+    build_step = step;
+  }
 }
 
 void World::Impl::refresh_wall_candidates() {
@@ -314,6 +324,15 @@ std::size_t World::Impl::bytes() const {
   add(packed);
   add(wall_mask);
   add(walls);
+  for (const auto& st : stores) {
+    if (!st) continue;
+    for (const auto* v : {&st->x, &st->y, &st->th, &st->vx, &st->vy, &st->w, &st->dx, &st->dy, &st->dth, &st->fx,
+                          &st->fy, &st->tq, &st->sfx, &st->sfy, &st->st, &st->wall_shear, &st->wall_friction_J,
+                          &st->elem_damping_J, &st->elem_work_J, &st->wall_fx, &st->wall_fy, &st->wall_tq, &st->shear,
+                          &st->friction_J, &st->damping_J})
+      add(*v);
+    add(st->packed);
+  }
   return b;
 }
 
@@ -327,6 +346,7 @@ bool World::Impl::needs_rebuild() const {
 
 void World::Impl::begin_compression() {
   phase = Phase::Compressing;
+  build_step = build_interval = -1;
   x0 = x;
   y0 = y;
   {
@@ -348,6 +368,7 @@ void World::Impl::begin_compression() {
 }
 
 void World::Impl::drift() {
+  leave_stores();  // (never live here: a run's steps after its first drift in their updates)
   double maxd2 = max_disp_since_build;
   const auto N = static_cast<std::int64_t>(n);
   DECM_ELEMENT_POINTERS;
@@ -423,6 +444,109 @@ PairKernelArgs World::Impl::pair_kernel_args() {
   a.dt = dt;
   a.limit = max_overlap_limit;
   return a;
+}
+
+namespace {
+template <class V, class W>
+void copy_span(V& to, const W& from, std::int64_t a, std::int64_t b) {
+  if (b > a) std::copy(from.begin() + a, from.begin() + b, to.begin() + a);
+}
+// Copies the ranges of thread t (elements [e0, e1), pairs [p0, p1)) of every array a step
+// writes, between the World's arrays (w) and a store (st), in the direction of `in`.
+template <class S>
+void copy_ranges(World::Impl& w, S& st, std::int64_t e0, std::int64_t e1, std::int64_t p0, std::int64_t p1, bool in) {
+  const auto n = static_cast<std::int64_t>(w.n);
+  const auto both = [&](auto& mine, auto& world, std::int64_t a, std::int64_t b) {
+    if (in)
+      copy_span(mine, world, a, b);
+    else
+      copy_span(world, mine, a, b);
+  };
+  for (auto [mine, world] : {std::pair{&st.x, &w.x}, {&st.y, &w.y}, {&st.th, &w.th}, {&st.vx, &w.vx}, {&st.vy, &w.vy},
+                             {&st.w, &w.w}, {&st.dx, &w.dx}, {&st.dy, &w.dy}, {&st.dth, &w.dth}, {&st.fx, &w.fx},
+                             {&st.fy, &w.fy}, {&st.tq, &w.tq}, {&st.elem_damping_J, &w.elem_damping_J},
+                             {&st.elem_work_J, &w.elem_work_J}, {&st.wall_fx, &w.wall_fx}, {&st.wall_fy, &w.wall_fy},
+                             {&st.wall_tq, &w.wall_tq}})
+    both(*mine, *world, e0, e1);
+  for (std::int64_t q = 0; q < w.pairs.slot_cols; ++q)
+    for (auto [mine, world] : {std::pair{&st.sfx, &w.pairs.sfx}, {&st.sfy, &w.pairs.sfy}, {&st.st, &w.pairs.st}})
+      both(*mine, *world, q * n + e0, q * n + e1);
+  for (std::int64_t q = 0; q < static_cast<std::int64_t>(w.walls.size()); ++q)
+    for (auto [mine, world] : {std::pair{&st.wall_shear, &w.wall_shear}, {&st.wall_friction_J, &w.wall_friction_J}})
+      both(*mine, *world, q * n + e0, q * n + e1);
+  for (auto [mine, world] :
+       {std::pair{&st.shear, &w.pairs.shear}, {&st.friction_J, &w.pairs.friction_J}, {&st.damping_J, &w.pairs.damping_J}})
+    both(*mine, *world, p0, p1);
+  if (!w.packed.empty()) both(st.packed, w.packed, kPackedStride * e0, kPackedStride * e1);
+}
+}  // namespace
+
+bool World::Impl::split_lists() {
+  const int team = static_cast<int>(elem_start.size()) - 1;
+  const auto P = static_cast<std::int64_t>(pairs.size());
+  if (stores.size() != static_cast<std::size_t>(team)) stores.resize(static_cast<std::size_t>(team));
+  // the split's hand-over lists: the elements of thread t that thread t - 1's pairs (its
+  // tail) reach, and their slots those pairs write; none if a tail reaches further
+  for (int t = 1; t < team; ++t) {
+    const auto u = static_cast<std::size_t>(t);
+    if (!stores[u]) stores[u] = std::make_unique<ThreadStore>();
+    ThreadStore& st = *stores[u];
+    st.ghosts.clear();
+    st.handed_slots.clear();
+    const std::int64_t e_lo = elem_start[u], e_hi = elem_start[u + 1];
+    const std::int64_t p_hi = std::min(P, block_start[u] * kPairBlock);
+    for (std::int64_t p = std::min(P, tail_block[u - 1] * kPairBlock); p < p_hi; ++p)
+      for (const auto& [e, slot] : {std::pair{pairs.i[static_cast<std::size_t>(p)], pairs.slot_i[static_cast<std::size_t>(p)]},
+                                    {pairs.j[static_cast<std::size_t>(p)], pairs.slot_j[static_cast<std::size_t>(p)]}}) {
+        if (e < e_lo) continue;
+        if (e >= e_hi) return false;
+        st.ghosts.push_back(e);
+        st.handed_slots.push_back(slot);
+      }
+    std::sort(st.ghosts.begin(), st.ghosts.end());
+    st.ghosts.erase(std::unique(st.ghosts.begin(), st.ghosts.end()), st.ghosts.end());
+  }
+  return true;
+}
+
+void World::Impl::enter_stores() {
+  const auto P = static_cast<std::int64_t>(pairs.size());
+  if (!split_lists()) return;  // a tail past the next thread's elements: not used
+  // each thread its own store's size (allocated, and so first touched, by it) and ranges
+  const auto n_slots = pairs.sfx.size(), n_wall = wall_shear.size(), n_packed = packed.size();
+  parallel_region(true, [&](int, int me) {
+    if (me == 0) return;
+    ThreadStore& st = *stores[static_cast<std::size_t>(me)];
+    // grown only, with room for the list to grow (a rebuild changes its length; a new
+    // allocation would be new pages, each faulted in on first touch)
+    const auto at_least = [](auto& v, std::size_t k) {
+      if (v.size() < k) v.resize(k + k / 8);
+    };
+    for (auto* v : {&st.x, &st.y, &st.th, &st.vx, &st.vy, &st.w, &st.dx, &st.dy, &st.dth, &st.fx, &st.fy, &st.tq,
+                    &st.elem_damping_J, &st.elem_work_J, &st.wall_fx, &st.wall_fy, &st.wall_tq})
+      at_least(*v, n);
+    for (auto* v : {&st.sfx, &st.sfy, &st.st}) at_least(*v, n_slots);
+    for (auto* v : {&st.wall_shear, &st.wall_friction_J}) at_least(*v, n_wall);
+    for (auto* v : {&st.shear, &st.friction_J, &st.damping_J}) at_least(*v, static_cast<std::size_t>(P));
+    at_least(st.packed, n_packed);
+    const auto u = static_cast<std::size_t>(me);
+    copy_ranges(*this, st, elem_start[u], elem_start[u + 1], std::min(P, block_start[u] * kPairBlock),
+                std::min(P, block_start[u + 1] * kPairBlock), true);
+  });
+  stores_live = true;
+  ++stores_entered;
+}
+
+void World::Impl::leave_stores() {
+  if (!stores_live) return;
+  const auto P = static_cast<std::int64_t>(pairs.size());
+  parallel_region(true, [&](int, int me) {
+    if (me == 0) return;
+    const auto u = static_cast<std::size_t>(me);
+    copy_ranges(*this, *stores[u], elem_start[u], elem_start[u + 1], std::min(P, block_start[u] * kPairBlock),
+                std::min(P, block_start[u + 1] * kPairBlock), false);
+  });
+  stores_live = false;
 }
 
 void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
@@ -517,6 +641,17 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
   // measured in one run alternating 50 steps with and without (docs/PERFORMANCE.md).
   if (block_start.size() != static_cast<std::size_t>(team) + 1)
     block_start.assign(static_cast<std::size_t>(team) + 1, -1);
+  // The stores (see stores) only for compression steps on World::run's hosted team, when
+  // rebuilds are rare enough that their copies pay (each rebuild copies every thread's
+  // ranges back and in again: with Table 1's Verlet default, a rebuild every 13 steps, the
+  // copies would cost more than they save).
+  const bool hosted_team = team == 2 && team_detail::hosted != nullptr && team_detail::hosted->n == team;
+  const bool use_stores =
+      stores_allowed && hosted_team && fast_update && (build_interval < 0 || build_interval >= kStoresMinInterval);
+  if (stores_live && !use_stores) leave_stores();
+  // the split of the last step, for the stores' hand-over of what changes thread
+  const std::int64_t old_e1 = elem_start.size() > 2 ? elem_start[1] : -1;
+  const std::int64_t old_p1 = block_start.size() > 2 ? std::min(P, block_start[1] * kPairBlock) : -1;
   {
     double acc = 0;
     block_start[0] = 0;
@@ -557,6 +692,18 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
     tail_block[u] = std::clamp<std::int64_t>(p_tail / kPairBlock, block_start[u], block_start[u + 1]);
   }
   if (handoff.size() != static_cast<std::size_t>(team)) handoff = std::vector<Handoff>(static_cast<std::size_t>(team));
+  if (stores_live && (elem_start[1] != old_e1 || std::min(P, block_start[1] * kPairBlock) != old_p1)) {
+    // the split moved (by a block, every few dozen steps): the elements and pairs that
+    // change thread go from the store to the World's arrays or back (this thread, between
+    // steps, while the other waits), and the hand-over lists follow the new split
+    const std::int64_t e1 = elem_start[1], p1 = std::min(P, block_start[1] * kPairBlock);
+    ThreadStore& s1 = *stores[1];
+    if (e1 < old_e1 || p1 < old_p1) copy_ranges(*this, s1, std::min(e1, old_e1), old_e1, std::min(p1, old_p1), old_p1, true);
+    if (e1 > old_e1 || p1 > old_p1) copy_ranges(*this, s1, old_e1, std::max(e1, old_e1), old_p1, std::max(p1, old_p1), false);
+    if (!split_lists()) leave_stores();
+    ++stores_moved;
+  }
+  if (use_stores && !stores_live) enter_stores();
   const std::uint32_t seq = ++region_seq;
   Clock::time_point t_pairs_done{}, t_walls_done{}, t_forces_done{};
   double chunk_walls_s = -1, chunk_elements_s = 0;  // thread 0's, when it ran in chunks
@@ -589,10 +736,54 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
     const std::int64_t k1 = shared_split ? elem_start[u + 1] : N * (me + 1) / nthreads;
     double my_maxd2 = max_disp_since_build, my_max_ratio = 0;
     int my_runaway = 0;
+    // the arrays this thread writes: its store (stores), or the World's own
+    const bool own = stores_live && shared_split && me > 0;
+    ThreadStore* const S = own ? stores[u].get() : nullptr;
+    double* const mX = own ? S->x.data() : X;
+    double* const mY = own ? S->y.data() : Y;
+    double* const mVX = own ? S->vx.data() : VX;
+    double* const mVY = own ? S->vy.data() : VY;
+    double* const mW = own ? S->w.data() : W;
+    double* const mDX = own ? S->dx.data() : DX;
+    double* const mDY = own ? S->dy.data() : DY;
+    double* const mDTH = own ? S->dth.data() : DTH;
+    double* const mWSHEAR = own ? S->wall_shear.data() : wshear;
+    double* const mW_FRIC = own ? S->wall_friction_J.data() : W_FRIC;
+    double* const mE_DAMP = own ? S->elem_damping_J.data() : E_DAMP;
+    double* const mE_WORK = own ? S->elem_work_J.data() : E_WORK;
+    double* const mWFX = own ? S->wall_fx.data() : WFX;
+    double* const mWFY = own ? S->wall_fy.data() : WFY;
+    double* const mWTQ = own ? S->wall_tq.data() : WTQ;
+    double* const mPACKED = own ? S->packed.data() : packed.data();
+    PairKernelArgs ka = kargs;
+    ElementKernelArgs ea = eargs;
+    if (own) {
+      ka.x = mX, ka.y = mY, ka.vx = mVX, ka.vy = mVY, ka.w = mW, ka.dx = mDX, ka.dy = mDY, ka.dth = mDTH;
+      ka.shear = S->shear.data(), ka.friction_J = S->friction_J.data(), ka.damping_J = S->damping_J.data();
+      ka.sfx = S->sfx.data(), ka.sfy = S->sfy.data(), ka.st = S->st.data();
+      ka.packed = kargs.packed ? mPACKED : nullptr;
+      ea.sfx = ka.sfx, ea.sfy = ka.sfy, ea.st = ka.st, ea.wfx = mWFX, ea.wfy = mWFY, ea.wtq = mWTQ;
+      ea.x = mX, ea.y = mY, ea.th = S->th.data(), ea.vx = mVX, ea.vy = mVY, ea.w = mW;
+      ea.dx = mDX, ea.dy = mDY, ea.dth = mDTH, ea.fx = S->fx.data(), ea.fy = S->fy.data(), ea.tq = S->tq.data();
+      ea.packed = eargs.packed ? mPACKED : nullptr;
+    }
     if (repack) {
       // each thread packs its own elements; every pair may read any element, so all wait
-      pack_elements(kargs, packed.data(), k0, k1);
+      pack_elements(ka, mPACKED, k0, k1);
       sync();
+    }
+    // the next thread's elements that this thread's pairs read: their records as that
+    // thread's last update left them (in its store), before any of this thread's pairs
+    if (stores_live && shared_split && me + 1 < nthreads) {
+      const ThreadStore& next = *stores[u + 1];
+      const bool rec = kargs.packed != nullptr;
+      for (const std::int32_t ghost : next.ghosts) {
+        const auto e = static_cast<std::size_t>(ghost);
+        mX[e] = next.x[e], mY[e] = next.y[e], mVX[e] = next.vx[e], mVY[e] = next.vy[e], mW[e] = next.w[e];
+        mDX[e] = next.dx[e], mDY[e] = next.dy[e], mDTH[e] = next.dth[e];
+        if (rec)
+          std::copy_n(next.packed.data() + kPackedStride * e, kPackedStride, mPACKED + kPackedStride * e);
+      }
     }
     const auto t_start = Clock::now();
     const bool hand_over = shared_split && nthreads > 1;
@@ -606,7 +797,7 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
     const auto blocks = [&](std::int64_t from, std::int64_t to) {
       double e = -kInf;
       for (std::int64_t b = from; b < to; ++b)
-        e = std::max(e, pair_forces(kargs, b * kPairBlock, std::min(P, (b + 1) * kPairBlock)));
+        e = std::max(e, pair_forces(ka, b * kPairBlock, std::min(P, (b + 1) * kPairBlock)));
       return e;
     };
     double excess = blocks(bt, b1);
@@ -627,14 +818,14 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
         for (std::size_t q = 0; q < nw; ++q) {
           if (!((wmask >> q) & 1u)) continue;  // not near this wall: no contact, no history
           const Wall& wa = wl[q];
-          const double along = wa.vertical ? Y[k] : X[k];
-          const double across = wa.vertical ? X[k] : Y[k];
+          const double along = wa.vertical ? mY[k] : mX[k];
+          const double across = wa.vertical ? mX[k] : mY[k];
           const double dist_plane = wa.side * (across - wa.pos);
           const std::size_t qk = q * n + k;
-          double& s = wshear[qk];
+          double& s = mWSHEAR[qk];
           if (dist_plane >= RAD[k]) {  // clear of the plane, and so of its ends: most elements
             if (s != 0.0) {
-              W_FRIC[qk] += 0.5 * s * s * ks_inv_w;
+              mW_FRIC[qk] += 0.5 * s * s * ks_inv_w;
               s = 0.0;
             }
             continue;
@@ -651,7 +842,7 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
             }
             const double e = std::clamp(along, wa.lo, wa.hi);
             const double px = wa.vertical ? wa.pos : e, py = wa.vertical ? e : wa.pos;
-            const double ex = px - X[k], ey = py - Y[k];
+            const double ex = px - mX[k], ey = py - mY[k];
             dist = std::sqrt(ex * ex + ey * ey);
             if (dist <= 0) continue;
             nx = ex / dist;
@@ -659,7 +850,7 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
           }
           if (dist >= RAD[k]) {
             if (s != 0.0) {
-              W_FRIC[qk] += 0.5 * s * s * ks_inv_w;
+              mW_FRIC[qk] += 0.5 * s * s * ks_inv_w;
               s = 0.0;
             }
             continue;
@@ -668,23 +859,23 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
           const double tx = -ny, ty = nx;
           const double wvx = wa.vertical && !settling ? wa.speed : 0.0;
           const double wvy = !wa.vertical && !settling ? wa.speed : 0.0;
-          const double rvx = VX[k] - wvx, rvy = VY[k] - wvy;
+          const double rvx = mVX[k] - wvx, rvy = mVY[k] - wvy;
           const double vn = rvx * nx + rvy * ny;
-          const double vt = rvx * tx + rvy * ty + W[k] * dist;
-          const double slip = (DX[k] - wvx * h) * tx + (DY[k] - wvy * h) * ty + DTH[k] * dist;
+          const double vt = rvx * tx + rvy * ty + mW[k] * dist;
+          const double slip = (mDX[k] - wvx * h) * tx + (mDY[k] - wvy * h) * ty + mDTH[k] * dist;
           const ContactForce f = contact_force(wa.law, overlap, vn, vt, slip, s, h);
           const double cfx = -f.fn * nx + f.ft * tx, cfy = -f.fn * ny + f.ft * ty;
           Fx += cfx;
           Fy += cfy;
           T += dist * f.ft;
-          W_FRIC[qk] += f.friction_J;
-          E_DAMP[k] += f.damping_J;
-          E_WORK[k] += (cfx * wvx + cfy * wvy) * h;
+          mW_FRIC[qk] += f.friction_J;
+          mE_DAMP[k] += f.damping_J;
+          mE_WORK[k] += (cfx * wvx + cfy * wvy) * h;
           my_max_ratio = std::max(my_max_ratio, overlap / RAD[k]);
         }
-        WFX[k] = Fx;
-        WFY[k] = Fy;
-        WTQ[k] = T;
+        mWFX[k] = Fx;
+        mWFY[k] = Fy;
+        mWTQ[k] = T;
       }
     };
     // Before this thread moves any element: the earlier threads' tails, which read its
@@ -719,12 +910,22 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
         if (first) {
           first = false;
           if (hand_over) wait_for_tails(deepest);
+          // the slots of this thread's elements that the earlier thread's pairs wrote
+          if (own) {
+            const double* psfx = me == 1 ? pairs.sfx.data() : stores[u - 1]->sfx.data();
+            const double* psfy = me == 1 ? pairs.sfy.data() : stores[u - 1]->sfy.data();
+            const double* pst = me == 1 ? pairs.st.data() : stores[u - 1]->st.data();
+            for (const std::int32_t q : S->handed_slots) {
+              const auto qs = static_cast<std::size_t>(q);
+              S->sfx[qs] = psfx[qs], S->sfy[qs] = psfy[qs], S->st[qs] = pst[qs];
+            }
+          }
           const auto t_now = Clock::now();
           waited_s = std::chrono::duration<double>(t_now - t_e).count();
           t_e = t_now;
         }
         // a pair too deep stops the run: no element moves once one is seen
-        if (deepest <= 0) element_update(eargs, k_done, k_end, &my_maxd2, &my_runaway);
+        if (deepest <= 0) element_update(ea, k_done, k_end, &my_maxd2, &my_runaway);
         k_done = k_end;
         elements_s += seconds_since(t_e);
       };
@@ -836,6 +1037,8 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
     profile.integrate_s += span(t_forces_done, t_end);
   }
   rebalance_pairs();
+  // a step that stops the run: its messages read the World's arrays
+  if (!(pair_excess <= 0) || runaway || !(max_ratio <= wall_overlap_limit)) leave_stores();
 
   if (!(pair_excess <= 0)) {
     // find the worst pair for the message (rare path, serial)
@@ -932,7 +1135,10 @@ Phase World::Impl::step_once(bool another_follows) {
   profile.integrate_s += seconds_since(t0);
 
   t0 = Clock::now();
-  if (needs_rebuild()) rebuild();
+  if (needs_rebuild()) {
+    leave_stores();  // the rebuild reads and writes the World's arrays
+    rebuild();
+  }
   profile.neighbour_s += seconds_since(t0);
 
   // pairs, walls and the update (timed inside)
@@ -1089,12 +1295,25 @@ std::int64_t World::run_steps(std::int64_t steps, bool settling_only) {
       ++done;
     }
   };
-  // the steps' parallel phases on one team (engine/team.h), not a region each
+  // the steps' parallel phases on one team (engine/team.h), not a region each; there the
+  // threads may step in stores of their own (World::Impl::stores), copied back at the end
   const int threads = omp_get_max_threads();
-  if (threads > 1 && steps > 1 && !omp_in_parallel())
-    host_team(threads, loop);
-  else
+  if (threads > 1 && steps > 1 && !omp_in_parallel()) {
+    host_team(threads, [&] {
+      impl_->stores_allowed = steps >= kStoresMinRun;
+      try {
+        loop();
+      } catch (...) {
+        impl_->leave_stores();
+        impl_->stores_allowed = false;
+        throw;
+      }
+      impl_->leave_stores();
+      impl_->stores_allowed = false;
+    });
+  } else {
     loop();
+  }
   return done;
 }
 

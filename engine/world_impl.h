@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <new>
 #include <string>
 #include <vector>
@@ -50,6 +51,22 @@ struct CacheLineAllocator {
   bool operator==(const CacheLineAllocator<U>&) const {
     return true;
   }
+};
+
+// One thread's own instance of the arrays a compression step writes (World::Impl::stores):
+// full-size, indexed as the World's own, of which the thread touches only its range.
+struct ThreadStore {
+  std::vector<double> x, y, th, vx, vy, w, dx, dy, dth, fx, fy, tq;
+  std::vector<double> sfx, sfy, st;                                   // slots [q * n + e]
+  std::vector<double> wall_shear, wall_friction_J;                    // [wall * n + e]
+  std::vector<double> elem_damping_J, elem_work_J, wall_fx, wall_fy, wall_tq;
+  std::vector<double> shear, friction_J, damping_J;                   // [pair]
+  std::vector<double, CacheLineAllocator<double>> packed;
+  // for the split with the thread before (t - 1 -> t): the elements of this thread that
+  // the earlier thread's pairs read (their records copied to it at each step's start), and
+  // the slots of this thread's elements that the earlier thread's pairs write (copied from
+  // it after its hand-over)
+  std::vector<std::int32_t> ghosts, handed_slots;
 };
 
 struct World::Impl {
@@ -163,6 +180,23 @@ struct World::Impl {
   // about 300 kB). Any value gives the same bits (tests vary it).
   std::int64_t chunk_blocks = 8;
   MeasureTracker measure;  // positions at past metrics rows (diagnostics, saved)
+  // Each thread's own storage for a compression step (ThreadStore). With two threads, a
+  // 4 kB page that both write costs each of them, when the host places the virtual cores
+  // far apart, even when no cache line holds both threads' data (docs/PERFORMANCE.md,
+  // "Pages both threads touch"); the World's arrays put such pages at every split and at
+  // every junction between two arrays. So within a World::run of 256 steps or more on two
+  // threads, between rebuilds that come at least 64 steps apart, thread 1 steps its
+  // elements and pairs in stores[1] (thread 0 in the World's own arrays): entered with a
+  // copy of its ranges, handed the split's records and slots at each step, the elements
+  // and pairs that a move of the split hands to the other thread copied across, and
+  // copied back before anything else reads the arrays (the rebuild, the end of the run, a
+  // step of another kind, an error's message). Never saved; the same bits as without them
+  // (tests/test_world.cpp).
+  std::vector<std::unique_ptr<ThreadStore>> stores;
+  bool stores_live = false;     // stores[t >= 1] hold their threads' ranges (the World's are stale there)
+  bool stores_allowed = false;  // within a long enough World::run on a hosted team (run_steps sets it)
+  std::int64_t build_step = -1, build_interval = -1;  // the last rebuild's step, and the steps between the last two
+  std::int64_t stores_entered = 0, stores_moved = 0;  // entries, and moves of the split while live (for tests)
 
   // phases of a step (world.cpp)
   void init(const Config& c);
@@ -181,6 +215,10 @@ struct World::Impl {
   // half kick and drift (ElementKernelArgs::drift_next), and sets drifted.
   void forces_and_update(bool check_settled, bool drift_next = false);
   void rebalance_pairs();  // pair_share from tally's busy_s
+  // stores: copy thread t's ranges in (entering) or back (leaving), on the team
+  void enter_stores();
+  void leave_stores();
+  bool split_lists();  // the stores' hand-over lists for this step's split (false: a tail reaches too far)
   // another_follows: the caller steps again at once (World::run), so that Verlet's drift
   // of that step may be made in this one's update.
   Phase step_once(bool another_follows = false);
