@@ -61,6 +61,29 @@ constexpr std::int64_t kStoresMinInterval = 64;
 // The fewest steps of a World::run call that uses them (entering and leaving cost some
 // 0.4 ms: the viewer's batches of about 5 ms do not)
 constexpr std::int64_t kStoresMinRun = 256;
+
+// How an array a step writes is indexed: by element, as slot columns (q * n + e), per wall
+// (wall * n + e), by pair, or as the element records (kPackedStride per element).
+enum class Indexed { Element, Slots, Walls, Pairs, Records };
+// f(the store's array, the World's, how indexed) for every array a compression step writes:
+// the one list of what a ThreadStore holds (World::Impl::stores)
+template <class Store, class Impl, class F>
+void each_written_array(Store& st, Impl& w, F&& f) {
+  for (auto [mine, world] : {std::pair{&st.x, &w.x}, {&st.y, &w.y}, {&st.th, &w.th}, {&st.vx, &w.vx}, {&st.vy, &w.vy},
+                             {&st.w, &w.w}, {&st.dx, &w.dx}, {&st.dy, &w.dy}, {&st.dth, &w.dth}, {&st.fx, &w.fx},
+                             {&st.fy, &w.fy}, {&st.tq, &w.tq}, {&st.elem_damping_J, &w.elem_damping_J},
+                             {&st.elem_work_J, &w.elem_work_J}, {&st.wall_fx, &w.wall_fx}, {&st.wall_fy, &w.wall_fy},
+                             {&st.wall_tq, &w.wall_tq}})
+    f(*mine, *world, Indexed::Element);
+  for (auto [mine, world] : {std::pair{&st.sfx, &w.pairs.sfx}, {&st.sfy, &w.pairs.sfy}, {&st.st, &w.pairs.st}})
+    f(*mine, *world, Indexed::Slots);
+  for (auto [mine, world] : {std::pair{&st.wall_shear, &w.wall_shear}, {&st.wall_friction_J, &w.wall_friction_J}})
+    f(*mine, *world, Indexed::Walls);
+  for (auto [mine, world] :
+       {std::pair{&st.shear, &w.pairs.shear}, {&st.friction_J, &w.pairs.friction_J}, {&st.damping_J, &w.pairs.damping_J}})
+    f(*mine, *world, Indexed::Pairs);
+  f(st.packed, w.packed, Indexed::Records);
+}
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -324,15 +347,8 @@ std::size_t World::Impl::bytes() const {
   add(packed);
   add(wall_mask);
   add(walls);
-  for (const auto& st : stores) {
-    if (!st) continue;
-    for (const auto* v : {&st->x, &st->y, &st->th, &st->vx, &st->vy, &st->w, &st->dx, &st->dy, &st->dth, &st->fx,
-                          &st->fy, &st->tq, &st->sfx, &st->sfy, &st->st, &st->wall_shear, &st->wall_friction_J,
-                          &st->elem_damping_J, &st->elem_work_J, &st->wall_fx, &st->wall_fy, &st->wall_tq, &st->shear,
-                          &st->friction_J, &st->damping_J})
-      add(*v);
-    add(st->packed);
-  }
+  for (const auto& st : stores)
+    if (st) each_written_array(*st, *this, [&](const auto& mine, const auto&, Indexed) { add(mine); });
   return b;
 }
 
@@ -453,31 +469,34 @@ void copy_span(V& to, const W& from, std::int64_t a, std::int64_t b) {
 }
 // Copies the ranges of thread t (elements [e0, e1), pairs [p0, p1)) of every array a step
 // writes, between the World's arrays (w) and a store (st), in the direction of `in`.
-template <class S>
-void copy_ranges(World::Impl& w, S& st, std::int64_t e0, std::int64_t e1, std::int64_t p0, std::int64_t p1, bool in) {
+void copy_ranges(World::Impl& w, ThreadStore& st, std::int64_t e0, std::int64_t e1, std::int64_t p0, std::int64_t p1,
+                 bool in) {
   const auto n = static_cast<std::int64_t>(w.n);
-  const auto both = [&](auto& mine, auto& world, std::int64_t a, std::int64_t b) {
-    if (in)
-      copy_span(mine, world, a, b);
-    else
-      copy_span(world, mine, a, b);
-  };
-  for (auto [mine, world] : {std::pair{&st.x, &w.x}, {&st.y, &w.y}, {&st.th, &w.th}, {&st.vx, &w.vx}, {&st.vy, &w.vy},
-                             {&st.w, &w.w}, {&st.dx, &w.dx}, {&st.dy, &w.dy}, {&st.dth, &w.dth}, {&st.fx, &w.fx},
-                             {&st.fy, &w.fy}, {&st.tq, &w.tq}, {&st.elem_damping_J, &w.elem_damping_J},
-                             {&st.elem_work_J, &w.elem_work_J}, {&st.wall_fx, &w.wall_fx}, {&st.wall_fy, &w.wall_fy},
-                             {&st.wall_tq, &w.wall_tq}})
-    both(*mine, *world, e0, e1);
-  for (std::int64_t q = 0; q < w.pairs.slot_cols; ++q)
-    for (auto [mine, world] : {std::pair{&st.sfx, &w.pairs.sfx}, {&st.sfy, &w.pairs.sfy}, {&st.st, &w.pairs.st}})
-      both(*mine, *world, q * n + e0, q * n + e1);
-  for (std::int64_t q = 0; q < static_cast<std::int64_t>(w.walls.size()); ++q)
-    for (auto [mine, world] : {std::pair{&st.wall_shear, &w.wall_shear}, {&st.wall_friction_J, &w.wall_friction_J}})
-      both(*mine, *world, q * n + e0, q * n + e1);
-  for (auto [mine, world] :
-       {std::pair{&st.shear, &w.pairs.shear}, {&st.friction_J, &w.pairs.friction_J}, {&st.damping_J, &w.pairs.damping_J}})
-    both(*mine, *world, p0, p1);
-  if (!w.packed.empty()) both(st.packed, w.packed, kPackedStride * e0, kPackedStride * e1);
+  each_written_array(st, w, [&](auto& mine, auto& world, Indexed how) {
+    const auto span = [&](std::int64_t a, std::int64_t b) {
+      if (in)
+        copy_span(mine, world, a, b);
+      else
+        copy_span(world, mine, a, b);
+    };
+    switch (how) {
+      case Indexed::Element:
+        span(e0, e1);
+        break;
+      case Indexed::Slots:
+        for (std::int64_t q = 0; q < w.pairs.slot_cols; ++q) span(q * n + e0, q * n + e1);
+        break;
+      case Indexed::Walls:
+        for (std::int64_t q = 0; q < static_cast<std::int64_t>(w.walls.size()); ++q) span(q * n + e0, q * n + e1);
+        break;
+      case Indexed::Pairs:
+        span(p0, p1);
+        break;
+      case Indexed::Records:
+        if (!world.empty()) span(kPackedStride * e0, kPackedStride * e1);
+        break;
+    }
+  });
 }
 }  // namespace
 
@@ -513,22 +532,15 @@ void World::Impl::enter_stores() {
   const auto P = static_cast<std::int64_t>(pairs.size());
   if (!split_lists()) return;  // a tail past the next thread's elements: not used
   // each thread its own store's size (allocated, and so first touched, by it) and ranges
-  const auto n_slots = pairs.sfx.size(), n_wall = wall_shear.size(), n_packed = packed.size();
   parallel_region(true, [&](int, int me) {
     if (me == 0) return;
     ThreadStore& st = *stores[static_cast<std::size_t>(me)];
-    // grown only, with room for the list to grow (a rebuild changes its length; a new
-    // allocation would be new pages, each faulted in on first touch)
-    const auto at_least = [](auto& v, std::size_t k) {
-      if (v.size() < k) v.resize(k + k / 8);
-    };
-    for (auto* v : {&st.x, &st.y, &st.th, &st.vx, &st.vy, &st.w, &st.dx, &st.dy, &st.dth, &st.fx, &st.fy, &st.tq,
-                    &st.elem_damping_J, &st.elem_work_J, &st.wall_fx, &st.wall_fy, &st.wall_tq})
-      at_least(*v, n);
-    for (auto* v : {&st.sfx, &st.sfy, &st.st}) at_least(*v, n_slots);
-    for (auto* v : {&st.wall_shear, &st.wall_friction_J}) at_least(*v, n_wall);
-    for (auto* v : {&st.shear, &st.friction_J, &st.damping_J}) at_least(*v, static_cast<std::size_t>(P));
-    at_least(st.packed, n_packed);
+    // as long as the World's array at least; grown only, with room for the list to grow (a
+    // rebuild changes its length; a new allocation would be new pages, each faulted in on
+    // first touch)
+    each_written_array(st, *this, [](auto& mine, const auto& world, Indexed) {
+      if (mine.size() < world.size()) mine.resize(world.size() + world.size() / 8);
+    });
     const auto u = static_cast<std::size_t>(me);
     copy_ranges(*this, st, elem_start[u], elem_start[u + 1], std::min(P, block_start[u] * kPairBlock),
                 std::min(P, block_start[u + 1] * kPairBlock), true);
@@ -910,16 +922,13 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
         if (first) {
           first = false;
           if (hand_over) wait_for_tails(deepest);
-          // the slots of this thread's elements that the earlier thread's pairs wrote
-          if (own) {
-            const double* psfx = me == 1 ? pairs.sfx.data() : stores[u - 1]->sfx.data();
-            const double* psfy = me == 1 ? pairs.sfy.data() : stores[u - 1]->sfy.data();
-            const double* pst = me == 1 ? pairs.st.data() : stores[u - 1]->st.data();
+          // the slots of this thread's elements that thread 0's pairs wrote (in the World's
+          // arrays: the stores are for two threads)
+          if (own)
             for (const std::int32_t q : S->handed_slots) {
               const auto qs = static_cast<std::size_t>(q);
-              S->sfx[qs] = psfx[qs], S->sfy[qs] = psfy[qs], S->st[qs] = pst[qs];
+              S->sfx[qs] = sfx[qs], S->sfy[qs] = sfy[qs], S->st[qs] = st[qs];
             }
-          }
           const auto t_now = Clock::now();
           waited_s = std::chrono::duration<double>(t_now - t_e).count();
           t_e = t_now;
