@@ -58,9 +58,8 @@ constexpr std::int64_t kPairBlock = 256;
 // The shortest interval between rebuilds [steps] at which the threads' stores are used
 // (World::Impl::stores): each rebuild copies their ranges back and in again.
 constexpr std::int64_t kStoresMinInterval = 64;
-// The fewest steps of a World::run call that uses them (entering and leaving cost some
-// 0.4 ms: the viewer's batches of about 5 ms do not)
-constexpr std::int64_t kStoresMinRun = 256;
+// The fewest steps of a World::run call that uses them: World::kOwnStoresMinRun (the
+// viewer's batches of about 5 ms do not)
 
 // How an array a step writes is indexed: by element, as slot columns (q * n + e), per wall
 // (wall * n + e), by pair, or as the element records (kPackedStride per element).
@@ -1309,7 +1308,7 @@ std::int64_t World::run_steps(std::int64_t steps, bool settling_only) {
   const int threads = omp_get_max_threads();
   if (threads > 1 && steps > 1 && !omp_in_parallel()) {
     host_team(threads, [&] {
-      impl_->stores_allowed = steps >= kStoresMinRun;
+      impl_->stores_allowed = steps >= World::kOwnStoresMinRun;
       try {
         loop();
       } catch (...) {
