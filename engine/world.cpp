@@ -466,12 +466,19 @@ template <class V, class W>
 void copy_span(V& to, const W& from, std::int64_t a, std::int64_t b) {
   if (b > a) std::copy(from.begin() + a, from.begin() + b, to.begin() + a);
 }
-// Copies the ranges of thread t (elements [e0, e1), pairs [p0, p1)) of every array a step
-// writes, between the World's arrays (w) and a store (st), in the direction of `in`.
+// the kinds of array (Indexed) a copy takes, as bits
+constexpr unsigned bit(Indexed how) { return 1u << static_cast<unsigned>(how); }
+constexpr unsigned kEveryKind = ~0u;
+// what a parked store keeps (World::Impl::park_stores): the arrays indexed by element
+constexpr unsigned kElementKinds = bit(Indexed::Element) | bit(Indexed::Walls) | bit(Indexed::Records);
+// Copies the ranges of thread t (elements [e0, e1), pairs [p0, p1)) of the arrays a step
+// writes of the given kinds, between the World's arrays (w) and a store (st), in the
+// direction of `in`.
 void copy_ranges(World::Impl& w, ThreadStore& st, std::int64_t e0, std::int64_t e1, std::int64_t p0, std::int64_t p1,
-                 bool in) {
+                 bool in, unsigned kinds = kEveryKind) {
   const auto n = static_cast<std::int64_t>(w.n);
   each_written_array(st, w, [&](auto& mine, auto& world, Indexed how) {
+    if (!(kinds & bit(how))) return;
     const auto span = [&](std::int64_t a, std::int64_t b) {
       if (in)
         copy_span(mine, world, a, b);
@@ -529,7 +536,12 @@ bool World::Impl::split_lists() {
 
 void World::Impl::enter_stores() {
   const auto P = static_cast<std::int64_t>(pairs.size());
-  if (!split_lists()) return;  // a tail past the next thread's elements: not used
+  if (!split_lists()) {  // a tail past the next thread's elements: not used
+    leave_stores();
+    return;
+  }
+  // parked (after a rebuild): the element arrays are in the stores already
+  const unsigned kinds = stores_parked ? ~kElementKinds : kEveryKind;
   // each thread its own store's size (allocated, and so first touched, by it) and ranges
   parallel_region(true, [&](int, int me) {
     if (me == 0) return;
@@ -542,22 +554,44 @@ void World::Impl::enter_stores() {
     });
     const auto u = static_cast<std::size_t>(me);
     copy_ranges(*this, st, elem_start[u], elem_start[u + 1], std::min(P, block_start[u] * kPairBlock),
-                std::min(P, block_start[u + 1] * kPairBlock), true);
+                std::min(P, block_start[u + 1] * kPairBlock), true, kinds);
   });
+  stores_reentered += stores_parked;
+  stores_parked = false;
   stores_live = true;
   ++stores_entered;
 }
 
 void World::Impl::leave_stores() {
+  if (!stores_live && !stores_parked) return;
+  const auto P = static_cast<std::int64_t>(pairs.size());
+  const unsigned kinds = stores_parked ? kElementKinds : kEveryKind;
+  parallel_region(true, [&](int, int me) {
+    if (me == 0) return;
+    const auto u = static_cast<std::size_t>(me);
+    copy_ranges(*this, *stores[u], elem_start[u], elem_start[u + 1], std::min(P, block_start[u] * kPairBlock),
+                std::min(P, block_start[u + 1] * kPairBlock), false, kinds);
+  });
+  stores_live = stores_parked = false;
+}
+
+void World::Impl::park_stores() {
   if (!stores_live) return;
   const auto P = static_cast<std::int64_t>(pairs.size());
   parallel_region(true, [&](int, int me) {
     if (me == 0) return;
     const auto u = static_cast<std::size_t>(me);
-    copy_ranges(*this, *stores[u], elem_start[u], elem_start[u + 1], std::min(P, block_start[u] * kPairBlock),
-                std::min(P, block_start[u + 1] * kPairBlock), false);
+    ThreadStore& st = *stores[u];
+    const std::int64_t e0 = elem_start[u], e1 = elem_start[u + 1];
+    // the pairs' arrays, which the rebuild replaces with those of its list (the history
+    // carried over), and the positions, which it reads
+    copy_ranges(*this, st, e0, e1, std::min(P, block_start[u] * kPairBlock),
+                std::min(P, block_start[u + 1] * kPairBlock), false, ~kElementKinds);
+    copy_span(x, st.x, e0, e1);
+    copy_span(y, st.y, e0, e1);
   });
   stores_live = false;
+  stores_parked = true;
 }
 
 void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
@@ -659,7 +693,7 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
   const bool hosted_team = team == 2 && team_detail::hosted != nullptr && team_detail::hosted->n == team;
   const bool use_stores =
       stores_allowed && hosted_team && fast_update && (build_interval < 0 || build_interval >= kStoresMinInterval);
-  if (stores_live && !use_stores) leave_stores();
+  if (!use_stores) leave_stores();
   // the split of the last step, for the stores' hand-over of what changes thread
   const std::int64_t old_e1 = elem_start.size() > 2 ? elem_start[1] : -1;
   const std::int64_t old_p1 = block_start.size() > 2 ? std::min(P, block_start[1] * kPairBlock) : -1;
@@ -703,15 +737,21 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
     tail_block[u] = std::clamp<std::int64_t>(p_tail / kPairBlock, block_start[u], block_start[u + 1]);
   }
   if (handoff.size() != static_cast<std::size_t>(team)) handoff = std::vector<Handoff>(static_cast<std::size_t>(team));
-  if (stores_live && (elem_start[1] != old_e1 || std::min(P, block_start[1] * kPairBlock) != old_p1)) {
-    // the split moved (by a block, every few dozen steps): the elements and pairs that
-    // change thread go from the store to the World's arrays or back (this thread, between
-    // steps, while the other waits), and the hand-over lists follow the new split
+  if ((stores_live || stores_parked) &&
+      (elem_start[1] != old_e1 || std::min(P, block_start[1] * kPairBlock) != old_p1)) {
+    // the split moved (by a block, every few dozen steps, and at rebuilds): the elements
+    // and pairs that change thread go from the store to the World's arrays or back (this
+    // thread, between steps, while the other waits), and the hand-over lists follow the
+    // new split. Parked, after a rebuild: the elements only (the pairs are a new list, in
+    // the World's arrays until the entry that follows).
     const std::int64_t e1 = elem_start[1], p1 = std::min(P, block_start[1] * kPairBlock);
+    const unsigned kinds = stores_live ? kEveryKind : kElementKinds;
     ThreadStore& s1 = *stores[1];
-    if (e1 < old_e1 || p1 < old_p1) copy_ranges(*this, s1, std::min(e1, old_e1), old_e1, std::min(p1, old_p1), old_p1, true);
-    if (e1 > old_e1 || p1 > old_p1) copy_ranges(*this, s1, old_e1, std::max(e1, old_e1), old_p1, std::max(p1, old_p1), false);
-    if (!split_lists()) leave_stores();
+    if (e1 < old_e1 || p1 < old_p1)
+      copy_ranges(*this, s1, std::min(e1, old_e1), old_e1, std::min(p1, old_p1), old_p1, true, kinds);
+    if (e1 > old_e1 || p1 > old_p1)
+      copy_ranges(*this, s1, old_e1, std::max(e1, old_e1), old_p1, std::max(p1, old_p1), false, kinds);
+    if (stores_live && !split_lists()) leave_stores();
     ++stores_moved;
   }
   if (use_stores && !stores_live) enter_stores();
@@ -1144,7 +1184,7 @@ Phase World::Impl::step_once(bool another_follows) {
 
   t0 = Clock::now();
   if (needs_rebuild()) {
-    leave_stores();  // the rebuild reads and writes the World's arrays
+    park_stores();  // the rebuild reads the positions and replaces the pairs' arrays
     rebuild();
   }
   profile.neighbour_s += seconds_since(t0);

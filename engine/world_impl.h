@@ -189,14 +189,18 @@ struct World::Impl {
   // elements and pairs in stores[1] (thread 0 in the World's own arrays): entered with a
   // copy of its ranges, handed the split's records and slots at each step, the elements
   // and pairs that a move of the split hands to the other thread copied across, and
-  // copied back before anything else reads the arrays (the rebuild, the end of the run, a
-  // step of another kind, an error's message). Never saved; the same bits as without them
-  // (tests/test_world.cpp).
+  // copied back before anything else reads the arrays (the end of the run, a step of
+  // another kind, an error's message). A rebuild parks them (park_stores): it gets the
+  // positions and the pairs' arrays back and the store keeps the rest, so that the entry
+  // after it copies in only the new list's pairs and the slots. Never saved; the same bits
+  // as without them (tests/test_world.cpp).
   std::vector<std::unique_ptr<ThreadStore>> stores;
   bool stores_live = false;     // stores[t >= 1] hold their threads' ranges (the World's are stale there)
+  bool stores_parked = false;   // they hold those of the arrays indexed by element only (park_stores)
   bool stores_allowed = false;  // within a long enough World::run on a hosted team (run_steps sets it)
   std::int64_t build_step = -1, build_interval = -1;  // the last rebuild's step, and the steps between the last two
-  std::int64_t stores_entered = 0, stores_moved = 0;  // entries, and moves of the split while live (for tests)
+  // entries, those of them from parked stores, and moves of the split while live or parked (for tests)
+  std::int64_t stores_entered = 0, stores_reentered = 0, stores_moved = 0;
 
   // phases of a step (world.cpp)
   void init(const Config& c);
@@ -218,6 +222,9 @@ struct World::Impl {
   // stores: copy thread t's ranges in (entering) or back (leaving), on the team
   void enter_stores();
   void leave_stores();
+  // Before a rebuild: thread t's ranges of the pairs' arrays and of the positions back in
+  // the World's; the rest stays in the stores until the next entry (stores_parked).
+  void park_stores();
   bool split_lists();  // the stores' hand-over lists for this step's split (false: a tail reaches too far)
   // another_follows: the caller steps again at once (World::run), so that Verlet's drift
   // of that step may be made in this one's update.

@@ -135,8 +135,8 @@ TEST_CASE("a compression step in chunks of any size gives the bits of one pass",
 TEST_CASE("the second thread stepping in stores of its own gives the bits of one thread", "[world][determinism]") {
   // Within World::run on two threads, between rebuilds, thread 1 steps in its own copies
   // of the arrays a step writes (World::Impl::stores), handed the split's records and
-  // slots at each step, the split's moves copying what changes thread. A record or slot
-  // missed at the split, or a range copied short, changes the bits.
+  // slots at each step, the split's moves copying what changes thread, a rebuild parking
+  // them. A record or slot missed at the split, or a range copied short, changes the bits.
   for (const char* integ : {"paper", "verlet"}) {
     Config c = small_wedge(6, 300);  // about 4,800 pairs
     c.time.integrator = integ;
@@ -155,9 +155,11 @@ TEST_CASE("the second thread stepping in stores of its own gives the bits of one
     // a run in uneven calls: the stores left at each call's end, some calls too short for them
     World calls = World::load(snap, c);
     for (const std::int64_t n : {700, 1, 300, 99, 1400, 500}) calls.run(n);
-    INFO(integ << ": " << two.state().stores_entered << " entries, " << two.state().stores_moved
-                << " moves of the split, " << two.state().profile.rebuilds << " rebuilds");
+    INFO(integ << ": " << two.state().stores_entered << " entries (" << two.state().stores_reentered
+                << " after a rebuild parked them), " << two.state().stores_moved << " moves of the split, "
+                << two.state().profile.rebuilds << " rebuilds");
     CHECK(two.state().stores_entered > 1);
+    CHECK(two.state().stores_reentered > 0);
     CHECK(two.state().stores_moved > 0);
     CHECK_FALSE(two.state().stores_live);
     CHECK(two.state_hash() == one.state_hash());
