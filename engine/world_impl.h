@@ -8,6 +8,8 @@
 #include <memory>
 #include <new>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "engine/config.h"
@@ -53,15 +55,44 @@ struct CacheLineAllocator {
   }
 };
 
+// An allocator (over A) whose vectors' resize() leaves new elements unwritten (default-
+// initialised, not zeroed), so that the pages of an array that nobody writes are never
+// faulted in: for arrays of which a thread fills only its own range (ThreadStore).
+template <class T, class A = std::allocator<T>>
+struct UnwrittenAllocator : A {
+  using value_type = T;
+  UnwrittenAllocator() = default;
+  template <class U, class B>
+  UnwrittenAllocator(const UnwrittenAllocator<U, B>& o) : A(static_cast<const B&>(o)) {}
+  template <class U>
+  struct rebind {
+    using other = UnwrittenAllocator<U, typename std::allocator_traits<A>::template rebind_alloc<U>>;
+  };
+  template <class U>
+  void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    std::allocator_traits<A>::construct(static_cast<A&>(*this), p, std::forward<Args>(args)...);
+  }
+  template <class U, class B>
+  bool operator==(const UnwrittenAllocator<U, B>&) const {
+    return true;
+  }
+};
+
 // One thread's own instance of the arrays a compression step writes (World::Impl::stores):
-// full-size, indexed as the World's own, of which the thread touches only its range.
+// full-size, indexed as the World's own, of which the thread touches only its range (the
+// other pages are never faulted in: on Table 1's pack its half, some 2.4 MB).
 struct ThreadStore {
-  std::vector<double> x, y, th, vx, vy, w, dx, dy, dth, fx, fy, tq;
-  std::vector<double> sfx, sfy, st;                                   // slots [q * n + e]
-  std::vector<double> wall_shear, wall_friction_J;                    // [wall * n + e]
-  std::vector<double> elem_damping_J, elem_work_J, wall_fx, wall_fy, wall_tq;
-  std::vector<double> shear, friction_J, damping_J;                   // [pair]
-  std::vector<double, CacheLineAllocator<double>> packed;
+  using Array = std::vector<double, UnwrittenAllocator<double>>;
+  Array x, y, th, vx, vy, w, dx, dy, dth, fx, fy, tq;
+  Array sfx, sfy, st;                                   // slots [q * n + e]
+  Array wall_shear, wall_friction_J;                    // [wall * n + e]
+  Array elem_damping_J, elem_work_J, wall_fx, wall_fy, wall_tq;
+  Array shear, friction_J, damping_J;                   // [pair]
+  std::vector<double, UnwrittenAllocator<double, CacheLineAllocator<double>>> packed;
   // for the split with the thread before (t - 1 -> t): the elements of this thread that
   // the earlier thread's pairs read (their records copied to it at each step's start), and
   // the slots of this thread's elements that the earlier thread's pairs write (copied from
