@@ -236,9 +236,9 @@ std::string json_number(double v) { return std::isfinite(v) ? std::to_string(v) 
 
 // "  cores 49 ns apart", or "  cores 49-227 ns apart" when the host moved them during the
 // timing; empty for one thread
-std::string cores_apart(const Result& r) {
-  if (!std::isfinite(r.core_ns)) return "";
-  const long a = std::lround(r.core_ns), b = std::isfinite(r.core_ns_after) ? std::lround(r.core_ns_after) : a;
+std::string cores_apart(double before_ns, double after_ns) {
+  if (!std::isfinite(before_ns)) return "";
+  const long a = std::lround(before_ns), b = std::isfinite(after_ns) ? std::lround(after_ns) : a;
   char text[64];
   if (std::max(a, b) > 2 * std::min(a, b))
     std::snprintf(text, sizeof text, "  cores %ld-%ld ns apart", a, b);
@@ -246,6 +246,7 @@ std::string cores_apart(const Result& r) {
     std::snprintf(text, sizeof text, "  cores %ld ns apart", a);
   return text;
 }
+std::string cores_apart(const Result& r) { return cores_apart(r.core_ns, r.core_ns_after); }
 
 void print_json(const Config& c, const Result& r, const std::string& machine) {
   const StepProfile& p = r.prof;
@@ -700,10 +701,14 @@ int cmd_bench(int argc, char** argv) {
           }
           const int cpu = t == 1 ? cpu_of_round(round) : -1;
           LammpsRun lr;
+          // how far apart the cores were for LAMMPS's ranks too (the host may move them
+          // between DECM's timing and LAMMPS's)
+          const double lammps_core_ns = t > 1 ? core_to_core_ns() : std::nan("");
           {
             const PinnedTo pin(cpu);  // the rank inherits the CPU
             lr = run_lammps(a.get("lammps"), t);
           }
+          const double lammps_core_ns_after = t > 1 ? core_to_core_ns() : std::nan("");
           const double rate = double(lr.steps) * double(lr.atoms) / lr.loop_s;
           ratios[q].push_back(ours / rate);
           if (cpu >= 0) one_cpu_ratios[q].emplace_back(cpu, ours / rate);
@@ -712,15 +717,20 @@ int cmd_bench(int argc, char** argv) {
                 "{\"engine\":\"lammps\",\"preset\":\"%s\",\"elements\":%lld,\"threads\":%d,\"steps\":%lld,"
                 "\"wall_s\":%.6f,\"element_steps_per_s\":%.1f,\"decm_over_lammps\":%.3f,"
                 "\"settled_base_over_weight\":%.6f,\"decm_settled_base_over_weight\":%.6f,\"round\":%d,"
-                "\"cpu\":%d}\n",
+                "\"cpu\":%d,\"core_to_core_ns\":%s,\"core_to_core_after_ns\":%s}\n",
                 c.name.c_str(), lr.atoms, t, lr.steps, lr.loop_s, rate, ours / rate, lr.base_over_weight,
-                m0.base_force_N / m0.weight_N, round, cpu);
+                m0.base_force_N / m0.weight_N, round, cpu, json_number(lammps_core_ns).c_str(),
+                json_number(lammps_core_ns_after).c_str());
           } else {
+            std::string where;  // its CPU, or how far apart its cores were
+            if (cpu >= 0) where.append("; both on CPU ").append(std::to_string(cpu));
+            if (const std::string apart = cores_apart(lammps_core_ns, lammps_core_ns_after); !apart.empty())
+              where.append(";").append(apart.substr(1));
             std::printf(
                 "LAMMPS %d rank%s: %7.2f M element-steps/s; DECM / LAMMPS = %.2f; settled base force / weight: "
                 "LAMMPS %.5f, DECM %.5f%s\n",
                 t, t > 1 ? "s" : "", rate / 1e6, ours / rate, lr.base_over_weight, m0.base_force_N / m0.weight_N,
-                cpu >= 0 ? ("; both on CPU " + std::to_string(cpu)).c_str() : "");
+                where.c_str());
           }
           std::fflush(stdout);
         }
