@@ -56,8 +56,11 @@ namespace {
 // nothing per pair
 constexpr std::int64_t kPairBlock = 256;
 // The shortest interval between rebuilds [steps] at which the threads' stores are used
-// (World::Impl::stores): each rebuild copies their ranges back and in again.
-constexpr std::int64_t kStoresMinInterval = 64;
+// (World::Impl::stores): each rebuild parks them and the next step enters them again,
+// some 0.1 ms with Table 1's pack. `table1` rebuilds every ~13 steps: with the stores
+// there (this bound 8, it was 64) `decm bench table1 --threads 2` did 35.4-43.8 M
+// element-steps/s against 31.6-39.1 M without, alternating, faster in 8 of 8 rounds.
+constexpr std::int64_t kStoresMinInterval = 8;
 // The fewest steps of a World::run call that uses them: World::kOwnStoresMinRun (the
 // viewer's batches of about 5 ms do not)
 
@@ -687,9 +690,7 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
   if (block_start.size() != static_cast<std::size_t>(team) + 1)
     block_start.assign(static_cast<std::size_t>(team) + 1, -1);
   // The stores (see stores) only for compression steps on World::run's hosted team, when
-  // rebuilds are rare enough that their copies pay (each rebuild copies every thread's
-  // ranges back and in again: with Table 1's Verlet default, a rebuild every 13 steps, the
-  // copies would cost more than they save).
+  // rebuilds are rare enough that their copies pay (kStoresMinInterval).
   const bool hosted_team = team == 2 && team_detail::hosted != nullptr && team_detail::hosted->n == team;
   const bool use_stores =
       stores_allowed && hosted_team && fast_update && (build_interval < 0 || build_interval >= kStoresMinInterval);

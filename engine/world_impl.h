@@ -216,7 +216,7 @@ struct World::Impl {
   // far apart, even when no cache line holds both threads' data (docs/PERFORMANCE.md,
   // "Pages both threads touch"); the World's arrays put such pages at every split and at
   // every junction between two arrays. So within a World::run of 256 steps or more on two
-  // threads, between rebuilds that come at least 64 steps apart, thread 1 steps its
+  // threads, between rebuilds that come at least 8 steps apart, thread 1 steps its
   // elements and pairs in stores[1] (thread 0 in the World's own arrays): entered with a
   // copy of its ranges, handed the split's records and slots at each step, the elements
   // and pairs that a move of the split hands to the other thread copied across, and
