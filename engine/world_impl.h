@@ -84,7 +84,8 @@ struct UnwrittenAllocator : A {
 
 // One thread's own instance of the arrays a compression step writes (World::Impl::stores):
 // full-size, indexed as the World's own, of which the thread touches only its range (the
-// other pages are never faulted in: on Table 1's pack its half, some 2.4 MB).
+// other pages are never faulted in: with Table 1's pack a two-thread bench's peak RSS
+// was 4.7 MB above one thread's when they were, 3.0-3.2 MB since).
 struct ThreadStore {
   using Array = std::vector<double, UnwrittenAllocator<double>>;
   Array x, y, th, vx, vy, w, dx, dy, dth, fx, fy, tq;
