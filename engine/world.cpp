@@ -56,13 +56,13 @@ namespace {
 // nothing per pair
 constexpr std::int64_t kPairBlock = 256;
 // The shortest interval between rebuilds [steps] at which the threads' stores are used
-// (World::Impl::stores): each rebuild parks them and the next step enters them again,
-// some 0.1 ms with Table 1's pack. `table1` rebuilds every ~13 steps: with the stores
-// there (this bound 8, it was 64) `decm bench table1 --threads 2` did 35.4-43.8 M
-// element-steps/s against 31.6-39.1 M without, alternating, faster in 8 of 8 rounds.
+// (World::Impl::stores, within World::run calls of World::kOwnStoresMinRun steps or more:
+// the viewer's batches of about 5 ms are shorter): each rebuild parks them and the next
+// step enters them again, some 0.1 ms with Table 1's pack. `table1` rebuilds every ~13
+// steps: with the stores there (this bound 8, it was 64) `decm bench table1 --threads 2`
+// did 35.4-43.8 M element-steps/s against 31.6-39.1 M without, alternating, faster in 8
+// of 8 rounds.
 constexpr std::int64_t kStoresMinInterval = 8;
-// The fewest steps of a World::run call that uses them: World::kOwnStoresMinRun (the
-// viewer's batches of about 5 ms do not)
 
 // How an array a step writes is indexed: by element, as slot columns (q * n + e), per wall
 // (wall * n + e), by pair, or as the element records (kPackedStride per element).
@@ -1349,16 +1349,16 @@ std::int64_t World::run_steps(std::int64_t steps, bool settling_only) {
   const int threads = omp_get_max_threads();
   if (threads > 1 && steps > 1 && !omp_in_parallel()) {
     host_team(threads, [&] {
+      // the stores copied back however the loop ends (an error's message reads the arrays)
+      struct StoresWithin {
+        Impl& w;
+        ~StoresWithin() {
+          w.leave_stores();
+          w.stores_allowed = false;
+        }
+      } within{*impl_};
       impl_->stores_allowed = steps >= World::kOwnStoresMinRun;
-      try {
-        loop();
-      } catch (...) {
-        impl_->leave_stores();
-        impl_->stores_allowed = false;
-        throw;
-      }
-      impl_->leave_stores();
-      impl_->stores_allowed = false;
+      loop();
     });
   } else {
     loop();
