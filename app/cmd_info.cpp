@@ -84,8 +84,18 @@ int cmd_info(int argc, char** argv) {
           " (%.3g of it)\n",
           heating, heating > 0 ? w.dt_s() / heating : INFINITY);
     std::printf("integrator        %s\n", c.time.integrator.c_str());
+    // The paper's delta epsilon is per step of its own time step (0.01 sqrt(m/k)): the speed
+    // in those units, whatever this preset's step, is what compares with Table 1's range.
+    const double paper_dt = 0.01 * std::sqrt(m / c.material.kn_N_m);
     std::printf("backstop          %.6g m/s, %.6g m per step, delta epsilon %.4g per step\n", w.speed_m_s(),
                 w.speed_m_s() * w.dt_s(), w.speed_m_s() * w.dt_s() / w.length0_m());
+    std::printf("                  at Table 1's time step (%.4g s) delta epsilon %.3g per step (Table 1: 1e-7 to 2e-7, "
+                "%.3g to %.3g m/s here)\n",
+                paper_dt, w.speed_m_s() * paper_dt / w.length0_m(), 1e-7 * w.length0_m() / paper_dt,
+                2e-7 * w.length0_m() / paper_dt);
+    if (c.motion.ramp_m > 0)
+      std::printf("                  starts from rest: full speed after %.4g m of convergence (backstop.ramp_m)\n",
+                  c.motion.ramp_m);
     std::printf("compression       %lld steps to %.0f%% shortening (%.1f km)\n",
                 static_cast<long long>(w.total_steps()), 100 * c.motion.shortening,
                 c.motion.shortening * w.length0_m() / 1000);

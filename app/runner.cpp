@@ -2,6 +2,7 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -9,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "app/figure_runs.h"
 #include "app/progress.h"
 #include "app/thread_tuner.h"
 #include "engine/faults.h"
@@ -27,7 +29,7 @@ std::string metrics_header() {
          "shear_strain,mid_shear_stress_Pa,mid_normal_stress_Pa,bulk_friction,h0_m,h1_m,crest_x_m,x_w_m,x_t_m,"
          "uplift_x_m,mode,mub_crit_eq12,mub_crit_eq19,mode_predicted,basal_friction_J,internal_friction_J,"
          "wall_friction_J,faults,pro_thrusts,retro_thrusts,normal_faults,pro_dip_deg,retro_dip_deg,mean_overlap_"
-         "ratio\n";
+         "ratio,ke_ratio,fluct_ke_ratio,inertial_number,wedge_pressure_Pa\n";
 }
 
 namespace {
@@ -41,12 +43,19 @@ std::string optional_num(double v) {
   return b;
 }
 
-std::string metrics_row(const Metrics& m, const FaultCounts& fc) {
+std::string optional_sci(double v) {
+  char b[32] = "";
+  if (std::isfinite(v)) std::snprintf(b, sizeof b, "%.6e", v);
+  return b;
+}
+
+std::string metrics_row(const decm::Metrics& m, const FaultCounts& fc) {
   char b[1536];
   std::snprintf(
       b, sizeof b,
       "%lld,%.6f,%.4f,%.4f,%.5f,%.4f,%.2f,%.9e,%.12e,%.9e,%.9e,%.9e,%.9e,%.6e,%.9e,%.9e,%.9e,%.6e,%.4f,"
-      "%.6f,%.6e,%.6e,%.5f,%.4f,%.4f,%.2f,%.2f,%.2f,%.2f,%d,%s,%s,%d,%.9e,%.9e,%.9e,%d,%d,%d,%d,%.2f,%.2f,%.6e\n",
+      "%.6f,%.6e,%.6e,%.5f,%.4f,%.4f,%.2f,%.2f,%.2f,%.2f,%d,%s,%s,%d,%.9e,%.9e,%.9e,%d,%d,%d,%d,%.2f,%.2f,%.6e,%s,%s,%s,"
+      "%s\n",
       static_cast<long long>(m.step), m.time_s, m.convergence_m, m.max_height_m, m.ans_m, m.surface_slope_deg,
       m.toe_x_m, m.kinetic_energy_J, m.potential_energy_J, m.elastic_energy_J, m.backstop_work_J,
       m.friction_dissipation_J, m.damping_dissipation_J, m.energy_residual_J, m.base_force_N, m.weight_N,
@@ -54,7 +63,9 @@ std::string metrics_row(const Metrics& m, const FaultCounts& fc) {
       m.mid_normal_stress_Pa, m.bulk_friction, m.h0_m, m.h1_m, m.crest_x_m, m.x_w_m, m.x_t_m, m.uplift_x_m, m.mode,
       optional_num(m.mub_crit_eq12).c_str(), optional_num(m.mub_crit_eq19).c_str(), m.mode_predicted,
       m.basal_friction_J, m.internal_friction_J, m.wall_friction_J, fc.faults, fc.pro_thrusts, fc.retro_thrusts,
-      fc.normal_faults, fc.pro_dip_deg, fc.retro_dip_deg, m.mean_overlap_ratio);
+      fc.normal_faults, fc.pro_dip_deg, fc.retro_dip_deg, m.mean_overlap_ratio, optional_sci(m.ke_ratio).c_str(),
+      optional_sci(m.fluct_ke_ratio).c_str(), optional_sci(m.inertial_number).c_str(),
+      optional_sci(m.wedge_pressure_Pa).c_str());
   return b;
 }
 
@@ -91,6 +102,27 @@ std::string json_num(double v) {
   char b[64];
   std::snprintf(b, sizeof b, "%.10g", v);
   return b;
+}
+
+// The median and largest value of a metrics.csv column over the rows after the first
+// `from_m` of convergence (NaN where it has no value on those rows).
+struct ColumnStats {
+  double median = decm::Metrics::kNoValue, max = decm::Metrics::kNoValue;
+};
+ColumnStats column_stats(const decm::app::Metrics& csv, const std::string& name, double from_m) {
+  const auto* col = csv.column(name);
+  const auto* conv = csv.column("convergence_m");
+  ColumnStats st;
+  if (!col || !conv) return st;
+  std::vector<double> v;
+  for (std::size_t k = 0; k < col->size(); ++k)
+    if ((*conv)[k] > from_m && std::isfinite((*col)[k])) v.push_back((*col)[k]);
+  if (v.empty()) return st;
+  std::sort(v.begin(), v.end());
+  const std::size_t h = v.size() / 2;
+  st.median = v.size() % 2 ? v[h] : 0.5 * (v[h - 1] + v[h]);
+  st.max = v.back();
+  return st;
 }
 
 }  // namespace
@@ -190,7 +222,7 @@ int run_experiment(const RunOptions& o) {
 
   auto write_summary = [&](const std::string& state) {
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-    const Metrics m = world->metrics();
+    const decm::Metrics m = world->metrics();
     std::ostringstream s;
     s << "{\n  \"experiment\": \"" << cfg.name << "\",\n  \"status\": \"" << state << "\",\n"
       << "  \"elements\": " << world->size() << ",\n  \"steps\": " << world->step_count() << ",\n"
@@ -215,7 +247,20 @@ int run_experiment(const RunOptions& o) {
       << "  \"wall_friction_J\": " << json_num(m.wall_friction_J) << ",\n"
       << "  \"potential_energy_J\": " << json_num(m.potential_energy_J) << ",\n"
       << "  \"energy_residual_J\": " << json_num(m.energy_residual_J) << ",\n"
-      << "  \"backstop_work_J\": " << json_num(m.backstop_work_J) << ",\n"
+      << "  \"backstop_work_J\": " << json_num(m.backstop_work_J) << ",\n";
+    // how quasi-static the run was, over its rows after the first h0 of convergence
+    s << "  \"quasi_static_from_m\": " << json_num(world->height0_m()) << ",\n";
+    try {
+      const auto csv = read_metrics(metrics_path);
+      for (const char* col : {"ke_ratio", "fluct_ke_ratio", "inertial_number"}) {
+        const ColumnStats st = column_stats(csv, col, world->height0_m());
+        s << "  \"" << col << "_median\": " << json_num(st.median) << ",\n  \"" << col
+          << "_max\": " << json_num(st.max) << ",\n";
+      }
+    } catch (const std::runtime_error&) {
+      // no metrics.csv to read: the summary says what the state says
+    }
+    s << "  \"backstop_ramp_m\": " << json_num(cfg.motion.ramp_m) << ",\n"
       << "  \"dt_s\": " << json_num(world->dt_s()) << ",\n  \"backstop_speed_m_s\": " << json_num(world->speed_m_s())
       << ",\n  \"integrator\": \"" << cfg.time.integrator << "\",\n  \"threads\": " << max_threads << ",\n"
       << "  \"threads_chosen\": \"" << (tune ? "by rate" : "as given") << "\",\n"
@@ -240,7 +285,7 @@ int run_experiment(const RunOptions& o) {
   // stopped); only those become references for the measure interval, so that a resumed
   // run measures from the same ones
   auto record = [&](bool stage_too, bool regular) {
-    const Metrics m = world->metrics();
+    const decm::Metrics m = world->metrics();
     const std::vector<FaultSegment> segments = active_faults(*world);
     std::fputs(metrics_row(m, count_faults(segments)).c_str(), metrics);
     std::fputs(faults_csv_rows(m.step, m.convergence_m, segments).c_str(), faults);
@@ -271,7 +316,7 @@ int run_experiment(const RunOptions& o) {
           checkpoint();
       }
       if (world->phase() != Phase::Settling) {
-        const Metrics m = world->metrics();
+        const decm::Metrics m = world->metrics();
         if (!o.quiet)
           std::fprintf(stderr, "settled in %lld steps: base force / weight = %.5f, largest net force %.3g of weight\n",
                        static_cast<long long>(world->settle_steps()), m.base_force_N / m.weight_N, m.max_force_ratio);

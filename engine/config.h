@@ -43,6 +43,10 @@ struct BackstopConfig {
   double step_m = 0.0;           // displacement per step [m]
   double speed_m_s = 0.0;        // [m/s]
   double shortening = 0.5;       // total shortening, fraction of L0
+  // Start-up: the speed rises from rest to full along a half cosine,
+  // v(t) = v (1 - cos(pi t / T)) / 2 for t < T, while the backstop moves ramp_m; after it
+  // the backstop lags a backstop that jumped to full speed by ramp_m [m] (0: a jump).
+  double ramp_m = 0.0;
 };
 
 // The shear box of Fig. 1b: a constant stress on the elements at the top, and a right

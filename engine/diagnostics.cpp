@@ -5,6 +5,7 @@
 // any thread count (and the same as the serial code's).
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "engine/wedge.h"
 #include "engine/world_impl.h"
@@ -18,6 +19,9 @@ namespace {
 struct MetricsScratch {
   std::vector<double> ratio, el;                  // per pair: overlap / smaller radius (-1: none), elastic energy [J]
   std::vector<double> wall_ov, wall_fn, wall_el;  // per element, one wall at a time: overlap [m], force [N], energy [J]
+  // per element: its contacts' normal force x branch length, summed (virial) [N m], and
+  // the summed velocities of its contact neighbours [m/s] with their count
+  std::vector<double> virial, nvx, nvy, ncount;
 };
 thread_local MetricsScratch scratch_tls;
 
@@ -53,7 +57,7 @@ Metrics World::Impl::metrics() const {
   const double g = cfg.time.gravity_m_s2;
   m.step = step;
   m.time_s = time;
-  m.convergence_m = speed * time;
+  m.convergence_m = convergence();
   double ke = 0, pe = 0, el = 0, weight = 0;
   for (std::size_t k = 0; k < n; ++k) {
     ke += 0.5 * mass[k] * (vx[k] * vx[k] + vy[k] * vy[k]) + 0.5 * w[k] * w[k] / inv_i[k];
@@ -86,9 +90,19 @@ Metrics World::Impl::metrics() const {
       elp[p] = contact_elastic_energy(pair_law, std::max(ov, 0.0), pairs.shear[p]);
     }
   }
+  sc.virial.assign(n, 0.0);
+  sc.nvx.assign(n, 0.0);
+  sc.nvy.assign(n, 0.0);
+  sc.ncount.assign(n, 0.0);
   for (std::size_t p = 0; p < np; ++p) {
     if (sc.ratio[p] >= 0) {
       const auto a = static_cast<std::size_t>(pairs.i[p]), b = static_cast<std::size_t>(pairs.j[p]);
+      // the contact point lies half the overlap inside each disc's rim
+      const double ov = sc.ratio[p] * std::min(r[a], r[b]), fn = pair_law.kn * ov;
+      sc.virial[a] += fn * (r[a] - 0.5 * ov);
+      sc.virial[b] += fn * (r[b] - 0.5 * ov);
+      sc.nvx[a] += vx[b], sc.nvy[a] += vy[b], sc.ncount[a] += 1;
+      sc.nvx[b] += vx[a], sc.nvy[b] += vy[a], sc.ncount[b] += 1;
       ++contacts;
       max_ov = std::max(max_ov, sc.ratio[p]);
       sum_ov += sc.ratio[p];
@@ -116,9 +130,14 @@ Metrics World::Impl::metrics() const {
         wel[k] = contact_elastic_energy(walls[q].law, ws.overlap, wall_shear[q * n + k]);
       }
     }
+    const Wall& wq = walls[q];
+    const double wall_v = phase == Phase::Settling ? 0.0 : wq.speed * wall_rate;  // along its normal [m/s]
     for (std::size_t k = 0; k < n; ++k) {
       const double ov = sc.wall_ov[k];
       if (ov <= 0) continue;
+      sc.virial[k] += sc.wall_fn[k] * (r[k] - ov);
+      (wq.vertical ? sc.nvx[k] : sc.nvy[k]) += wall_v;
+      sc.ncount[k] += 1;
       ++wall_contacts;
       touching[k] = static_cast<std::uint8_t>(std::min(touching[k] + 1, 2));
       max_ov = std::max(max_ov, ov / r[k]);
@@ -165,6 +184,18 @@ Metrics World::Impl::metrics() const {
   m.max_height_m = top;
   m.max_force_ratio = last_max_force_ratio;
   m.ans_m = phase == Phase::Settling ? 0.0 : average_neighbour_shift(initial_pairs, x, y);
+  double pe_gained = 0, ke_fluct = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    pe_gained += mass[k] * g * (y[k] - y0[k]);
+    // an element touching nothing is in flight: all of its motion counts
+    const double c = sc.ncount[k] > 0 ? 1.0 / (1.0 + sc.ncount[k]) : 0.0;
+    const double ux = vx[k] - (vx[k] + sc.nvx[k]) * c, uy = vy[k] - (vy[k] + sc.nvy[k]) * c;
+    ke_fluct += 0.5 * mass[k] * (ux * ux + uy * uy);
+  }
+  if (phase != Phase::Settling && pe_gained > 0) {
+    m.ke_ratio = ke / pe_gained;
+    m.fluct_ke_ratio = ke_fluct / pe_gained;
+  }
 
   if (cfg.shear_box.enabled) {
     // forces that the elements below the cut exert on those above it, per metre of box
@@ -179,7 +210,7 @@ Metrics World::Impl::metrics() const {
       sx += sgn * pairs.fx(p);
       sy += sgn * pairs.fy(p);
     }
-    m.shear_strain = speed * time / length0;
+    m.shear_strain = convergence() / length0;
     m.mid_shear_stress_Pa = std::abs(sx) / length0;
     m.mid_normal_stress_Pa = sy / length0;
     m.bulk_friction = m.mid_normal_stress_Pa > 0 ? m.mid_shear_stress_Pa / m.mid_normal_stress_Pa : 0.0;
@@ -193,6 +224,25 @@ Metrics World::Impl::metrics() const {
   const WedgeShape ws = wedge_shape(surface_profile(x, y, r, touching, xb, R), height0, R, xb);
   m.toe_x_m = ws.toe_x_m;
   m.surface_slope_deg = ws.alpha_deg;
+  {
+    // the wedge's mean pressure from its elements' virial, over the area they fill at the
+    // solid fraction of the triangular lattice (pi / (2 sqrt 3))
+    const double solid = std::numbers::pi / (2.0 * std::sqrt(3.0));
+    const double width = std::max(xb - ws.toe_x_m, height0);  // the wedge, at least h0 wide
+    double virial = 0, area = 0, diameters = 0, count = 0;
+    for (std::size_t k = 0; k < n; ++k)
+      if (x[k] >= xb - width && x[k] <= xb) {
+        virial += sc.virial[k];
+        area += std::numbers::pi * r[k] * r[k] / solid;
+        diameters += 2.0 * r[k];
+        count += 1;
+      }
+    if (phase != Phase::Settling && count > 0 && virial > 0) {
+      m.wedge_pressure_Pa = virial / (2.0 * area);
+      const double strain_rate = speed * wall_rate / width;
+      m.inertial_number = strain_rate * (diameters / count) * std::sqrt(cfg.pack.density_kg_m2 / m.wedge_pressure_Pa);
+    }
+  }
   m.h0_m = ws.h0_m;
   m.h1_m = ws.h1_m;
   m.crest_x_m = ws.crest_x_m;

@@ -78,6 +78,8 @@ const std::vector<Key>& schema() {
       {"backstop.speed_m_s", [](Config& c) -> Ref { return &c.motion.speed_m_s; }, 0, kInf, false, "speed [m/s]"},
       {"backstop.shortening", [](Config& c) -> Ref { return &c.motion.shortening; }, 0, 0.95, false,
        "total shortening, fraction of L0"},
+      {"backstop.ramp_m", [](Config& c) -> Ref { return &c.motion.ramp_m; }, 0, kInf, false,
+       "start-up: the speed rises from 0 along a half cosine over this convergence [m] (0: a jump)"},
       {"shear_box.enabled", [](Config& c) -> Ref { return &c.shear_box.enabled; }},
       {"shear_box.top_stress_Pa", [](Config& c) -> Ref { return &c.shear_box.top_stress_Pa; }, 0, kInf, false,
        "stress on the top elements [Pa]"},

@@ -212,8 +212,10 @@ void World::Impl::init(const Config& c, Pack pk) {
   skin = std::clamp(50.0 * speed * dt, 0.25 * R, 0.75 * R);
   backstop_fraction = speed / response_speed(c);
   const double travel = c.shear_box.enabled ? c.shear_box.strain * length0 : c.motion.shortening * length0;
-  // no moving wall: the run goes on until stopped
-  total_steps = speed > 0 ? static_cast<std::int64_t>(std::ceil(travel / (speed * dt) - 1e-9))
+  // the start-up covers ramp_m in ramp_s, half the time at full speed would take
+  ramp_s = speed > 0 ? 2.0 * c.motion.ramp_m / speed : 0.0;
+  // no moving wall: the run goes on until stopped; the ramp's lag is travelled at the end
+  total_steps = speed > 0 ? static_cast<std::int64_t>(std::ceil((travel + c.motion.ramp_m) / (speed * dt) - 1e-9))
                           : std::numeric_limits<std::int64_t>::max() / 2;
 
   place_walls();
@@ -360,6 +362,12 @@ bool World::Impl::needs_rebuild() const {
   for (std::size_t q = 0; q < walls.size(); ++q)
     if (std::abs(walls[q].pos - wall_pos_ref[q]) > 0.5 * skin) return true;
   return false;
+}
+
+double World::Impl::backstop_time() const {
+  if (time < ramp_s)  // the integral of the half-cosine rise of the speed
+    return 0.5 * time - ramp_s / (2.0 * std::numbers::pi) * std::sin(std::numbers::pi * time / ramp_s);
+  return time - 0.5 * ramp_s;
 }
 
 void World::Impl::begin_compression() {
@@ -617,6 +625,7 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
   const double g = cfg.time.gravity_m_s2;
   const bool settling = phase == Phase::Settling;
   const double gamma = settling && settle_free_since < 0 ? settle_gamma : 0.0;
+  const double rate = wall_rate;  // the moving walls' speed now over their full speed (the ramp)
   const bool update_paper = !verlet;
   const std::int64_t cols = pairs.slot_cols;
   const std::uint8_t* WMASK = wall_mask.data();
@@ -909,8 +918,8 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
           }
           const double overlap = RAD[k] - dist;
           const double tx = -ny, ty = nx;
-          const double wvx = wa.vertical && !settling ? wa.speed : 0.0;
-          const double wvy = !wa.vertical && !settling ? wa.speed : 0.0;
+          const double wvx = wa.vertical && !settling ? wa.speed * rate : 0.0;
+          const double wvy = !wa.vertical && !settling ? wa.speed * rate : 0.0;
           const double rvx = mVX[k] - wvx, rvy = mVY[k] - wvy;
           const double vn = rvx * nx + rvy * ny;
           const double vt = rvx * tx + rvy * ty + mW[k] * dist;
@@ -1180,7 +1189,9 @@ Phase World::Impl::step_once(bool another_follows) {
     drifted = false;
     if (!settling) time += dt;
   }
-  for (auto& wa : walls) wa.pos = wa.pos0 + (settling ? 0.0 : wa.speed * time);
+  const double tau = backstop_time();
+  wall_rate = time < ramp_s ? 0.5 * (1.0 - std::cos(std::numbers::pi * time / ramp_s)) : 1.0;
+  for (auto& wa : walls) wa.pos = wa.pos0 + (settling ? 0.0 : wa.speed * tau);
   profile.integrate_s += seconds_since(t0);
 
   t0 = Clock::now();
@@ -1249,7 +1260,7 @@ double World::stability_limit_s() const { return decm::stability_limit_s(impl_->
 std::int64_t World::step_count() const { return impl_->step; }
 std::int64_t World::settle_steps() const { return impl_->settle_steps; }
 std::int64_t World::total_steps() const { return impl_->total_steps; }
-double World::convergence_m() const { return impl_->speed * impl_->time; }
+double World::convergence_m() const { return impl_->convergence(); }
 const StepProfile& World::profile() const { return impl_->profile; }
 const std::vector<double>& World::x() const { return impl_->x; }
 const std::vector<double>& World::y() const { return impl_->y; }
@@ -1372,11 +1383,11 @@ double World::Impl::measure_interval() const {
   return cfg.output.measure_interval_m > 0 ? cfg.output.measure_interval_m : 4.0 * cfg.output.metrics_every_m;
 }
 const MeasureTracker::Reference* World::Impl::measure_reference() const {
-  return phase == Phase::Settling ? nullptr : measure.reference(step, speed * time, measure_interval());
+  return phase == Phase::Settling ? nullptr : measure.reference(step, convergence(), measure_interval());
 }
 void World::keep_measure_reference() {
   Impl& s = *impl_;
-  if (s.phase != Phase::Settling) s.measure.keep(s.step, s.speed * s.time, s.x, s.y, s.measure_interval());
+  if (s.phase != Phase::Settling) s.measure.keep(s.step, s.convergence(), s.x, s.y, s.measure_interval());
 }
 const MeasureTracker::Reference* World::measure_reference() const { return impl_->measure_reference(); }
 double World::measure_interval_m() const { return impl_->measure_interval(); }
@@ -1389,7 +1400,7 @@ std::shared_ptr<Frame> World::make_frame() const {
   f->mu_b = s.cfg.base.mu;
   f->step = s.step;
   f->time_s = s.time;
-  f->convergence_m = s.speed * s.time;
+  f->convergence_m = s.convergence();
   f->length0_m = s.length0;
   f->height0_m = s.height0;
   f->settling = s.phase == Phase::Settling;

@@ -6,6 +6,7 @@
 // thread that steps it.
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -27,6 +28,7 @@ enum class Phase : std::int32_t { Settling = 0, Compressing = 1, Done = 2 };
 
 // Diagnostics at one instant (a metrics.csv row). Computed on request, never per step.
 struct Metrics {
+  static constexpr double kNoValue = std::numeric_limits<double>::quiet_NaN();
   std::int64_t step = 0;
   double time_s = 0, convergence_m = 0;
   double max_height_m = 0, ans_m = 0, surface_slope_deg = 0;
@@ -55,6 +57,19 @@ struct Metrics {
   double measure_interval_used_m = 0;  // convergence since the reference measured from [m]
   // friction_dissipation_J split by where it was dissipated [J]
   double basal_friction_J = 0, internal_friction_J = 0, wall_friction_J = 0;
+  // How quasi-static the compression is (NaN while settling, or where undefined):
+  // - ke_ratio: the kinetic energy over the potential energy gained since compression
+  //   began, the paper's criterion (section 2.2: under 1 %), in the frame of the base (the
+  //   incoming plate's), so the wedge's translation with the backstop counts;
+  // - fluct_ke_ratio: the same for each element's velocity relative to the mean velocity
+  //   of it and its contacts (walls with their own; an element touching nothing counts
+  //   whole): the vibration, the fast slip and the flights, without the smooth flow;
+  // - inertial_number: I = strain rate x d x sqrt(rho / P) of the wedge from the toe to
+  //   the backstop (at least h0 wide): strain rate = backstop speed now / that width, d the
+  //   mean element diameter, rho the elements' density, P wedge_pressure_Pa, the mean
+  //   pressure of its elements from their contacts' normal forces (virial). Granular
+  //   flow is quasi-static well below 1e-3.
+  double ke_ratio = kNoValue, fluct_ke_ratio = kNoValue, inertial_number = kNoValue, wedge_pressure_Pa = kNoValue;
   // shear box only: stresses on the mid plane (the right wall's cut), as in Fig. 3
   double shear_strain = 0;  // upper wall displacement / box length
   double mid_shear_stress_Pa = 0, mid_normal_stress_Pa = 0, bulk_friction = 0;

@@ -152,6 +152,11 @@ struct World::Impl {
   bool verlet = false;
   double dt = 0, speed = 0, length0 = 0, height0 = 0, skin = 0;
   double time = 0;  // compression time [s]
+  // The backstop's start-up (backstop.ramp_m): its speed rises from 0 to `speed` along a
+  // half cosine over ramp_s [s] (0: a jump to full speed). wall_rate is the moving walls'
+  // speed now over their full speed, set with their positions at each step (derived from
+  // time: not saved).
+  double ramp_s = 0, wall_rate = 1;
   std::int64_t step = 0, settle_steps = 0, total_steps = 0;
   double settle_gamma = 0;               // extra damping while settling [1/s]
   std::int64_t settle_free_since = -1;   // step the extra damping was removed (-1: not yet)
@@ -233,6 +238,12 @@ struct World::Impl {
   std::int64_t build_step = -1, build_interval = -1;  // the last rebuild's step, and the steps between the last two
   // entries, those of them from parked stores, and moves of the split while live or parked (for tests)
   std::int64_t stores_entered = 0, stores_reentered = 0, stores_moved = 0;
+
+  // The backstop's time [s]: the time a backstop at full speed from the start would have
+  // taken to reach today's convergence, so that convergence = speed * backstop_time()
+  // (= time without a ramp, to the bit).
+  double backstop_time() const;
+  double convergence() const { return speed * backstop_time(); }  // [m]
 
   // phases of a step (world.cpp)
   void init(const Config& c);

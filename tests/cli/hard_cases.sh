@@ -35,8 +35,10 @@ case_() {
   if [ "$want" -ne 2 ]; then
     grep -qiE 'nan|inf' "$WORK/$name/metrics.csv" && fail "$name: non-finite value in metrics.csv"
     # (null is JSON's "no value": allowed only for the theory's critical frictions,
-    # which have none for some wedge shapes; anything else null came from a NaN)
-    grep -vE '"message"|"mub_crit_eq(12|19)": null' "$WORK/$name/summary.json" | grep -qiE 'nan|inf|null' &&
+    # which have none for some wedge shapes, and the quasi-static statistics of a run
+    # shorter than h0 of convergence; anything else null came from a NaN)
+    grep -vE '"message"|"mub_crit_eq(12|19)": null|"(ke_ratio|fluct_ke_ratio|inertial_number)_(median|max)": null' \
+      "$WORK/$name/summary.json" | grep -qiE 'nan|inf|null' &&
       fail "$name: non-finite value in summary.json"
     # (a run that stops while settling has written no stage)
     if [ -f "$WORK/$name/stages.bin" ]; then
