@@ -46,6 +46,7 @@
 #include <limits>
 #include <numbers>
 #include <sstream>
+#include <tuple>
 
 #include "app/batch.h"
 #include "app/cli.h"
@@ -74,6 +75,7 @@ struct Setting {
   bool reference = false;
   std::vector<std::string> dirs;  // member run directories
   double dt_factor = 0;           // or: dt as a multiple of the base preset's (exact, e.g. 1)
+  std::string against;            // the label of the setting its bias is also measured against ("reference")
   std::string label() const {
     std::ostringstream s;
     s << integrator << "_dt";
@@ -94,7 +96,24 @@ struct Member {
   std::vector<double> conv, height, ans;  // per stage [m]
   std::vector<double> profile;            // final surface, per column [m]
   double slope_deg = kNaN, h0 = kNaN;
+  // from metrics.csv: the fraction of the rows with a mode (1 or 2) that are in mode 2,
+  // and the medians of the quasi-static measures over the rows after the first h0 (NaN
+  // for runs of versions without them)
+  double mode2_fraction = kNaN, ke_ratio = kNaN, fluct_ke_ratio = kNaN, inertial_number = kNaN;
 };
+
+double median_after(const Metrics& mc, const char* name, double from_m) {
+  const auto* col = mc.column(name);
+  const auto* conv = mc.column("convergence_m");
+  if (!col || !conv) return kNaN;
+  std::vector<double> v;
+  for (std::size_t k = 0; k < col->size(); ++k)
+    if ((*conv)[k] > from_m && std::isfinite((*col)[k])) v.push_back((*col)[k]);
+  if (v.empty()) return kNaN;
+  std::sort(v.begin(), v.end());
+  const std::size_t h = v.size() / 2;
+  return v.size() % 2 ? v[h] : 0.5 * (v[h - 1] + v[h]);
+}
 
 // Surface of the resting elements (two contacts or more, walls included: an overlap,
 // as World::metrics() counts them) in columns `col` wide from x = 0 to the backstop.
@@ -159,6 +178,17 @@ Member measure(const std::string& dir) {
   if (const auto* b = mc.column("base_force_N"), *w = mc.column("weight_N"); b && w && !b->empty())
     m.base_over_weight = (*b)[0] / (*w)[0];
   if (const auto* o = mc.column("max_overlap_ratio"); o && !o->empty()) m.max_overlap = (*o)[0];
+  if (const auto* md = mc.column("mode")) {
+    double n2 = 0, nd = 0;
+    for (const double v : *md)
+      if (v == 1 || v == 2) nd += 1, n2 += v == 2;
+    if (nd > 0) m.mode2_fraction = n2 / nd;
+  }
+  if (const auto* h0 = mc.column("h0_m"); h0 && !h0->empty()) {
+    m.ke_ratio = median_after(mc, "ke_ratio", (*h0)[0]);
+    m.fluct_ke_ratio = median_after(mc, "fluct_ke_ratio", (*h0)[0]);
+    m.inertial_number = median_after(mc, "inertial_number", (*h0)[0]);
+  }
 
   StageReader r(dir + "/stages.bin");
   if (r.count() == 0) throw std::runtime_error(dir + "/stages.bin: no stages");
@@ -270,6 +300,63 @@ Errors rms(const std::vector<Errors>& es) {
   return es.empty()
              ? Errors{}
              : Errors{std::sqrt(s.height / n), std::sqrt(s.ans / n), std::sqrt(s.profile / n), std::sqrt(s.slope / n)};
+}
+
+// Mean and standard deviation (n - 1) of a scalar over members, NaN values left out.
+struct Scalar {
+  double mean = kNaN, sd = kNaN, n = 0;
+};
+template <class F>
+Scalar scalar_of(const std::vector<const Member*>& ms, F&& f) {
+  Scalar r;
+  double s = 0, s2 = 0;
+  for (const auto* m : ms)
+    if (const double v = f(*m); std::isfinite(v)) s += v, s2 += v * v, r.n += 1;
+  if (r.n > 0) r.mean = s / r.n;
+  if (r.n > 1) r.sd = std::sqrt(std::max(0.0, (s2 - s * s / r.n) / (r.n - 1)));
+  return r;
+}
+
+// One ensemble against another (`other`, e.g. the next slower speed): the bias (its
+// mean measured as a member against the other's mean, and the difference of the mode-2
+// fractions), one member's standard deviation in the other ensemble, and the part of the
+// bias that chaos alone leaves, sqrt(sd_own^2 / N_own + sd_other^2 / N_other). Within:
+// every bias at most the other's sd (the rule of docs/PERFORMANCE.md, "Speed against
+// error"); resolved: a bias larger than twice its noise.
+struct Comparison {
+  Errors bias, sd, noise;
+  double mode2_bias = kNaN, mode2_sd = kNaN, mode2_noise = kNaN;
+  bool within = false;
+};
+Comparison compare(const std::vector<const Member*>& own, const std::vector<const Member*>& other) {
+  Comparison c;
+  if (own.empty() || other.size() < 2) return c;
+  const auto sd_about = [](const std::vector<const Member*>& ms, const Mean& mean) {
+    std::vector<Errors> dev;
+    for (const auto* m : ms) dev.push_back(errors_of(*m, mean));
+    const Errors r = rms(dev);
+    const double n = double(ms.size()), f = n > 1 ? std::sqrt(n / (n - 1)) : kNaN;
+    return Errors{r.height * f, r.ans * f, r.profile * f, r.slope * f};
+  };
+  const Mean other_mean = mean_of(other), own_mean = mean_of(own);
+  Member as_member;
+  as_member.conv = own_mean.conv, as_member.height = own_mean.height, as_member.ans = own_mean.ans;
+  as_member.profile = own_mean.profile, as_member.slope_deg = own_mean.slope_deg;
+  c.bias = errors_of(as_member, other_mean);
+  c.sd = sd_about(other, other_mean);
+  const Errors own_sd = own.size() > 1 ? sd_about(own, own_mean) : Errors{};
+  const double no = double(own.size()), nr = double(other.size());
+  const auto nz = [&](double u, double v) { return std::sqrt(u * u / no + v * v / nr); };
+  c.noise = Errors{nz(own_sd.height, c.sd.height), nz(own_sd.ans, c.sd.ans), nz(own_sd.profile, c.sd.profile),
+                   nz(own_sd.slope, c.sd.slope)};
+  const Scalar m2o = scalar_of(own, [](const Member& m) { return m.mode2_fraction; });
+  const Scalar m2r = scalar_of(other, [](const Member& m) { return m.mode2_fraction; });
+  c.mode2_bias = std::abs(m2o.mean - m2r.mean);
+  c.mode2_sd = m2r.sd;
+  c.mode2_noise = std::sqrt((std::isfinite(m2o.sd) ? m2o.sd * m2o.sd / m2o.n : 0.0) + m2r.sd * m2r.sd / m2r.n);
+  c.within = c.bias.height <= c.sd.height && c.bias.ans <= c.sd.ans && c.bias.profile <= c.sd.profile &&
+             c.bias.slope <= c.sd.slope && !(c.mode2_bias > c.mode2_sd);
+  return c;
 }
 
 // Two discs meeting head-on at 1 m/s each, with the base preset's material: the
@@ -464,9 +551,10 @@ int cmd_accuracy(int argc, char** argv) {
       Setting s;
       for (const auto& [k, v] : st) {
         const std::string kk(k.str());
-        if (kk != "integrator" && kk != "dt_over_limit" && kk != "dt_factor" && kk != "speed_factor" && kk != "seeds")
+        if (kk != "integrator" && kk != "dt_over_limit" && kk != "dt_factor" && kk != "speed_factor" &&
+            kk != "seeds" && kk != "against")
           throw ConfigError(file, line(v), key + "." + kk,
-                            "unknown key (integrator, dt_over_limit, dt_factor, speed_factor, seeds)");
+                            "unknown key (integrator, dt_over_limit, dt_factor, speed_factor, seeds, against)");
       }
       s.integrator = st["integrator"].value_or<std::string>("paper");
       s.dt_over_limit = st["dt_over_limit"].value_or(0.0);
@@ -477,6 +565,7 @@ int cmd_accuracy(int argc, char** argv) {
       if (s.dt_over_limit > 1) throw ConfigError(file, line(st), key + ".dt_over_limit", "must be in (0, 1]");
       if (!(s.speed_factor > 0)) throw ConfigError(file, line(st), key + ".speed_factor", "must be > 0");
       s.seeds = st.contains("seeds") ? seeds_of(st.get("seeds"), key + ".seeds") : seeds;
+      s.against = st["against"].value_or<std::string>("");
       return s;
     };
     std::vector<Setting> settings;
@@ -491,6 +580,13 @@ int cmd_accuracy(int argc, char** argv) {
         settings.push_back(setting_of(*st, "setting"));
       }
 
+    for (const auto& st : settings) {
+      if (st.against.empty()) continue;
+      const bool found = std::any_of(settings.begin(), settings.end(), [&](const Setting& o) {
+        return o.reference ? st.against == "reference" : o.label() == st.against;
+      });
+      if (!found) throw ConfigError(file, 0, "setting.against", "no setting labelled \"" + st.against + "\"");
+    }
     // the base preset's time step, stability limit and backstop speed
     const Config base = load_preset(preset, fixed);
     const World probe(base);
@@ -510,6 +606,7 @@ int cmd_accuracy(int argc, char** argv) {
       return stability_limit_s(c);
     };
     std::vector<BatchRun> runs;
+    std::vector<double> costs;  // of each run, in steps per unit of the base preset's
     for (auto& s : settings) {
       const double limit_s = limit_of(s.integrator);
       if (s.dt_factor > 0) s.dt_over_limit = s.dt_factor * dt0 / limit_s;
@@ -526,9 +623,20 @@ int cmd_accuracy(int argc, char** argv) {
                  "pack.seed=" + std::to_string(seed)})
           r.overrides.push_back(o);
         load_preset(preset, r.overrides);  // every configuration is checked before any run starts
+        costs.push_back(1.0 / (ratio * s.speed_factor));
         s.dirs.push_back((fs::path(out) / r.name).string());
         runs.push_back(std::move(r));
       }
+    }
+    // the cheapest runs first (cost: steps, 1 / (dt x speed)), so that a study's first
+    // answers come early
+    {
+      std::vector<std::size_t> order(runs.size());
+      for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+      std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) { return costs[x] < costs[y]; });
+      std::vector<BatchRun> sorted;
+      for (const std::size_t k : order) sorted.push_back(std::move(runs[k]));
+      runs = std::move(sorted);
     }
     for (const auto& d : a.all("reference")) {
       if (summary_field(d + "/summary.json", "status") != "done")
@@ -579,7 +687,13 @@ int cmd_accuracy(int argc, char** argv) {
            "slope_spread_deg,within_spread,ref_err_height,own_spread_height,ref_err_ans,own_spread_ans,"
            "ref_err_profile,own_spread_profile,ref_err_slope_deg,own_spread_slope_deg,ref_within_own_spread,"
            "height_bias,height_sd,height_bias_noise,ans_bias,ans_sd,ans_bias_noise,profile_bias,profile_sd,"
-           "profile_bias_noise,slope_bias_deg,slope_sd_deg,slope_bias_noise_deg,members_within_spread\n";
+           "profile_bias_noise,slope_bias_deg,slope_sd_deg,slope_bias_noise_deg,members_within_spread,"
+           "final_height_se_m,final_ans_se_m,final_slope_se_deg,mode2_fraction,mode2_fraction_se,ke_ratio,"
+           "ke_ratio_se,fluct_ke_ratio,fluct_ke_ratio_se,inertial_number,inertial_number_se,against,"
+           "against_height_bias,against_height_sd,against_height_noise,against_ans_bias,against_ans_sd,"
+           "against_ans_noise,against_profile_bias,against_profile_sd,against_profile_noise,against_slope_bias_deg,"
+           "against_slope_sd_deg,against_slope_noise_deg,against_mode2_bias,against_mode2_sd,against_mode2_noise,"
+           "against_within,against_resolved\n";
     for (std::size_t s = 0; s < settings.size(); ++s) {
       const Setting& st = settings[s];
       std::vector<Errors> es;
@@ -658,8 +772,43 @@ int cmd_accuracy(int argc, char** argv) {
           << g(noise.profile) << ',' << g(bias.slope) << ',' << g(ref_sd.slope) << ',' << g(noise.slope) << ','
           << (st.reference     ? ""
               : members_within ? "yes"
-                               : "no")
-          << '\n';
+                               : "no");
+      // the spread of the final values, the mode and how quasi-static the members were
+      const auto se = [](const Scalar& x) { return x.n > 1 ? x.sd / std::sqrt(x.n) : kNaN; };
+      const Scalar sh = scalar_of(own, [](const Member& m) { return m.height.back(); });
+      const Scalar sa = scalar_of(own, [](const Member& m) { return m.ans.back(); });
+      const Scalar ss = scalar_of(own, [](const Member& m) { return m.slope_deg; });
+      csv << ',' << g(se(sh)) << ',' << g(se(sa)) << ',' << g(se(ss));
+      for (double Member::*field : {&Member::mode2_fraction, &Member::ke_ratio, &Member::fluct_ke_ratio,
+                                    &Member::inertial_number}) {
+        const Scalar x = scalar_of(own, [field](const Member& m) { return m.*field; });
+        csv << ',' << g(x.mean) << ',' << g(se(x));
+      }
+      // against the setting it names (the next slower speed, say)
+      csv << ',' << st.against;
+      std::size_t other = settings.size();
+      for (std::size_t k = 0; k < settings.size(); ++k)
+        if (!st.against.empty() && (settings[k].reference ? st.against == "reference" : settings[k].label() == st.against))
+          other = k;
+      if (other < settings.size()) {
+        std::vector<const Member*> theirs;
+        for (const auto& m : members[other])
+          if (m.ok) theirs.push_back(&m);
+        const Comparison cmp = compare(own, theirs);
+        for (const auto& [b, sdv, nz] : {std::tuple{cmp.bias.height, cmp.sd.height, cmp.noise.height},
+                                         {cmp.bias.ans, cmp.sd.ans, cmp.noise.ans},
+                                         {cmp.bias.profile, cmp.sd.profile, cmp.noise.profile},
+                                         {cmp.bias.slope, cmp.sd.slope, cmp.noise.slope},
+                                         {cmp.mode2_bias, cmp.mode2_sd, cmp.mode2_noise}})
+          csv << ',' << g(b) << ',' << g(sdv) << ',' << g(nz);
+        const bool resolved = cmp.bias.height > 2 * cmp.noise.height || cmp.bias.ans > 2 * cmp.noise.ans ||
+                              cmp.bias.profile > 2 * cmp.noise.profile || cmp.bias.slope > 2 * cmp.noise.slope ||
+                              cmp.mode2_bias > 2 * cmp.mode2_noise;
+        csv << ',' << (theirs.size() < 2 ? "no spread" : cmp.within ? "yes" : "no") << ',' << (resolved ? "yes" : "no");
+      } else {
+        csv << std::string(17, ',');
+      }
+      csv << '\n';
     }
     write_text_file((fs::path(out) / "speed_error.csv").string(), csv.str());
     write_chart_png(speed_error_chart(csv.str(), title), (fs::path(out) / "speed_error.png").string());

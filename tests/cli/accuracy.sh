@@ -25,6 +25,7 @@ speed_factor = 3.0
 integrator = "paper"
 dt_factor = 1.0
 speed_factor = 3.0
+against = "reference"
 [[setting]]
 integrator = "verlet"
 dt_factor = 20.0
@@ -51,6 +52,13 @@ for m in height ans profile; do  # (the pack is too small for a wedge slope)
     fail "$m: bias $b should be 0, sd $sd the spread $s * sqrt(2/3), noise $nz the sd"
 done
 [ "$(echo "$same" | cut -d, -f"$(col within_spread)")" = yes ] || fail "the reference setting itself is not within the spread"
+# against a named setting (here the reference itself): the same zero bias, within, not resolved
+for m in height ans profile mode2; do
+  b=$(echo "$same" | cut -d, -f"$(col against_${m}_bias)")
+  awk -v b="$b" 'BEGIN { exit !(b == 0) }' || fail "against: $m bias $b should be 0"
+done
+[ "$(echo "$same" | cut -d, -f"$(col against_within)")" = yes ] && [ "$(echo "$same" | cut -d, -f"$(col against_resolved)")" = no ] ||
+  fail "against the reference itself: $(echo "$same" | cut -d, -f"$(col against_within)"),$(echo "$same" | cut -d, -f"$(col against_resolved)")"
 verlet=$(grep "^verlet_dtx20_v3," "$csv") || fail "no verlet row"
 e=$(echo "$verlet" | cut -d, -f"$(col height_err)")
 awk -v e="$e" 'BEGIN { exit !(e > 0) }' || fail "a different setting should differ: $e"
@@ -82,4 +90,7 @@ out=$("$DECM" accuracy "$WORK/bad.toml" --out "$WORK/bad" 2>&1); code=$?
 printf 'preset = "table1"\n[reference]\ndt_over_limit = 2.0\n' > "$WORK/bad2.toml"
 out=$("$DECM" accuracy "$WORK/bad2.toml" --out "$WORK/bad" 2>&1); code=$?
 [ $code -eq 2 ] && echo "$out" | grep -q "reference.dt_over_limit" || fail "dt above the limit: $code $out"
+printf 'preset = "table1"\n[reference]\ndt_factor = 1.0\n[[setting]]\ndt_factor = 1.0\nagainst = "nosuch"\n' > "$WORK/bad3.toml"
+out=$("$DECM" accuracy "$WORK/bad3.toml" --out "$WORK/bad" 2>&1); code=$?
+[ $code -eq 2 ] && echo "$out" | grep -q "setting.against" && echo "$out" | grep -q "nosuch" || fail "against an unknown setting: $code $out"
 echo "accuracy: all passed"
