@@ -47,6 +47,12 @@ struct BackstopConfig {
   // v(t) = v (1 - cos(pi t / T)) / 2 for t < T, while the backstop moves ramp_m; after it
   // the backstop lags a backstop that jumped to full speed by ramp_m [m] (0: a jump).
   double ramp_m = 0.0;
+  // The backstop's foot: a quarter circle of this radius joining the base to the backstop
+  // and moving with it (0: the sharp corner of two planes). In a sharp corner an element
+  // touching both walls is held by friction on both (locked for mu >= 1 on both) and the
+  // bottom row, pushed straight into it, can only be bulldozed along the base; the
+  // rounded foot turns it up the backstop (docs/PHYSICS.md, "The corner").
+  double foot_radius_m = 0.0;
 };
 
 // The shear box of Fig. 1b: a constant stress on the elements at the top, and a right

@@ -29,8 +29,13 @@ thread_local MetricsScratch scratch_tls;
 struct WallState {
   double overlap = 0, fn = 0;
 };
-WallState wall_state(const World::Impl& s, std::size_t q, std::size_t k) {
+WallState wall_state(const World::Impl& s, const Foot& foot, std::size_t q, std::size_t k) {
   const Wall& wa = s.walls[q];
+  if ((wa.kind == WallDraw::Base || wa.kind == WallDraw::Backstop) && foot.holds(s.x[k], s.y[k])) {
+    const WallGeometry g = wa.kind == WallDraw::Backstop ? foot_contact(foot, s.x[k], s.y[k], s.r[k]) : WallGeometry{};
+    if (!g.touching) return {};
+    return {s.r[k] - g.dist, wa.law.kn * (s.r[k] - g.dist)};
+  }
   const double along = wa.vertical ? s.y[k] : s.x[k];
   const double across = wa.vertical ? s.x[k] : s.y[k];
   const double dist_plane = wa.side * (across - wa.pos);
@@ -113,6 +118,7 @@ Metrics World::Impl::metrics() const {
   }
   double base_f = 0, back_f = 0;
   std::size_t wall_contacts = 0;
+  const Foot foot_at = foot();
   sc.wall_ov.resize(n);
   sc.wall_fn.resize(n);
   sc.wall_el.resize(n);
@@ -123,7 +129,7 @@ Metrics World::Impl::metrics() const {
 #pragma omp parallel for schedule(static) if (n >= 1024)
       for (std::int64_t sk = 0; sk < sn; ++sk) {
         const auto k = static_cast<std::size_t>(sk);
-        const WallState ws = wall_state(*this, q, k);
+        const WallState ws = wall_state(*this, foot_at, q, k);
         wov[k] = ws.overlap;
         if (ws.overlap <= 0) continue;
         wfn[k] = ws.fn;

@@ -80,6 +80,8 @@ const std::vector<Key>& schema() {
        "total shortening, fraction of L0"},
       {"backstop.ramp_m", [](Config& c) -> Ref { return &c.motion.ramp_m; }, 0, kInf, false,
        "start-up: the speed rises from 0 along a half cosine over this convergence [m] (0: a jump)"},
+      {"backstop.foot_radius_m", [](Config& c) -> Ref { return &c.motion.foot_radius_m; }, 0, kInf, false,
+       "radius of the backstop's rounded foot, joining it to the base [m] (0: a sharp corner)"},
       {"shear_box.enabled", [](Config& c) -> Ref { return &c.shear_box.enabled; }},
       {"shear_box.top_stress_Pa", [](Config& c) -> Ref { return &c.shear_box.top_stress_Pa; }, 0, kInf, false,
        "stress on the top elements [Pa]"},

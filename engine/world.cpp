@@ -124,12 +124,19 @@ std::string overlap_cause(const World::Impl& w, std::size_t k) {
       // Two ways in (docs/validation-notes.md, "Stiffness"): the load of the underthrust
       // sheet, which a stiffer contact carries at a proportionally smaller overlap, and a
       // bottom row welded to the base (mu_b far above mu_e), which only a crush can shorten.
-      std::snprintf(b, sizeof b,
-                    "the element is jammed in the corner of the base (mu %.3g) and the backstop (mu %.3g), which "
-                    "hands the friction of the column above it down to it (base.mu, backstop.mu); the overlap "
-                    "under a given load falls as 1/kn: a stiffer material.kn_N_m and ks_N_m (4 x %.3g N/m carried "
-                    "mu_b = 1.5 to 50 %% shortening) unless the base welds the bottom row (mu_b >> mu_e)",
-                    c.base.mu, c.backstop.mu, c.material.kn_N_m);
+      if (w.foot_radius > 0)
+        std::snprintf(b, sizeof b,
+                      "the element is jammed in the corner, at the backstop's rounded foot (radius %.3g m), between the base "
+                      "(mu %.3g) and the backstop (mu %.3g); the overlap under a given load falls as 1/kn "
+                      "(material.kn_N_m and ks_N_m)",
+                      w.foot_radius, c.base.mu, c.backstop.mu);
+      else
+        std::snprintf(b, sizeof b,
+                      "the element is jammed in the corner of the base (mu %.3g) and the backstop (mu %.3g), a sharp one: "
+                      "held by friction on both walls it can neither slide nor roll with mu >= 1 on both, and the "
+                      "bottom row pushed into the corner can only be bulldozed along the base; a rounded foot "
+                      "(backstop.foot_radius_m, e.g. %.3g) turns it up the backstop (docs/PHYSICS.md, \"The corner\")",
+                      c.base.mu, c.backstop.mu, 2.0 * R);
       return b;
     }
   return "the time step is too large for this stiffness, the backstop too fast, or elements jammed against a wall";
@@ -219,6 +226,7 @@ void World::Impl::init(const Config& c, Pack pk) {
                           : std::numeric_limits<std::int64_t>::max() / 2;
 
   place_walls();
+  foot_radius = c.backstop.enabled && c.base.enabled && !c.shear_box.enabled ? c.motion.foot_radius_m : 0.0;
   wall_shear.assign(walls.size() * n, 0.0);
   wall_friction_J.assign(walls.size() * n, 0.0);
   wall_fx.assign(n, 0.0);
@@ -284,7 +292,11 @@ void World::Impl::rebuild() {
       for (std::size_t q = 0; q < walls.size(); ++q) {
         const Wall& wa = walls[q];
         const double across = wa.vertical ? x[k] : y[k];
-        if (wa.side * (across - wa.pos) < r[k] + skin) mask |= static_cast<std::uint8_t>(1u << q);
+        const double reach = r[k] + skin;
+        // the backstop's foot: elements that may reach the arc before the next rebuild
+        const bool near_foot = wa.kind == WallDraw::Backstop && foot_radius > 0 &&
+                               x[k] > wa.pos - foot_radius - reach && y[k] < foot_radius + reach;
+        if (wa.side * (across - wa.pos) < reach || near_foot) mask |= static_cast<std::uint8_t>(1u << q);
       }
       wall_mask[k] = mask;
     }
@@ -362,6 +374,14 @@ bool World::Impl::needs_rebuild() const {
   for (std::size_t q = 0; q < walls.size(); ++q)
     if (std::abs(walls[q].pos - wall_pos_ref[q]) > 0.5 * skin) return true;
   return false;
+}
+
+Foot World::Impl::foot() const {
+  Foot f;
+  if (foot_radius > 0)
+    for (const Wall& wa : walls)
+      if (wa.kind == WallDraw::Backstop) f = Foot{foot_radius, wa.pos - foot_radius};
+  return f;
 }
 
 double World::Impl::backstop_time() const {
@@ -635,6 +655,7 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
   double* __restrict WTQ = wall_tq.data();
   const std::size_t nw = walls.size();
   const Wall* wl = walls.data();
+  const Foot foot_at = foot();  // (after this step's walls were placed)
   double* wshear = wall_shear.data();
   const double top_s = top_stress, top_h = top_y;
   const double ks_inv_w = cfg.material.ks_N_m > 0 ? 1.0 / cfg.material.ks_N_m : 0.0;
@@ -884,7 +905,12 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
           const double dist_plane = wa.side * (across - wa.pos);
           const std::size_t qk = q * n + k;
           double& s = mWSHEAR[qk];
-          if (dist_plane >= RAD[k]) {  // clear of the plane, and so of its ends: most elements
+          // the backstop's rounded foot holds this element: the arc replaces the base and
+          // the backstop's plane (engine/wall_contact.h)
+          const bool on_foot = foot_at.holds(mX[k], mY[k]) && (wa.kind == WallDraw::Base || wa.kind == WallDraw::Backstop);
+          const WallGeometry arc =
+              on_foot && wa.kind == WallDraw::Backstop ? foot_contact(foot_at, mX[k], mY[k], RAD[k]) : WallGeometry{};
+          if (on_foot ? !arc.touching : dist_plane >= RAD[k]) {  // clear of the wall: most elements
             if (s != 0.0) {
               mW_FRIC[qk] += 0.5 * s * s * ks_inv_w;
               s = 0.0;
@@ -892,7 +918,11 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
             continue;
           }
           double nx, ny, dist;
-          if (along >= wa.lo && along <= wa.hi) {
+          if (on_foot) {
+            dist = arc.dist;
+            nx = arc.nx;
+            ny = arc.ny;
+          } else if (along >= wa.lo && along <= wa.hi) {
             dist = dist_plane;
             nx = wa.vertical ? -wa.side : 0.0;
             ny = wa.vertical ? 0.0 : -wa.side;
@@ -1142,10 +1172,11 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
     // an element pressed into a wall beyond the limit: find it for the message (rare)
     std::size_t worst = 0, worst_wall = 0;
     double wr = -1;
+    const Foot ft = foot();
     for (std::size_t q = 0; q < walls.size(); ++q)
       for (std::size_t k = 0; k < n; ++k) {
-        const double across = walls[q].vertical ? x[k] : y[k];
-        const double rr = (r[k] - walls[q].side * (across - walls[q].pos)) / r[k];
+        const WallGeometry gk = wall_contact(walls[q], ft, x[k], y[k], r[k]);
+        const double rr = gk.touching ? (r[k] - gk.dist) / r[k] : 0.0;
         if (!(rr <= wr)) {
           wr = rr;
           worst = k;
@@ -1421,6 +1452,23 @@ std::shared_ptr<Frame> World::make_frame() const {
     }
     f->walls.push_back(d);
   }
+  if (const Foot ft = s.foot(); ft.radius > 0) {
+    // the rounded foot as a polyline; the backstop's plane starts above it
+    for (auto& d : f->walls)
+      if (d.kind == WallDraw::Backstop) d.y0 = static_cast<float>(ft.radius);
+    constexpr int kSegments = 5;
+    for (int i = 0; i < kSegments; ++i) {
+      const double a0 = -0.5 * std::numbers::pi * (1.0 - double(i) / kSegments);
+      const double a1 = -0.5 * std::numbers::pi * (1.0 - double(i + 1) / kSegments);
+      WallDraw d;
+      d.kind = WallDraw::Fixed;
+      d.x0 = static_cast<float>(ft.x + ft.radius * std::cos(a0));
+      d.y0 = static_cast<float>(ft.radius + ft.radius * std::sin(a0));
+      d.x1 = static_cast<float>(ft.x + ft.radius * std::cos(a1));
+      d.y1 = static_cast<float>(ft.radius + ft.radius * std::sin(a1));
+      f->walls.push_back(d);
+    }
+  }
   if (s.top_stress > 0) {
     WallDraw d;
     d.kind = WallDraw::TopPlate;
@@ -1490,12 +1538,12 @@ std::vector<World::ContactInfo> World::contacts_of(std::size_t e) const {
     const double nx = ex / d, ny = ey / d;
     out.push_back({other, -(fxp * nx + fyp * ny), -fxp * ny + fyp * nx});
   }
+  const Foot ft = s.foot();
   for (std::size_t q = 0; q < s.walls.size(); ++q) {
-    const Wall& wa = s.walls[q];
-    const double across = wa.vertical ? s.x[e] : s.y[e];
-    const double dist = wa.side * (across - wa.pos);
-    if (dist < s.r[e])
-      out.push_back({-1 - static_cast<std::int32_t>(q), wa.law.kn * (s.r[e] - dist), s.wall_shear[q * s.n + e]});
+    const WallGeometry g = wall_contact(s.walls[q], ft, s.x[e], s.y[e], s.r[e]);
+    if (g.touching)
+      out.push_back(
+          {-1 - static_cast<std::int32_t>(q), s.walls[q].law.kn * (s.r[e] - g.dist), s.wall_shear[q * s.n + e]});
   }
   return out;
 }

@@ -20,24 +20,10 @@
 #include "engine/pair_kernel.h"
 #include "engine/rng.h"
 #include "engine/spin_barrier.h"
+#include "engine/wall_contact.h"
 #include "engine/world.h"
 
 namespace decm {
-
-// A rigid straight wall, axis-aligned, possibly finite (the shear box's split right
-// wall). `side` says where the elements are: +1 on the side of larger coordinate (the
-// base has elements above it, the left wall to its right), -1 the other (backstop).
-struct Wall {
-  WallDraw::Kind kind = WallDraw::Fixed;
-  bool vertical = false;  // plane x = pos (true) or y = pos (false)
-  double pos = 0;         // current plane coordinate [m]
-  double pos0 = 0;        // at the start of compression [m]
-  double speed = 0;       // velocity along the plane's normal axis once compressing [m/s]
-  int side = +1;
-  double lo = -std::numeric_limits<double>::infinity();  // extent along the wall [m]
-  double hi = std::numeric_limits<double>::infinity();
-  ContactLaw law{};
-};
 
 // The standard allocator aligned to a 64-byte cache line, for an array read a line at a
 // time (the pair kernel's packed element records).
@@ -157,6 +143,8 @@ struct World::Impl {
   // speed now over their full speed, set with their positions at each step (derived from
   // time: not saved).
   double ramp_s = 0, wall_rate = 1;
+  double foot_radius = 0;  // the backstop's rounded foot (backstop.foot_radius_m) [m]; 0: none
+  Foot foot() const;       // where it is now
   std::int64_t step = 0, settle_steps = 0, total_steps = 0;
   double settle_gamma = 0;               // extra damping while settling [1/s]
   std::int64_t settle_free_since = -1;   // step the extra damping was removed (-1: not yet)
