@@ -29,6 +29,9 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
+# The command line (libcli11-dev) and JSON (nlohmann-json3-dev): header-only, from Debian.
+find_package(CLI11 REQUIRED CONFIG)
+find_package(nlohmann_json 3 REQUIRED CONFIG)
 
 # The source tree, so that `decm run table1` finds presets/ from a build tree.
 add_compile_definitions(DECM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

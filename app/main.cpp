@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "app/build_info.h"
 #include "app/commands.h"
 #include "app/cpus.h"
 
@@ -71,7 +72,8 @@ int main(int argc, char** argv) {
     return argc < 2 ? 2 : 0;
   }
   if (!std::strcmp(argv[1], "--version")) {
-    std::printf("decm 0.1.0\n");
+    std::printf("decm %s (git %s, %s build)\n", decm::app::program_version(), decm::app::program_commit(),
+                decm::app::program_build_type());
     return 0;
   }
   for (const auto& c : kCommands)

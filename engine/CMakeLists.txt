@@ -20,7 +20,7 @@ target_include_directories(decm_engine PUBLIC ${CMAKE_SOURCE_DIR})
 # result would depend on the thread count (which elements fall into a remainder). The
 # portable build has no FMA anyway; this keeps -DDECM_NATIVE=ON deterministic too.
 target_compile_options(decm_engine PRIVATE -ffp-contract=off)
-target_link_libraries(decm_engine PUBLIC OpenMP::OpenMP_CXX PRIVATE PkgConfig::TOMLPP PkgConfig::XXHASH)
+target_link_libraries(decm_engine PUBLIC OpenMP::OpenMP_CXX PRIVATE PkgConfig::TOMLPP PkgConfig::XXHASH nlohmann_json::nlohmann_json)
 # The pair kernel is compiled for several instruction sets that must give the same bits
 # (no fused multiply-add, above); sqrt without errno, and no floating-point traps, so
 # that the loop vectorises with selects (engine/pair_kernel.cpp says why).

@@ -10,7 +10,8 @@ add_executable(decm_render_tests
   ${CMAKE_SOURCE_DIR}/app/cli.cpp
 )
 target_include_directories(decm_render_tests PRIVATE ${CMAKE_SOURCE_DIR})
-target_link_libraries(decm_render_tests PRIVATE decm_render decm_engine Catch2::Catch2 PkgConfig::TOMLPP stb)
+target_link_libraries(decm_render_tests PRIVATE decm_render decm_engine Catch2::Catch2 PkgConfig::TOMLPP stb CLI11::CLI11
+                      nlohmann_json::nlohmann_json)
 target_compile_definitions(decm_render_tests PRIVATE DECM_EXE="$<TARGET_FILE:decm>")
 add_dependencies(decm_render_tests decm)
 catch_discover_tests(decm_render_tests TEST_PREFIX "render: ")
