@@ -1,89 +1,135 @@
 #include "app/cli.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 
 #include "engine/preset.h"
+#include "engine/suggest.h"
 
 namespace decm::app {
 
 Args::Args(std::string command, std::string synopsis, std::string description)
-    : command_(std::move(command)), synopsis_(std::move(synopsis)), description_(std::move(description)) {}
+    : command_(std::move(command)), synopsis_(std::move(synopsis)), app_(std::move(description), "decm " + command_) {
+  // unknown options and surplus arguments are kept, to be reported with a suggestion
+  app_.allow_extras();
+  app_.get_formatter()->column_width(30);
+  app_.footer("usage: decm " + command_ + " " + synopsis_ + "\n");
+}
 
 Args& Args::option(const std::string& name, const std::string& value, const std::string& help,
                    const std::string& default_value) {
-  opts_.push_back({name, value, help, default_value});
+  auto o = std::make_unique<Opt>();
+  o->name = name;
+  o->def = default_value;
+  o->flag = value.empty();
+  if (o->flag) {
+    o->cli = app_.add_flag("--" + name)->description(help);
+  } else {
+    // one value per occurrence; an option given again adds a value (--set) or, for the
+    // others, replaces it (the last one counts, as get() reads it)
+    o->cli = app_.add_option("--" + name, o->values, help + (default_value.empty() ? "" : " (default " + default_value + ")"))
+                 ->expected(1)
+                 ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+                 ->allow_extra_args(false)
+                 ->type_name(value);
+  }
+  opts_.push_back(std::move(o));
   return *this;
 }
 
 Args& Args::positional(const std::string& name, const std::string& help, bool required) {
-  pos_decl_.push_back({name, help, required});
+  auto p = std::make_unique<Pos>();
+  const bool many = name.size() > 3 && name.ends_with("...");
+  p->name = many ? name.substr(0, name.size() - 3) : name;
+  CLI::Option* o = app_.add_option(p->name, p->values, help)->type_name("");
+  o->expected(many ? -1 : 1);
+  if (required) o->required();
+  pos_.push_back(std::move(p));
   return *this;
 }
 
 const Args::Opt* Args::find(const std::string& name) const {
   for (const auto& o : opts_)
-    if (o.name == name) return &o;
+    if (o->name == name) return o.get();
   return nullptr;
 }
 
+void Args::usage_error(const std::string& what) const {
+  throw UsageError("decm " + command_ + ": " + what + "\nusage: decm " + command_ + " " + synopsis_ +
+                   "   (decm " + command_ + " --help for every option)");
+}
+
+void Args::unknown_option(const std::string& name) const {
+  std::vector<std::string> known = {"--help"};
+  for (const auto& o : opts_) known.push_back("--" + o->name);
+  usage_error("unknown option " + name + did_you_mean(name, known));
+}
+
 bool Args::parse(int argc, char** argv) {
-  for (int k = 0; k < argc; ++k) {
-    std::string a = argv[k];
-    if (a == "--help" || a == "-h") {
-      std::fputs(help().c_str(), stdout);
-      return false;
+  std::vector<std::string> args(argv, argv + argc);
+  // An unknown option first, with the nearest known one: CLI11 would take the word after
+  // it for a positional and complain about that instead.
+  for (std::size_t k = 0; k < args.size(); ++k) {
+    const std::string& a = args[k];
+    if (a == "--") break;
+    if (a.size() < 3 || a.rfind("--", 0) != 0) continue;
+    const std::string name = a.substr(2, a.find('=') == std::string::npos ? std::string::npos : a.find('=') - 2);
+    if (name == "help") continue;
+    if (const Opt* o = find(name)) {
+      if (!o->flag && a.find('=') == std::string::npos) ++k;  // its value
+      continue;
     }
-    if (a.rfind("--", 0) == 0 && a.size() > 2) {
-      std::string name = a.substr(2), value;
-      bool inline_value = false;
-      if (const auto eq = name.find('='); eq != std::string::npos) {
-        value = name.substr(eq + 1);
-        name = name.substr(0, eq);
-        inline_value = true;
-      }
-      const Opt* o = find(name);
-      if (!o)
-        throw UsageError("decm " + command_ + ": unknown option --" + name + " (see decm " + command_ + " --help)");
-      if (o->value.empty()) {
-        if (inline_value) throw UsageError("decm " + command_ + ": --" + name + " takes no value");
-        values_[name].push_back("1");
-      } else {
-        if (!inline_value) {
-          if (k + 1 >= argc) throw UsageError("decm " + command_ + ": --" + name + " needs " + o->value);
-          value = argv[++k];
-        }
-        values_[name].push_back(value);
-      }
-    } else {
-      positionals_.push_back(a);
-    }
+    unknown_option("--" + name);
   }
-  std::size_t required = 0;
-  for (const auto& p : pos_decl_) required += p.required ? 1 : 0;
-  if (positionals_.size() < required)
-    throw UsageError("decm " + command_ + ": missing " + pos_decl_[positionals_.size()].name + "\nusage: decm " +
-                     command_ + " " + synopsis_);
-  if (positionals_.size() > pos_decl_.size())
-    throw UsageError("decm " + command_ + ": unexpected argument '" + positionals_[pos_decl_.size()] + "'");
+  std::reverse(args.begin(), args.end());  // CLI11 takes them last first
+  try {
+    app_.parse(args);
+  } catch (const CLI::CallForHelp&) {
+    std::fputs(help().c_str(), stdout);
+    return false;
+  } catch (const CLI::ParseError& e) {
+    usage_error(e.what());
+  }
+  for (const std::string& extra : app_.remaining()) {
+    if (extra.size() > 1 && extra[0] == '-') unknown_option(extra.substr(0, extra.find('=')));
+    usage_error("unexpected argument '" + extra + "'");
+  }
   return true;
 }
 
-bool Args::has(const std::string& name) const { return values_.count(name) > 0; }
+bool Args::has(const std::string& name) const {
+  const Opt* o = find(name);
+  return o && o->cli->count() > 0;
+}
 
 std::string Args::get(const std::string& name) const {
-  const auto it = values_.find(name);
-  if (it != values_.end() && !it->second.empty()) return it->second.back();
   const Opt* o = find(name);
-  return o ? o->def : std::string();
+  if (!o) return {};
+  if (o->flag) return o->cli->count() > 0 ? "1" : o->def;
+  return o->values.empty() ? o->def : o->values.back();
 }
 
 std::vector<std::string> Args::all(const std::string& name) const {
-  const auto it = values_.find(name);
-  return it == values_.end() ? std::vector<std::string>{} : it->second;
+  const Opt* o = find(name);
+  if (!o) return {};
+  if (o->flag) return std::vector<std::string>(o->cli->count(), "1");
+  return o->values;
 }
 
-std::string Args::pos(std::size_t k) const { return k < positionals_.size() ? positionals_[k] : std::string(); }
+std::string Args::pos(std::size_t k) const {
+  for (const auto& p : pos_) {
+    if (k < p->values.size()) return p->values[k];
+    k -= p->values.size();
+  }
+  return {};
+}
+
+std::size_t Args::npos() const {
+  std::size_t n = 0;
+  for (const auto& p : pos_) n += p->values.size();
+  return n;
+}
 
 long long Args::get_int(const std::string& name) const {
   const std::string v = get(name);
@@ -103,27 +149,7 @@ double Args::get_double(const std::string& name) const {
   return r;
 }
 
-std::string Args::help() const {
-  std::string h = "usage: decm " + command_ + " " + synopsis_ + "\n\n" + description_ + "\n";
-  if (!pos_decl_.empty()) {
-    h += "\narguments:\n";
-    for (const auto& p : pos_decl_) {
-      char line[512];
-      std::snprintf(line, sizeof line, "  %-22s %s\n", p.name.c_str(), p.help.c_str());
-      h += line;
-    }
-  }
-  h += "\noptions:\n";
-  for (const auto& o : opts_) {
-    std::string left = "--" + o.name + (o.value.empty() ? "" : " " + o.value);
-    std::string right = o.help + (o.def.empty() ? "" : " (default " + o.def + ")");
-    char line[1024];
-    std::snprintf(line, sizeof line, "  %-22s %s\n", left.c_str(), right.c_str());
-    h += line;
-  }
-  h += "  --help                 this text\n";
-  return h;
-}
+std::string Args::help() const { return app_.help(); }
 
 int guarded(const char* command, const std::function<int()>& fn) {
   try {

@@ -1,9 +1,13 @@
 #pragma once
-// A small argument parser shared by the subcommands: positional arguments, --flag,
-// --key VALUE and --key=VALUE, repeatable options, and a generated --help text.
-// Errors throw UsageError (exit code 2).
+// The command line of every subcommand, on CLI11 (libcli11-dev): positional arguments,
+// --flag, --key VALUE and --key=VALUE, repeatable options, a generated --help, and for
+// an unknown option the nearest known one. Errors throw UsageError (exit code 2).
+// Args declares a subcommand's options in one place and reads them back as text, so each
+// command converts and checks its own values with messages that name the option.
+#include <CLI/CLI.hpp>
+
 #include <functional>
-#include <map>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -17,36 +21,44 @@ struct UsageError : std::runtime_error {
 class Args {
  public:
   Args(std::string command, std::string synopsis, std::string description);
+  Args(const Args&) = delete;
+  Args& operator=(const Args&) = delete;
   // Declare options before parse(). `value` names the argument ("" for a flag).
   Args& option(const std::string& name, const std::string& value, const std::string& help,
                const std::string& default_value = "");
+  // A name ending in "..." takes one or more arguments (run directories).
   Args& positional(const std::string& name, const std::string& help, bool required = true);
   // Returns false if --help was asked (help already printed).
   bool parse(int argc, char** argv);
 
-  bool has(const std::string& name) const;
+  bool has(const std::string& name) const;  // given on the command line
   std::string get(const std::string& name) const;  // last value or default
   std::vector<std::string> all(const std::string& name) const;
-  std::string pos(std::size_t k) const;
-  std::size_t npos() const { return positionals_.size(); }
+  std::string pos(std::size_t k) const;  // the positionals in order, "" past the end
+  std::size_t npos() const;
   long long get_int(const std::string& name) const;
   double get_double(const std::string& name) const;
   std::string help() const;
 
  private:
   struct Opt {
-    std::string name, value, help, def;
+    std::string name, def;
+    bool flag = false;
+    CLI::Option* cli = nullptr;
+    std::vector<std::string> values;
   };
   struct Pos {
-    std::string name, help;
-    bool required;
+    std::string name;
+    std::vector<std::string> values;
   };
-  std::string command_, synopsis_, description_;
-  std::vector<Opt> opts_;
-  std::vector<Pos> pos_decl_;
-  std::map<std::string, std::vector<std::string>> values_;
-  std::vector<std::string> positionals_;
+  std::string command_, synopsis_;
+  CLI::App app_;
+  // stable addresses: CLI11 writes into the vectors it was given
+  std::vector<std::unique_ptr<Opt>> opts_;
+  std::vector<std::unique_ptr<Pos>> pos_;
   const Opt* find(const std::string& name) const;
+  [[noreturn]] void usage_error(const std::string& what) const;
+  [[noreturn]] void unknown_option(const std::string& name) const;
 };
 
 // Runs fn, turning the project's exceptions into messages on stderr and exit codes:

@@ -41,20 +41,11 @@ void make_parent(const std::string& p) {
   if (!parent.empty()) std::filesystem::create_directories(parent);
 }
 
-// Splits "DIR... --opts" into run dirs and option argv for Args.
-std::vector<char*> split_dirs(int argc, char** argv, std::vector<std::string>& dirs, const std::vector<std::string>& flags) {
-  std::vector<char*> rest;
-  for (int k = 0; k < argc; ++k) {
-    const std::string s = argv[k];
-    if (s.rfind("--", 0) == 0) {
-      rest.push_back(argv[k]);
-      const bool is_flag = std::find(flags.begin(), flags.end(), s) != flags.end() || s.find('=') != std::string::npos;
-      if (!is_flag && k + 1 < argc) rest.push_back(argv[++k]);
-    } else {
-      dirs.push_back(s);
-    }
-  }
-  return rest;
+// The run directories given (the positionals of a RUN_DIR... command).
+std::vector<std::string> run_dirs(const Args& a) {
+  std::vector<std::string> dirs;
+  for (std::size_t k = 0; k < a.npos(); ++k) dirs.push_back(a.pos(k));
+  return dirs;
 }
 
 // One panel of a stacked figure: a frame, its label, the elements to mark. Plain value.
@@ -165,11 +156,8 @@ int fig_final_stages(const std::string& name, int argc, char** argv) {
       .option("width", "PX", "figure width", "1800")
       .option("interval", "I", "shift/uplift interval: metres (1824, 1.8km) or steps (100000steps); default the run's output.shift_interval_m, else 1824")
       .option("at", "KM", "use the stage nearest this convergence instead of the last");
-  // Args takes one positional per declaration: collect the run directories ourselves.
-  std::vector<std::string> dirs;
-  auto rest = split_dirs(argc, argv, dirs, {"--help", "--no-title", "--no-bars"});
-  if (!dirs.empty()) rest.insert(rest.begin(), dirs.front().data());
-  if (!a.parse(int(rest.size()), rest.data())) return 0;
+  if (!a.parse(argc, argv)) return 0;
+  const std::vector<std::string> dirs = run_dirs(a);
   const render::DrawOptions o = draw_options(a);
   std::vector<std::pair<RunInfo, Panel>> runs;
   for (const auto& d : dirs) {
@@ -286,10 +274,9 @@ int fig_lines(const LineFigure& d, int argc, char** argv) {
       .option("x-label", "TEXT", "x axis label", d.x_label)
       .option("y-label", "TEXT", "y axis label", d.y_label)
       .option("title", "TEXT", "chart title", d.title);
-  std::vector<std::string> dirs;
-  auto rest = split_dirs(argc, argv, dirs, {"--help"});
-  if (!a.parse(int(rest.size()), rest.data())) return 0;
-  if (dirs.empty()) throw UsageError(std::string("decm figure ") + d.name + ": give at least one run directory");
+  a.positional("RUN_DIR...", "run directories (one line each)");
+  if (!a.parse(argc, argv)) return 0;
+  const std::vector<std::string> dirs = run_dirs(a);
   int w = 0, h = 0;
   parse_size(a.get("size"), w, h);
   const std::string xc = a.get("x"), yc = a.get("y");
@@ -333,10 +320,9 @@ int fig11(int argc, char** argv) {
       .option("size", "WxH", "chart size", "1200x800")
       .option("at", "KM,...", "convergences [km] (default four evenly spaced up to the shortest run)")
       .option("log-x", "", "logarithmic μb axis (for μb = 100)");
-  std::vector<std::string> dirs;
-  auto rest = split_dirs(argc, argv, dirs, {"--help", "--log-x"});
-  if (!a.parse(int(rest.size()), rest.data())) return 0;
-  if (dirs.empty()) throw UsageError("decm figure fig11: give at least one run directory");
+  a.positional("RUN_DIR...", "run directories (one point each on every line)");
+  if (!a.parse(argc, argv)) return 0;
+  const std::vector<std::string> dirs = run_dirs(a);
   int w = 0, h = 0;
   parse_size(a.get("size"), w, h);
   std::vector<std::pair<RunInfo, Metrics>> runs;

@@ -27,6 +27,17 @@ out=$("$DECM" run "$WORK/nonexistent.toml" --out "$WORK/x" 2>&1); code=$?
 [ $code -eq 2 ] && echo "$out" | grep -q "no such preset" || fail "missing file: $code $out"
 out=$("$DECM" run 2>&1); [ $? -eq 2 ] || fail "no arguments should be a usage error"
 out=$("$DECM" run table1 --out "$WORK/y" --bogus 2>&1); [ $? -eq 2 ] && echo "$out" | grep -q -- "--bogus" || fail "unknown option: $out"
+# an unknown option gets the nearest known one; every command has --help (exit 0)
+out=$("$DECM" run table1 --otu "$WORK/y" 2>&1); code=$?
+[ $code -eq 2 ] && echo "$out" | grep -qF -- "unknown option --otu (did you mean '--out'?)" || fail "option typo: $code $out"
+out=$("$DECM" render "$WORK" --stage 3 --out "$WORK/p" 2>&1); code=$?
+[ $code -eq 2 ] && echo "$out" | grep -qF -- "did you mean '--stages'" || fail "render option typo: $code $out"
+for c in run info bench sweep validate accuracy render movie "figure fig4" "figure plot" view; do
+  # shellcheck disable=SC2086
+  out=$("$DECM" $c --help 2>&1) || fail "decm $c --help: exit $?"
+  echo "$out" | grep -q "^Usage: decm $c" || fail "decm $c --help: no usage line: $out"
+done
+echo "ok: option typos and --help"
 for args in "--repeat 3" "--repeat 0" "--kernel -1" "--kernel 5 --scale 0.5"; do
   # shellcheck disable=SC2086
   out=$("$DECM" bench table1-paper --steps 10 $args 2>&1); code=$?
