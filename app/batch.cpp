@@ -13,12 +13,12 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <mutex>
 #include <thread>
 
 #include "app/cli.h"
 #include "app/runner.h"
+#include "app/summary.h"
 
 namespace decm::app {
 
@@ -67,17 +67,11 @@ int run_child(const RunOptions& o) {
 }  // namespace
 
 std::string summary_field(const std::string& path, const std::string& key) {
-  std::ifstream in(path);
-  std::string line;
-  while (std::getline(in, line)) {
-    const auto k = line.find("\"" + key + "\": ");
-    if (k == std::string::npos) continue;
-    std::string v = line.substr(k + key.size() + 4);
-    while (!v.empty() && (v.back() == ',' || v.back() == ' ')) v.pop_back();
-    if (v.size() >= 2 && v.front() == '"') v = v.substr(1, v.size() - 2);
-    return v;
+  try {
+    return summary_text(read_summary(path), key);
+  } catch (const std::exception&) {
+    return "";  // a damaged summary is a run to do again
   }
-  return "";
 }
 
 int run_batch(std::vector<BatchRun>& runs, const std::string& out_dir, int jobs, int threads, const char* who) {

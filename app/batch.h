@@ -24,7 +24,8 @@ struct BatchRun {
 // the progress lines on stderr.
 int run_batch(std::vector<BatchRun>& runs, const std::string& out_dir, int jobs, int threads, const char* who);
 
-// The value of "key" in a run's summary.json, unquoted ("" when absent).
+// The value of "key" in a run's summary.json as text ("" when absent, null, or the file
+// is missing or damaged).
 std::string summary_field(const std::string& path, const std::string& key);
 
 }  // namespace decm::app

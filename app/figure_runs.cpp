@@ -10,30 +10,14 @@
 
 #include <toml++/toml.h>
 
+#include "app/summary.h"
+
 namespace decm::app {
 
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 bool exists(const std::string& p) { return std::ifstream(p).good(); }
-
-std::string slurp(const std::string& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-// value of "key": number in a flat-ish JSON text, NaN if absent
-double json_number(const std::string& j, const std::string& key) {
-  const auto k = j.find("\"" + key + "\"");
-  if (k == std::string::npos) return kNaN;
-  auto p = j.find(':', k);
-  if (p == std::string::npos) return kNaN;
-  char* end = nullptr;
-  const double v = std::strtod(j.c_str() + p + 1, &end);
-  return end == j.c_str() + p + 1 ? kNaN : v;
-}
 
 std::string basename_of(std::string d) {
   while (d.size() > 1 && d.back() == '/') d.pop_back();
@@ -65,9 +49,13 @@ RunInfo read_run_info(const std::string& dir) {
     }
   }
   if ((std::isnan(info.mu_e) || std::isnan(info.mu_b)) && exists(dir + "/summary.json")) {
-    const std::string j = slurp(dir + "/summary.json");
-    if (std::isnan(info.mu_e)) info.mu_e = json_number(j, "mu_e");
-    if (std::isnan(info.mu_b)) info.mu_b = json_number(j, "mu_b");
+    try {
+      const nlohmann::json j = read_summary(dir + "/summary.json");
+      if (std::isnan(info.mu_e) && j.value("mu_e", nlohmann::json()).is_number()) info.mu_e = j["mu_e"].get<double>();
+      if (std::isnan(info.mu_b) && j.value("mu_b", nlohmann::json()).is_number()) info.mu_b = j["mu_b"].get<double>();
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "decm: %s (ignored)\n", e.what());
+    }
   }
   return info;
 }

@@ -9,6 +9,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "app/progress.h"
 #include "app/thread_tuner.h"
 #include "engine/faults.h"
@@ -86,11 +88,13 @@ void write_text_atomic(const std::string& path, const std::string& text) {
   fs::rename(tmp, path);
 }
 
-std::string json_num(double v) {
-  if (!std::isfinite(v)) return "null";
+// A number for summary.json: ten significant digits (as many as the file has always
+// carried), NaN and infinity as null.
+nlohmann::json json_num(double v) {
+  if (!std::isfinite(v)) return nullptr;
   char b[64];
   std::snprintf(b, sizeof b, "%.10g", v);
-  return b;
+  return std::strtod(b, nullptr);
 }
 
 }  // namespace
@@ -191,43 +195,50 @@ int run_experiment(const RunOptions& o) {
   auto write_summary = [&](const std::string& state) {
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     const Metrics m = world->metrics();
-    std::ostringstream s;
-    s << "{\n  \"experiment\": \"" << cfg.name << "\",\n  \"status\": \"" << state << "\",\n"
-      << "  \"elements\": " << world->size() << ",\n  \"steps\": " << world->step_count() << ",\n"
-      << "  \"total_steps\": " << total << ",\n  \"settle_steps\": " << world->settle_steps() << ",\n"
-      << "  \"convergence_m\": " << json_num(world->convergence_m()) << ",\n"
-      << "  \"shortening\": " << json_num(world->convergence_m() / world->length0_m()) << ",\n"
-      << "  \"max_height_m\": " << json_num(m.max_height_m) << ",\n  \"ans_m\": " << json_num(m.ans_m) << ",\n"
-      << "  \"surface_slope_deg\": " << json_num(m.surface_slope_deg) << ",\n"
-      << "  \"toe_x_m\": " << json_num(m.toe_x_m) << ",\n  \"h0_m\": " << json_num(m.h0_m) << ",\n"
-      << "  \"h1_m\": " << json_num(m.h1_m) << ",\n  \"crest_x_m\": " << json_num(m.crest_x_m) << ",\n"
-      << "  \"x_w_m\": " << json_num(m.x_w_m) << ",\n  \"x_t_m\": " << json_num(m.x_t_m) << ",\n"
-      << "  \"uplift_x_m\": " << json_num(m.uplift_x_m) << ",\n  \"mode\": " << m.mode << ",\n"
-      << "  \"mub_crit_eq12\": " << json_num(m.mub_crit_eq12) << ",\n"
-      << "  \"mub_crit_eq19\": " << json_num(m.mub_crit_eq19) << ",\n"
-      << "  \"mode_predicted\": " << m.mode_predicted << ",\n"
-      << "  \"max_overlap_ratio\": " << json_num(m.max_overlap_ratio) << ",\n"
-      << "  \"mean_overlap_ratio\": " << json_num(m.mean_overlap_ratio) << ",\n"
-      << "  \"measure_interval_m\": " << json_num(world->measure_interval_m()) << ",\n"
-      << "  \"friction_dissipation_J\": " << json_num(m.friction_dissipation_J) << ",\n"
-      << "  \"basal_friction_J\": " << json_num(m.basal_friction_J) << ",\n"
-      << "  \"internal_friction_J\": " << json_num(m.internal_friction_J) << ",\n"
-      << "  \"wall_friction_J\": " << json_num(m.wall_friction_J) << ",\n"
-      << "  \"potential_energy_J\": " << json_num(m.potential_energy_J) << ",\n"
-      << "  \"energy_residual_J\": " << json_num(m.energy_residual_J) << ",\n"
-      << "  \"backstop_work_J\": " << json_num(m.backstop_work_J) << ",\n"
-      << "  \"dt_s\": " << json_num(world->dt_s()) << ",\n  \"backstop_speed_m_s\": " << json_num(world->speed_m_s())
-      << ",\n  \"integrator\": \"" << cfg.time.integrator << "\",\n  \"threads\": " << max_threads << ",\n"
-      << "  \"threads_chosen\": \"" << (tune ? "by rate" : "as given") << "\",\n"
-      << "  \"wall_s\": " << json_num(wall) << ",\n"
-      << "  \"state_hash\": \"" << std::hex << world->state_hash() << std::dec << "\"";
-    if (!unstable_msg.empty()) {
-      std::string esc;
-      for (char c : unstable_msg) esc += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
-      s << ",\n  \"message\": \"" << esc << "\"";
-    }
-    s << "\n}\n";
-    write_text_atomic(summary_path, s.str());
+    nlohmann::ordered_json j;
+    j["experiment"] = cfg.name;
+    j["status"] = state;
+    j["elements"] = world->size();
+    j["steps"] = world->step_count();
+    j["total_steps"] = total;
+    j["settle_steps"] = world->settle_steps();
+    j["convergence_m"] = json_num(world->convergence_m());
+    j["shortening"] = json_num(world->convergence_m() / world->length0_m());
+    j["max_height_m"] = json_num(m.max_height_m);
+    j["ans_m"] = json_num(m.ans_m);
+    j["surface_slope_deg"] = json_num(m.surface_slope_deg);
+    j["toe_x_m"] = json_num(m.toe_x_m);
+    j["h0_m"] = json_num(m.h0_m);
+    j["h1_m"] = json_num(m.h1_m);
+    j["crest_x_m"] = json_num(m.crest_x_m);
+    j["x_w_m"] = json_num(m.x_w_m);
+    j["x_t_m"] = json_num(m.x_t_m);
+    j["uplift_x_m"] = json_num(m.uplift_x_m);
+    j["mode"] = m.mode;
+    j["mub_crit_eq12"] = json_num(m.mub_crit_eq12);
+    j["mub_crit_eq19"] = json_num(m.mub_crit_eq19);
+    j["mode_predicted"] = m.mode_predicted;
+    j["max_overlap_ratio"] = json_num(m.max_overlap_ratio);
+    j["mean_overlap_ratio"] = json_num(m.mean_overlap_ratio);
+    j["measure_interval_m"] = json_num(world->measure_interval_m());
+    j["friction_dissipation_J"] = json_num(m.friction_dissipation_J);
+    j["basal_friction_J"] = json_num(m.basal_friction_J);
+    j["internal_friction_J"] = json_num(m.internal_friction_J);
+    j["wall_friction_J"] = json_num(m.wall_friction_J);
+    j["potential_energy_J"] = json_num(m.potential_energy_J);
+    j["energy_residual_J"] = json_num(m.energy_residual_J);
+    j["backstop_work_J"] = json_num(m.backstop_work_J);
+    j["dt_s"] = json_num(world->dt_s());
+    j["backstop_speed_m_s"] = json_num(world->speed_m_s());
+    j["integrator"] = cfg.time.integrator;
+    j["threads"] = max_threads;
+    j["threads_chosen"] = tune ? "by rate" : "as given";
+    j["wall_s"] = json_num(wall);
+    char hash[24];
+    std::snprintf(hash, sizeof hash, "%llx", static_cast<unsigned long long>(world->state_hash()));
+    j["state_hash"] = hash;
+    if (!unstable_msg.empty()) j["message"] = unstable_msg;
+    write_text_atomic(summary_path, j.dump(2) + "\n");
   };
   auto checkpoint = [&]() {
     std::fflush(metrics);

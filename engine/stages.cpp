@@ -6,6 +6,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include <nlohmann/json.hpp>
+
 #include "engine/fields.h"
 
 namespace decm {
@@ -18,32 +20,6 @@ constexpr std::size_t kMaxWalls = 8;
 
 std::uint64_t record_bytes_for(std::size_t n) {
   return 4 + 4 + 8 + 8 + 8 + 8 + 4 + kMaxWalls * sizeof(WallDraw) + 5 * 4 * n;
-}
-
-std::string json_escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    o += c;
-  }
-  return o;
-}
-
-// Tiny reader for the flat JSON object we write ourselves.
-std::string json_get(const std::string& j, const std::string& key) {
-  const auto k = j.find("\"" + key + "\":");
-  if (k == std::string::npos) return {};
-  auto p = k + key.size() + 3;
-  if (p < j.size() && j[p] == '"') {
-    std::string o;
-    for (++p; p < j.size() && j[p] != '"'; ++p) {
-      if (j[p] == '\\' && p + 1 < j.size()) ++p;
-      o += j[p];
-    }
-    return o;
-  }
-  const auto e = j.find_first_of(",}", p);
-  return j.substr(p, e - p);
 }
 
 // What a stage header and a frame share: the run's name, frictions and sizes, and the
@@ -117,10 +93,10 @@ StageWriter::StageWriter(const std::string& path, const StageHeader& h, bool res
   }
   file_ = std::fopen(path.c_str(), "wb");
   if (!file_) throw std::runtime_error(path + ": cannot create stage file");
-  std::string meta = "{\"title\":\"" + json_escape(h.title) + "\",\"preset\":\"" + json_escape(h.preset) +
-                     "\",\"mu_e\":" + std::to_string(h.mu_e) + ",\"mu_b\":" + std::to_string(h.mu_b) +
-                     ",\"length0_m\":" + std::to_string(h.length0_m) + ",\"height0_m\":" + std::to_string(h.height0_m) +
-                     "}";
+  const std::string meta = nlohmann::json{{"title", h.title},         {"preset", h.preset},
+                                           {"mu_e", h.mu_e},           {"mu_b", h.mu_b},
+                                           {"length0_m", h.length0_m}, {"height0_m", h.height0_m}}
+                               .dump();
   std::fwrite(kMagic, 1, 8, file_);
   put(file_, kVersion);
   put(file_, static_cast<std::uint32_t>(n_));
@@ -185,12 +161,19 @@ StageReader::StageReader(const std::string& path) : path_(path) {
     std::fclose(f);
     throw std::runtime_error(path + ": stage file header is cut short");
   }
-  header_.title = json_get(meta, "title");
-  header_.preset = json_get(meta, "preset");
-  header_.mu_e = std::atof(json_get(meta, "mu_e").c_str());
-  header_.mu_b = std::atof(json_get(meta, "mu_b").c_str());
-  header_.length0_m = std::atof(json_get(meta, "length0_m").c_str());
-  header_.height0_m = std::atof(json_get(meta, "height0_m").c_str());
+  try {
+    const nlohmann::json j = nlohmann::json::parse(meta);
+    header_.title = j.value("title", std::string());
+    header_.preset = j.value("preset", std::string());
+    header_.mu_e = j.value("mu_e", 0.0);
+    header_.mu_b = j.value("mu_b", 0.0);
+    header_.length0_m = j.value("length0_m", 0.0);
+    header_.height0_m = j.value("height0_m", 0.0);
+  } catch (const nlohmann::json::exception& e) {
+    std::fclose(f);
+    throw std::runtime_error(path + ": the stage file's header is damaged (its metadata is not JSON: " + e.what() +
+                             ")");
+  }
   data_offset_ = static_cast<std::uint64_t>(std::ftell(f));
   record_bytes_ = record_bytes_for(n);
   // index the complete records

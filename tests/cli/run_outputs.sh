@@ -19,6 +19,9 @@ out=$("$DECM" run table1-paper "${SMALL[@]}" --set backstop.step_m=2 --out "$WOR
 echo "$out" | grep -q "unstable" || fail "no message: $out"
 grep -qi "nan" "$WORK/bad/metrics.csv" && fail "NaN in metrics.csv"
 [ "$(json_field "$WORK/bad/summary.json" status)" = unstable ] || fail "summary status"
+# summary.json is JSON (the unstable run's message included): NaN as null, strings escaped
+python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); assert j["status"]=="unstable" and j["message"]' "$WORK/bad/summary.json" ||
+  fail "summary.json of the unstable run is not valid JSON"
 echo "ok: unstable -> exit 3: $(echo "$out" | grep unstable | head -1)"
 "$DECM" info table1 | grep -q "^elements *8993" || fail "info"
 "$DECM" bench table1-paper "${SMALL[@]}" --steps 200 --threads 1 --json | grep -q '"element_steps_per_s"' || fail "bench --json"
