@@ -40,7 +40,9 @@ void on_batch_signal(int) { g_batch_stop.store(true); }
 int run_child(const RunOptions& o) {
   std::vector<std::string> args = {"decm", "run", o.preset, "--out", o.out_dir, "--threads", std::to_string(o.threads)};
   if (o.max_steps >= 0) args.insert(args.end(), {"--steps", std::to_string(o.max_steps)});
-  if (o.resume) args.push_back("--resume");
+  // a run with a snapshot goes on from it; one without starts again over whatever an
+  // earlier attempt left (a run that failed before its first snapshot)
+  args.push_back(o.resume ? "--resume" : "--force");
   if (o.quiet) args.push_back("--quiet");
   for (const std::string& kv : o.overrides) args.insert(args.end(), {"--set", kv});
   std::vector<char*> argv;

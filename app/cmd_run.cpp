@@ -30,7 +30,8 @@ int cmd_run(int argc, char** argv) {
         .option("set", "KEY=VALUE", "override a preset key (repeatable), e.g. --set base.mu=0.3")
         .option("threads", "N", "engine threads (default: all cores, or one while another program makes that faster)")
         .option("steps", "N", "stop after N compression steps (0: settle only)")
-        .option("resume", "", "continue from DIR/snapshot.bin")
+        .option("resume", "", "continue the run in DIR from DIR/snapshot.bin (a finished run is left as it is)")
+        .option("force", "", "replace the run DIR holds (without --resume or --force that is refused)")
         .option("frames", "MODES[@WxH]",
                 "also write a PNG per stage into DIR/frames, e.g. shift or height,uplift@1280x720")
         .option("frames-wedge", "", "zoom the --frames pictures to the wedge")
@@ -42,6 +43,13 @@ int cmd_run(int argc, char** argv) {
     o.overrides = a.all("set");
     o.out_dir = a.get("out");
     o.resume = a.has("resume");
+    o.force = a.has("force");
+    // the command that continues this run: this one, less --force, plus --resume
+    o.resume_command = shell_word(program_path()) + " run";
+    for (int k = 0; k < argc; ++k)
+      if (std::string(argv[k]) != "--force" && std::string(argv[k]) != "--resume")
+        o.resume_command += " " + shell_word(argv[k]);
+    o.resume_command += " --resume";
     o.quiet = a.has("quiet");
     if (a.has("threads")) o.threads = static_cast<int>(a.get_int("threads"));
     if (a.has("steps")) o.max_steps = a.get_int("steps");

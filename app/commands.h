@@ -13,4 +13,6 @@ int cmd_render(int argc, char** argv);
 int cmd_movie(int argc, char** argv);
 int cmd_figure(int argc, char** argv);
 int cmd_view(int argc, char** argv);
+// How this program was called (argv[0]), for commands that print a command to run again.
+const char* program_path();
 }  // namespace decm::app

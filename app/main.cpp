@@ -12,6 +12,13 @@
 #include "app/commands.h"
 #include "app/cpus.h"
 
+namespace decm::app {
+namespace {
+const char* g_program = "decm";
+}
+const char* program_path() { return g_program; }
+}  // namespace decm::app
+
 namespace {
 struct Command {
   const char* name;
@@ -67,6 +74,7 @@ static void bounded_spin(char** argv) {
 
 int main(int argc, char** argv) {
   bounded_spin(argv);
+  decm::app::g_program = argv[0];
   if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
     usage(stdout);
     return argc < 2 ? 2 : 0;

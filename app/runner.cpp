@@ -2,7 +2,9 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -11,6 +13,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/build_info.h"
+#include "app/cli.h"
 #include "app/progress.h"
 #include "app/thread_tuner.h"
 #include "engine/faults.h"
@@ -60,22 +64,62 @@ std::string metrics_row(const Metrics& m, const FaultCounts& fc) {
   return b;
 }
 
-// Keeps the header and the rows with step <= keep (none if keep < 0).
-void truncate_csv(const std::string& path, const std::string& header, std::int64_t keep) {
+// The files a run writes into its directory.
+constexpr const char* kRunFiles[] = {"snapshot.bin", "metrics.csv", "stages.bin", "faults.csv", "summary.json",
+                                     "config.toml"};
+
+std::string join(const std::vector<std::string>& v) {
+  std::string o;
+  for (const auto& s : v) o += (o.empty() ? "" : ", ") + s;
+  return o;
+}
+
+std::size_t count_char(const std::string& s, char c) { return static_cast<std::size_t>(std::count(s.begin(), s.end(), c)); }
+
+// Calls row(step, line) for each complete row of a CSV the runner wrote: one with as many
+// cells as the header (a row cut short by a kill has fewer, or a step cut to fewer digits).
+template <class Row>
+void for_each_row(const std::string& path, Row&& row) {
   std::ifstream in(path);
-  std::string line, out;
-  bool first = true;
-  while (std::getline(in, line)) {
-    if (first) {
-      first = false;
-      continue;
-    }
-    if (line.empty()) continue;
-    const long long s = std::atoll(line.c_str());
+  std::string line;
+  if (!std::getline(in, line)) return;
+  const std::size_t commas = count_char(line, ',');
+  while (std::getline(in, line))
+    if (!line.empty() && count_char(line, ',') == commas) row(std::atoll(line.c_str()), line);
+}
+
+std::int64_t csv_rows(const std::string& path) {
+  std::int64_t n = 0;
+  for_each_row(path, [&](long long, const std::string&) { ++n; });
+  return n;
+}
+
+// The last step <= keep that has a row (-1: none).
+std::int64_t last_csv_step(const std::string& path, std::int64_t keep) {
+  std::int64_t last = -1;
+  for_each_row(path, [&](long long s, const std::string&) {
+    if (s <= keep) last = std::max<std::int64_t>(last, s);
+  });
+  return last;
+}
+
+void write_text_atomic(const std::string& path, const std::string& text);
+
+// Keeps the header and the complete rows with step <= keep (none if keep < 0), replacing
+// the file atomically: a kill while it is rewritten leaves the old file or the new.
+void truncate_csv(const std::string& path, const std::string& header, std::int64_t keep) {
+  std::string out = header;
+  for_each_row(path, [&](long long s, const std::string& line) {
     if (keep >= 0 && s <= keep) out += line + "\n";
-  }
-  std::ofstream o(path, std::ios::trunc);
-  o << header << out;
+  });
+  write_text_atomic(path, out);
+}
+
+// The first lines of config.toml: which program wrote it (comments, so that the file is
+// still a preset).
+std::string program_comment() {
+  return std::string("# written by decm ") + program_version() + " (git " + program_commit() + ", " +
+         program_build_type() + " build)\n";
 }
 
 void write_text_atomic(const std::string& path, const std::string& text) {
@@ -95,6 +139,69 @@ nlohmann::json json_num(double v) {
   char b[64];
   std::snprintf(b, sizeof b, "%.10g", v);
   return std::strtod(b, nullptr);
+}
+
+std::string human_bytes(std::uintmax_t b) {
+  char t[32];
+  if (b < 10000)
+    std::snprintf(t, sizeof t, "%ju B", b);
+  else if (b < 1000000)
+    std::snprintf(t, sizeof t, "%.1f kB", double(b) / 1e3);
+  else if (b < 1000000000ULL)
+    std::snprintf(t, sizeof t, "%.1f MB", double(b) / 1e6);
+  else
+    std::snprintf(t, sizeof t, "%.2f GB", double(b) / 1e9);
+  return t;
+}
+
+// What a run left in its directory, and the wedge at its end, on stderr.
+void report_outputs(const std::string& dir, const std::string& name, const std::string& status, const World& w,
+                    std::int64_t total) {
+  std::fprintf(stderr, "decm run: %s %s at step %lld of %lld; %s holds\n", name.c_str(), status.c_str(),
+               static_cast<long long>(w.step_count()), static_cast<long long>(total), dir.c_str());
+  for (const char* f : kRunFiles) {
+    const fs::path p = fs::path(dir) / f;
+    std::error_code ec;
+    const std::uintmax_t size = fs::file_size(p, ec);
+    if (ec) continue;
+    std::string what;
+    if (std::string(f) == "metrics.csv") what = ", " + std::to_string(csv_rows(p.string())) + " rows";
+    if (std::string(f) == "stages.bin") {
+      try {
+        what = ", " + std::to_string(StageReader(p.string()).count()) + " stages";
+      } catch (const std::exception&) {
+      }
+    }
+    std::fprintf(stderr, "  %-13s %10s%s\n", f, human_bytes(size).c_str(), what.c_str());
+  }
+  const Metrics m = w.metrics();
+  static const char* kMode[] = {"undetermined", "frontal accretion", "underthrusting"};
+  std::fprintf(stderr,
+               "  at %.3f km of convergence: max height %.1f m, ANS %.2f m, surface slope %.1f deg, mode %d (%s)\n",
+               w.convergence_m() / 1000.0, m.max_height_m, m.ans_m, m.surface_slope_deg, m.mode,
+               m.mode >= 0 && m.mode <= 2 ? kMode[m.mode] : "?");
+}
+
+}  // namespace
+
+std::string shell_word(const std::string& s) {
+  const bool plain = !s.empty() && std::all_of(s.begin(), s.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || std::string("-_./=,:@%+").find(c) != std::string::npos;
+  });
+  if (plain) return s;
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+namespace {
+
+// The command that continues this run, when the caller did not give one.
+std::string resume_command_of(const RunOptions& o) {
+  std::string c = "decm run " + shell_word(o.preset) + " --out " + shell_word(o.out_dir);
+  for (const auto& kv : o.overrides) c += " --set " + shell_word(kv);
+  if (o.max_steps >= 0) c += " --steps " + std::to_string(o.max_steps);
+  return c + " --resume";
 }
 
 }  // namespace
@@ -132,28 +239,39 @@ int run_experiment(const RunOptions& o) {
   const std::string preset_path = resolve_preset(o.preset);
   const Config cfg = load_preset(preset_path, o.overrides);  // throws ConfigError (exit 2)
 
-  fs::create_directories(o.out_dir);
+  if (o.resume && o.force)
+    throw UsageError("decm run: --resume continues the run in " + o.out_dir + ", --force replaces it: give one");
   const std::string snap = (fs::path(o.out_dir) / "snapshot.bin").string();
   const std::string metrics_path = (fs::path(o.out_dir) / "metrics.csv").string();
   const std::string stages_path = (fs::path(o.out_dir) / "stages.bin").string();
   const std::string faults_path = (fs::path(o.out_dir) / "faults.csv").string();
   const std::string summary_path = (fs::path(o.out_dir) / "summary.json").string();
+  const std::string config_path = (fs::path(o.out_dir) / "config.toml").string();
+
+  // Never replace a run without being told: a directory that holds one is continued
+  // (--resume) or replaced (--force), and a refusal changes nothing in it.
+  std::vector<std::string> held;
+  for (const char* f : kRunFiles)
+    if (fs::exists(fs::path(o.out_dir) / f)) held.emplace_back(f);
+  if (!o.resume && !o.force && !held.empty())
+    throw UsageError("decm run: " + o.out_dir + " already holds a run (" + join(held) +
+                     "): add --resume to continue it, or --force to replace it");
+  if (o.resume && !fs::exists(snap) && (fs::exists(summary_path) || csv_rows(metrics_path) > 0))
+    throw UsageError("decm run: " + o.out_dir + " has no snapshot.bin to resume from, but holds results (" +
+                     join(held) + "): --force starts the run again and replaces them");
+  if (o.force)
+    for (const std::string& f : held) fs::remove(fs::path(o.out_dir) / f);
+  fs::create_directories(o.out_dir);
 
   std::unique_ptr<World> world;
   bool resumed = false;
   if (o.resume && fs::exists(snap)) {
     world = std::make_unique<World>(World::load(snap, cfg));
     resumed = true;
-    if (!o.quiet)
-      std::fprintf(
-          stderr, "decm run: resuming %s from step %lld (%s)\n", cfg.name.c_str(),
-          static_cast<long long>(world->phase() == Phase::Settling ? world->settle_steps() : world->step_count()),
-          world->phase() == Phase::Settling ? "settling" : "compressing");
   } else {
     if (o.resume && !o.quiet) std::fprintf(stderr, "decm run: no snapshot in %s, starting afresh\n", o.out_dir.c_str());
     world = std::make_unique<World>(cfg);
   }
-  write_text_atomic((fs::path(o.out_dir) / "config.toml").string(), to_toml(cfg));
 
   const double step_conv = world->speed_m_s() * world->dt_s();  // convergence per step [m]
   const auto every = [&](double metres) {
@@ -161,12 +279,53 @@ int run_experiment(const RunOptions& o) {
   };
   const std::int64_t metrics_every = every(cfg.output.metrics_every_m);
   const std::int64_t stage_every = every(cfg.output.stage_every_m);
-  // On resume keep what an uninterrupted run would have written by the snapshot's step:
-  // the rows at regular intervals (not the extra row written where --steps stopped).
+  const std::int64_t total = world->total_steps();
+  const std::int64_t stop_at = o.max_steps >= 0 ? std::min(total, o.max_steps) : total;
+  // On resume keep what the run had written by the snapshot's step. A run that goes on
+  // keeps only the rows at regular intervals, as an uninterrupted run has them (not the
+  // extra row written where --steps stopped: it comes again where this run stops). A run
+  // that ends where its snapshot is (finished, or stopped at the steps asked) keeps its
+  // last row and stage, which no step of this run will write again.
   const bool was_compressing = world->phase() != Phase::Settling;
   const std::int64_t at = was_compressing ? world->step_count() : -1;
-  const auto kept = [&](std::int64_t every_steps) { return at < 0 || at % every_steps == 0 ? at : at - 1; };
+  const bool ends_here = at >= 0 && (world->phase() == Phase::Done || stop_at <= at);
+  const auto kept = [&](std::int64_t every_steps) {
+    return at < 0 || at % every_steps == 0 || ends_here ? at : at - 1;
+  };
   const std::int64_t keep = kept(stage_every);
+  // rows and stages the snapshot's step needs that the files lack: the final ones of a
+  // run that ends here, written again below from the snapshot's state
+  bool final_row_missing = false, final_stage_missing = false;
+  if (resumed && at >= 0) {
+    // the regular rows and stages up to the snapshot must all be there: they cannot be
+    // made again from the snapshot (it holds the state now, not the past)
+    const auto refuse = [&](const std::string& file, const std::string& what) {
+      throw UsageError("decm run: cannot resume " + o.out_dir + ": " + file + " " + what + " (snapshot.bin is at step " +
+                       std::to_string(at) + "); the rows before it cannot be rebuilt from the snapshot: restore the "
+                       "file, or start again with --force");
+    };
+    for (const std::string& f : {metrics_path, faults_path, stages_path})
+      if (!fs::exists(f)) refuse(f, "is missing");
+    const std::int64_t want_m = kept(metrics_every) / metrics_every * metrics_every;
+    const std::int64_t last_m = last_csv_step(metrics_path, kept(metrics_every));
+    if (last_m < want_m)
+      refuse(metrics_path, last_m < 0 ? "has no rows" : "ends at step " + std::to_string(last_m));
+    const std::int64_t want_s = keep / stage_every * stage_every;
+    std::int64_t last_s = -1;
+    {
+      const StageReader rd(stages_path);  // throws naming the file and record if damaged
+      for (std::size_t k = 0; k < rd.count() && rd.steps()[k] <= keep; ++k) last_s = rd.steps()[k];
+    }
+    if (last_s < want_s)
+      refuse(stages_path, last_s < 0 ? "has no stages" : "ends at step " + std::to_string(last_s));
+    final_row_missing = ends_here && last_m < at;
+    final_stage_missing = ends_here && last_s < at;
+  }
+  if (resumed && !o.quiet)
+    std::fprintf(stderr, "decm run: resuming %s from step %lld (%s)\n", cfg.name.c_str(),
+                 static_cast<long long>(world->phase() == Phase::Settling ? world->settle_steps() : world->step_count()),
+                 world->phase() == Phase::Settling ? "settling" : world->phase() == Phase::Done ? "finished" : "compressing");
+  write_text_atomic(config_path, program_comment() + to_toml(cfg));
   if (resumed) {
     truncate_csv(metrics_path, metrics_header(), kept(metrics_every));
     truncate_csv(faults_path, faults_csv_header(), kept(metrics_every));
@@ -184,9 +343,6 @@ int run_experiment(const RunOptions& o) {
     stages =
         std::make_unique<StageWriter>(stages_path, StageHeader::of(*world->make_frame(), preset_path), append, keep);
   };
-
-  const std::int64_t total = world->total_steps();
-  const std::int64_t stop_at = o.max_steps >= 0 ? std::min(total, o.max_steps) : total;
 
   auto last_checkpoint = std::chrono::steady_clock::now();
   int status = 0;
@@ -237,6 +393,9 @@ int run_experiment(const RunOptions& o) {
     char hash[24];
     std::snprintf(hash, sizeof hash, "%llx", static_cast<unsigned long long>(world->state_hash()));
     j["state_hash"] = hash;
+    j["program_version"] = program_version();
+    j["program_commit"] = program_commit();
+    j["build_type"] = program_build_type();
     if (!unstable_msg.empty()) j["message"] = unstable_msg;
     write_text_atomic(summary_path, j.dump(2) + "\n");
   };
@@ -250,15 +409,18 @@ int run_experiment(const RunOptions& o) {
   // regular: a row an uninterrupted run writes too (not the extra one where --steps
   // stopped); only those become references for the measure interval, so that a resumed
   // run measures from the same ones
-  auto record = [&](bool stage_too, bool regular) {
-    const Metrics m = world->metrics();
-    const std::vector<FaultSegment> segments = active_faults(*world);
-    std::fputs(metrics_row(m, count_faults(segments)).c_str(), metrics);
-    std::fputs(faults_csv_rows(m.step, m.convergence_m, segments).c_str(), faults);
+  auto record = [&](bool stage_too, bool regular, bool metrics_too = true) {
+    if (metrics_too) {
+      const Metrics m = world->metrics();
+      const std::vector<FaultSegment> segments = active_faults(*world);
+      std::fputs(metrics_row(m, count_faults(segments)).c_str(), metrics);
+      std::fputs(faults_csv_rows(m.step, m.convergence_m, segments).c_str(), faults);
+    }
     if (regular) world->keep_measure_reference();
     if (stage_too) {
       auto f = world->make_frame();
-      if (!stages) open_stages(resumed);
+      // a run resumed while settling has written no stage yet: it may have no file
+      if (!stages) open_stages(resumed && fs::exists(stages_path));
       stages->append(*f);
       if (o.on_stage) o.on_stage(*f);
     }
@@ -292,6 +454,9 @@ int run_experiment(const RunOptions& o) {
     } else if (!stages && fs::exists(stages_path)) {
       open_stages(true);
     }
+    // resumed where it ends, without the rows of its last step (it was resumed with fewer
+    // --steps than its snapshot has): they are the snapshot's state, written now
+    if (final_row_missing || final_stage_missing) record(final_stage_missing, false, final_row_missing);
 
     // compression
     Progress pr("compressing " + cfg.name, total, o.quiet);
@@ -337,6 +502,11 @@ int run_experiment(const RunOptions& o) {
   std::fclose(metrics);
   std::fclose(faults);
   write_summary(status_text);
+  if (!o.quiet) report_outputs(o.out_dir, cfg.name, status_text, *world, total);
+  if (status == 130)
+    std::fprintf(stderr, "decm run: interrupted at step %lld of %lld; the snapshot is saved, continue with\n  %s\n",
+                 static_cast<long long>(world->step_count()), static_cast<long long>(total),
+                 (o.resume_command.empty() ? resume_command_of(o) : o.resume_command).c_str());
   return status;
 }
 

@@ -22,16 +22,23 @@ struct RunOptions {
   std::vector<std::string> overrides;  // --set key=value
   std::string out_dir;
   std::int64_t max_steps = -1;  // stop after this many compression steps (-1: all)
-  bool resume = false;
+  bool resume = false;  // continue from out_dir/snapshot.bin
+  bool force = false;   // replace the run out_dir holds (without: refused, exit 2)
   bool quiet = false;
   int threads = 0;  // 0: all cores
   // called with every stage frame (e.g. to write PNGs); may be empty
   std::function<void(const Frame&)> on_stage;
   const std::atomic<bool>* stop = nullptr;  // checkpoint and return when set
+  // printed when the run is interrupted: the command line that continues it (empty: one
+  // made from the options above)
+  std::string resume_command;
 };
 
 // Exit codes as documented: 0 done, 2 bad input, 3 unstable, 130 interrupted.
 int run_experiment(const RunOptions& o);
+
+// A shell word: as it is when it is plain, else in single quotes.
+std::string shell_word(const std::string& s);
 
 // metrics.csv columns (header) and one row.
 std::string metrics_header();
