@@ -16,6 +16,7 @@
 #include <sstream>
 #include <variant>
 
+#include "engine/suggest.h"
 #include "engine/toml_file.h"
 
 namespace decm {
@@ -62,15 +63,15 @@ const std::vector<Key>& schema() {
       {"material.cohesion_N", [](Config& c) -> Ref { return &c.material.cohesion_N; }, 0, kInf, false, "cohesion [N]"},
       {"material.damping", [](Config& c) -> Ref { return &c.material.damping; }, 0, 1, false,
        "contact dashpots, fraction of critical"},
-      {"base.enabled", [](Config& c) -> Ref { return &c.base.enabled; }},
+      {"base.enabled", [](Config& c) -> Ref { return &c.base.enabled; }, -kInf, kInf, false, "the base is a wall"},
       {"base.mu", [](Config& c) -> Ref { return &c.base.mu; }, 0, kInf, false, "base friction mu_b"},
-      {"base.cohesion_N", [](Config& c) -> Ref { return &c.base.cohesion_N; }, 0, kInf, false, "[N]"},
-      {"left.enabled", [](Config& c) -> Ref { return &c.left.enabled; }},
+      {"base.cohesion_N", [](Config& c) -> Ref { return &c.base.cohesion_N; }, 0, kInf, false, "cohesion of base contacts [N]"},
+      {"left.enabled", [](Config& c) -> Ref { return &c.left.enabled; }, -kInf, kInf, false, "the left wall is there"},
       {"left.mu", [](Config& c) -> Ref { return &c.left.mu; }, 0, kInf, false, "left wall friction"},
-      {"left.cohesion_N", [](Config& c) -> Ref { return &c.left.cohesion_N; }, 0, kInf, false, "[N]"},
-      {"backstop.enabled", [](Config& c) -> Ref { return &c.backstop.enabled; }},
+      {"left.cohesion_N", [](Config& c) -> Ref { return &c.left.cohesion_N; }, 0, kInf, false, "cohesion of left-wall contacts [N]"},
+      {"backstop.enabled", [](Config& c) -> Ref { return &c.backstop.enabled; }, -kInf, kInf, false, "the backstop is there"},
       {"backstop.mu", [](Config& c) -> Ref { return &c.backstop.mu; }, 0, kInf, false, "backstop friction"},
-      {"backstop.cohesion_N", [](Config& c) -> Ref { return &c.backstop.cohesion_N; }, 0, kInf, false, "[N]"},
+      {"backstop.cohesion_N", [](Config& c) -> Ref { return &c.backstop.cohesion_N; }, 0, kInf, false, "cohesion of backstop contacts [N]"},
       {"backstop.strain_per_step", [](Config& c) -> Ref { return &c.motion.strain_per_step; }, 0, 1e-2, false,
        "delta epsilon per step (of L0)"},
       {"backstop.step_m", [](Config& c) -> Ref { return &c.motion.step_m; }, 0, kInf, false,
@@ -78,7 +79,7 @@ const std::vector<Key>& schema() {
       {"backstop.speed_m_s", [](Config& c) -> Ref { return &c.motion.speed_m_s; }, 0, kInf, false, "speed [m/s]"},
       {"backstop.shortening", [](Config& c) -> Ref { return &c.motion.shortening; }, 0, 0.95, false,
        "total shortening, fraction of L0"},
-      {"shear_box.enabled", [](Config& c) -> Ref { return &c.shear_box.enabled; }},
+      {"shear_box.enabled", [](Config& c) -> Ref { return &c.shear_box.enabled; }, -kInf, kInf, false, "the shear box of Figs 1b and 3 instead of a wedge"},
       {"shear_box.top_stress_Pa", [](Config& c) -> Ref { return &c.shear_box.top_stress_Pa; }, 0, kInf, false,
        "stress on the top elements [Pa]"},
       {"shear_box.split_height", [](Config& c) -> Ref { return &c.shear_box.split_height; }, 0, 1, true,
@@ -89,14 +90,14 @@ const std::vector<Key>& schema() {
        "time step / (2 pi sqrt(m/k))"},
       {"time.integrator", [](Config& c) -> Ref { return &c.time.integrator; }, -kInf, kInf, false,
        "\"paper\" (A8-A13) or \"verlet\""},
-      {"time.gravity_m_s2", [](Config& c) -> Ref { return &c.time.gravity_m_s2; }, 0, kInf, false, "[m/s^2]"},
-      {"settle.enabled", [](Config& c) -> Ref { return &c.settle.enabled; }},
+      {"time.gravity_m_s2", [](Config& c) -> Ref { return &c.time.gravity_m_s2; }, 0, kInf, false, "gravity [m/s^2]"},
+      {"settle.enabled", [](Config& c) -> Ref { return &c.settle.enabled; }, -kInf, kInf, false, "settle under gravity before compression"},
       {"settle.force_ratio", [](Config& c) -> Ref { return &c.settle.force_ratio; }, 0, 1, true,
        "settled when max net force < this * weight"},
       {"settle.damping", [](Config& c) -> Ref { return &c.settle.damping; }, 0, 10, false,
        "extra damping while settling, fraction of sqrt(k/m)"},
-      {"settle.max_steps", [](Config& c) -> Ref { return &c.settle.max_steps; }, 1, kInf, false, "give up after"},
-      {"settle.check_every", [](Config& c) -> Ref { return &c.settle.check_every; }, 1, kInf, false, "steps"},
+      {"settle.max_steps", [](Config& c) -> Ref { return &c.settle.max_steps; }, 1, kInf, false, "give up settling after this many steps"},
+      {"settle.check_every", [](Config& c) -> Ref { return &c.settle.check_every; }, 1, kInf, false, "steps between checks of the settling criterion"},
       {"output.metrics_every_m", [](Config& c) -> Ref { return &c.output.metrics_every_m; }, 0, kInf, true,
        "convergence between metrics rows [m]"},
       {"output.stage_every_m", [](Config& c) -> Ref { return &c.output.stage_every_m; }, 0, kInf, true,
@@ -151,15 +152,60 @@ struct Layer {
   std::string file;
 };
 
-void parse_layers(const std::string& path, int depth, std::vector<Layer>& layers) {
-  if (depth > 8) throw ConfigError(path, 0, "extends", "presets inherit too deeply (a cycle?)");
+// A preset file must be a regular file: a directory, a device (/dev/zero) or a pipe is
+// not one, and reading it would fail or never end.
+std::string not_a_preset_file(const fs::path& p) {
+  std::error_code ec;
+  const auto st = fs::status(p, ec);
+  if (ec || !fs::exists(st)) return "no such file";
+  if (fs::is_directory(st)) return "a directory, not a preset file";
+  if (!fs::is_regular_file(st)) return "not a regular file";
+  return "";
+}
+
+// The file that `extends = "name"` in the preset at `from` means: a path relative to
+// that preset's directory (with or without .toml), else a preset name found as the
+// command line finds one (presets/NAME.toml). "" when there is none.
+std::string find_extended(const std::string& name, const std::string& from) {
+  const fs::path dir = fs::path(from).parent_path();
+  for (const fs::path& p : {dir / name, dir / (name + ".toml")})
+    if (not_a_preset_file(p).empty()) return p.lexically_normal().string();
+  if (name.find('/') == std::string::npos) {
+    const std::string r = resolve_preset(name);
+    if (not_a_preset_file(r).empty()) return r;
+  }
+  return "";
+}
+
+// chain: the files being read, outermost first (for the cycle's message).
+void parse_layers(const std::string& path, std::vector<std::string>& chain, std::vector<Layer>& layers) {
   toml::table t = parse_toml_file(path, "preset file");
   if (auto b = t["extends"]) {
     const auto* s = b.as_string();
-    if (!s) fail(*b.node(), path, "extends", "must be a string naming another preset file");
-    fs::path bp = fs::path(path).parent_path() / s->get();
-    if (!fs::exists(bp)) fail(*b.node(), path, "extends", "no such preset file '" + bp.string() + "'");
-    parse_layers(bp.string(), depth + 1, layers);
+    if (!s) fail(*b.node(), path, "extends", "must be a string naming another preset (a file or a name like \"table1-paper\")");
+    const std::string name = s->get();
+    if (name.empty()) fail(*b.node(), path, "extends", "is empty: name a preset (e.g. \"table1-paper\") or remove the key");
+    const fs::path given = fs::path(path).parent_path() / name;
+    if (const std::string why = not_a_preset_file(given); !why.empty() && why != "no such file")
+      fail(*b.node(), path, "extends", "'" + name + "' is " + why);
+    const std::string base = find_extended(name, path);
+    if (base.empty()) {
+      std::string hint = did_you_mean(fs::path(name).stem().string(), list_presets());
+      fail(*b.node(), path, "extends",
+           "no preset file or preset named '" + name + "' (looked next to this file and in presets/)" + hint);
+    }
+    std::error_code ec;
+    const std::string canon = fs::weakly_canonical(base, ec).string();
+    for (std::size_t k = 0; k < chain.size(); ++k)
+      if (chain[k] == canon) {
+        std::string cycle;
+        for (std::size_t q = k; q < chain.size(); ++q) cycle += chain[q] + " -> ";
+        fail(*b.node(), path, "extends", "presets extend each other in a cycle: " + cycle + canon);
+      }
+    if (chain.size() > 32) fail(*b.node(), path, "extends", "presets extend each other more than 32 deep");
+    chain.push_back(canon);
+    parse_layers(base, chain, layers);
+    chain.pop_back();
   }
   layers.push_back({std::move(t), path});
 }
@@ -189,6 +235,11 @@ void check_unknown(const toml::table& t, const std::string& prefix, const std::s
         const std::string kp = key.path;
         if (kp.rfind(prefix.empty() ? "" : prefix + ".", 0) == 0) hint += (hint.empty() ? "" : ", ") + kp;
       }
+      std::vector<std::string> all;
+      for (const auto& key : schema()) all.emplace_back(key.path);
+      const std::string near = nearest_word(path, all);
+      if (!near.empty())
+        fail(v, file, path, "unknown key (did you mean '" + near + "'?)");
       fail(v, file, path, "unknown key" + (hint.empty() ? std::string() : " (known here: " + hint + ")"));
     }
   }
@@ -240,6 +291,22 @@ void assign(Config& c, const Key& key, const toml::node& n, const std::string& f
       ref);
 }
 
+// The three ways to give the backstop's speed, of which a preset sets exactly one.
+constexpr const char* kMotionKeys[] = {"backstop.strain_per_step", "backstop.step_m", "backstop.speed_m_s"};
+// The smallest pack that is a wedge experiment (check_config says why).
+constexpr int kMinWedgeRows = 2, kMinWedgeRow = 10;
+
+std::string where_text(const toml::node& n, const std::string& file) {
+  const Where w = where_of(n, file);
+  return w.line > 0 ? w.file + ":" + std::to_string(w.line) : w.file;
+}
+
+std::string join_words(const std::vector<std::string>& v) {
+  std::string o;
+  for (std::size_t k = 0; k < v.size(); ++k) o += (k == 0 ? "" : k + 1 == v.size() ? " and " : ", ") + v[k];
+  return o;
+}
+
 void check_config(const Config& c, const std::vector<Layer>& layers, const std::string& file) {
   auto fail_key = [&](const std::string& key, const std::string& msg) {
     if (const Found f = lookup(layers, key); f.node) fail(*f.node, *f.file, key, msg);
@@ -247,16 +314,25 @@ void check_config(const Config& c, const std::vector<Layer>& layers, const std::
   };
   if (c.time.integrator != "paper" && c.time.integrator != "verlet")
     fail_key("time.integrator", "must be \"paper\" or \"verlet\" (got \"" + c.time.integrator + "\")");
-  const int speeds = (c.motion.strain_per_step > 0) + (c.motion.step_m > 0) + (c.motion.speed_m_s > 0);
-  if (speeds > 1)
+  // the backstop's motion: exactly one of three keys (a --set of one has already cleared
+  // the other two where the preset files set them, load_preset)
+  std::vector<std::string> motion;
+  for (const char* k : kMotionKeys)
+    if (const Found f = lookup(layers, k); f.node && f.node->value<double>().value_or(0) > 0)
+      motion.push_back(std::string(k) + " (" + where_text(*f.node, *f.file) + ")");
+  if (motion.size() > 1)
     fail_key(c.motion.speed_m_s > 0 ? "backstop.speed_m_s" : "backstop.step_m",
-             "give the backstop's motion once: strain_per_step, step_m or speed_m_s");
+             "the backstop's motion is given " + std::to_string(motion.size()) + " times: " + join_words(motion) +
+                 "; exactly one of backstop.strain_per_step, backstop.step_m and backstop.speed_m_s may be set "
+                 "(a --set of one replaces the preset's)");
+  const int speeds = (c.motion.strain_per_step > 0) + (c.motion.step_m > 0) + (c.motion.speed_m_s > 0);
   if (speeds == 0 && (c.backstop.enabled || c.shear_box.enabled))
     fail_key("backstop.strain_per_step", "the backstop needs a speed: strain_per_step, step_m or speed_m_s > 0");
   // the time step against the single-contact stability limit of the integrator
   const double R = c.pack.radius_m;
   const double m = c.pack.density_kg_m2 * std::numbers::pi * R * R;
-  const double dt = c.time.dt_over_period * 2.0 * std::numbers::pi * std::sqrt(m / c.material.kn_N_m);
+  const double period = 2.0 * std::numbers::pi * std::sqrt(m / c.material.kn_N_m);  // [s]
+  const double dt = c.time.dt_over_period * period;
   // Above the limit the fastest mode grows at every step: refused rather than started,
   // since a run past it either explodes or, while settling with the extra damping, buzzes
   // without ever settling (measured, docs/PERFORMANCE.md "Hard cases").
@@ -265,11 +341,52 @@ void check_config(const Config& c, const std::vector<Layer>& layers, const std::
     fail_key("time.dt_over_period",
              "the paper's scheme gains energy at every step without contact damping (material.damping = 0): "
              "use time.integrator = \"verlet\" or damping > 0");
-  if (dt > limit)
+  if (dt > limit) {
+    // the largest dt_over_period accepted, printed rounded down: the number shown passes
+    // this very check when it is given back
+    double bound = c.time.dt_over_period * limit / dt;
+    std::string shown = fmt(bound);
+    for (int k = 0; k < 100 && std::strtod(shown.c_str(), nullptr) * period > limit; ++k) {
+      bound = std::strtod(shown.c_str(), nullptr);
+      bound -= std::pow(10.0, std::floor(std::log10(bound)) - 9);
+      shown = fmt(bound);
+    }
+    fail_key("time.dt_over_period", "time step " + fmt(dt) + " s is above the stability limit " + fmt(limit) +
+                                        " s of the " + c.time.integrator +
+                                        " integrator for this pack (dt_over_period <= " + shown + ")");
+  }
+  // Too small a step is no run either: the backstop's speed is no number, or settling
+  // cannot even begin (a contact needs a period of its oscillation to respond, and
+  // settle.max_steps steps would not cover one), or the run would take more steps than a
+  // computer makes.
+  if (!(dt >= std::numeric_limits<double>::min()))
+    fail_key("time.dt_over_period", "gives a time step of " + fmt(dt) + " s, too small to compute with");
+  const double length0 = c.pack.length_m > 0 ? c.pack.length_m : 2.0 * R * c.pack.bottom_row;  // [m]
+  const double speed = c.motion.speed_m_s > 0 ? c.motion.speed_m_s
+                       : c.motion.step_m > 0  ? c.motion.step_m / dt
+                                              : c.motion.strain_per_step * length0 / dt;  // [m/s]
+  if (!std::isfinite(speed))
+    fail_key("time.dt_over_period", "gives a time step of " + fmt(dt) + " s, at which the backstop would move at " +
+                                        fmt(speed) + " m/s");
+  if (c.settle.enabled && c.time.dt_over_period * double(c.settle.max_steps) < 1.0)
     fail_key("time.dt_over_period",
-             "time step " + fmt(dt) + " s is above the stability limit " + fmt(limit) + " s of the " +
-                 c.time.integrator +
-                 " integrator for this pack (dt_over_period <= " + fmt(c.time.dt_over_period * limit / dt) + ")");
+             "settle.max_steps (" + std::to_string(c.settle.max_steps) + ") steps of this time step (" + fmt(dt) +
+                 " s) cover " + fmt(c.time.dt_over_period * double(c.settle.max_steps)) +
+                 " of one period of a contact's oscillation: the pack cannot settle (dt_over_period >= " +
+                 fmt(1.0 / double(c.settle.max_steps)) + ", or a larger settle.max_steps)");
+  const double travel = c.shear_box.enabled ? c.shear_box.strain * length0 : c.motion.shortening * length0;  // [m]
+  if (speed > 0 && travel / (speed * dt) > 1e15)
+    fail_key(c.motion.speed_m_s > 0 ? "backstop.speed_m_s" : "time.dt_over_period",
+             "the compression would take " + fmt(travel / (speed * dt)) + " steps (the backstop moves " +
+                 fmt(speed * dt) + " m per step)");
+  // a wedge needs layers to thicken and columns to measure: the surface slope, the toe
+  // and the mode are taken over 2R-wide columns, and a pack of one layer or a handful of
+  // discs has nowhere to go but into itself (two discs end 0.68 R deep in each other)
+  if (c.backstop.enabled && !c.shear_box.enabled && (c.pack.rows < kMinWedgeRows || c.pack.bottom_row < kMinWedgeRow))
+    fail_key(c.pack.rows < kMinWedgeRows ? "pack.rows" : "pack.bottom_row",
+             "a pack of " + std::to_string(c.pack.rows) + " layers with " + std::to_string(c.pack.bottom_row) +
+                 " discs in the bottom row is too small to be a wedge: at least " + std::to_string(kMinWedgeRows) +
+                 " layers (pack.rows) of at least " + std::to_string(kMinWedgeRow) + " discs (pack.bottom_row)");
   if (!c.pack.layer_steps.empty() && c.pack.layer_steps.size() > static_cast<std::size_t>(c.pack.bottom_row))
     fail_key("pack.layer_steps", "more segments than discs in the bottom row");
   const double lattice = 2.0 * R * c.pack.bottom_row;
@@ -282,21 +399,39 @@ void check_config(const Config& c, const std::vector<Layer>& layers, const std::
 }  // namespace
 
 Config load_preset(const std::string& path, const std::vector<std::string>& overrides) {
-  if (!fs::exists(path)) throw ConfigError(path, 0, "", "no such preset file");
+  if (const std::string why = not_a_preset_file(path); !why.empty()) {
+    if (why != "no such file") throw ConfigError(path, 0, "", why);
+    throw ConfigError(path, 0, "", "no such preset file or preset name" +
+                                       did_you_mean(fs::path(path).stem().string(), list_presets()));
+  }
   std::vector<Layer> layers;
-  parse_layers(path, 0, layers);
+  std::error_code ec;
+  std::vector<std::string> chain = {fs::weakly_canonical(path, ec).string()};
+  parse_layers(path, chain, layers);
+  const std::size_t file_layers = layers.size();
   for (const auto& o : overrides) {
     const auto eq = o.find('=');
     const std::string where = "--set " + o;
     if (eq == std::string::npos || eq == 0)
       throw ConfigError(where, 0, "", "expected key=value, e.g. --set base.mu=0.3");
     const std::string key = o.substr(0, eq), value = o.substr(eq + 1);
-    if (!find_key(key)) throw ConfigError(where, 0, key, "unknown key");
+    if (!find_key(key)) {
+      std::vector<std::string> all;
+      for (const auto& k : schema()) all.emplace_back(k.path);
+      throw ConfigError(where, 0, key, "unknown key" + did_you_mean(key, all));
+    }
+    // the value as TOML (0.3, true, "text", [1, 2]); text that is not TOML is a string
+    // (--set time.integrator=verlet), unless it starts as TOML syntax and breaks off
     toml::table one;
     try {
       one = toml::parse("v = " + value);
-    } catch (const toml::parse_error&) {
-      one = toml::parse("v = \"" + value + "\"");  // a bare word is a string: --set time.integrator=verlet
+    } catch (const toml::parse_error& e) {
+      if (value.empty() || std::string("\"'[{").find(value[0]) != std::string::npos)
+        throw ConfigError(where, 0, key,
+                          "the value " + value + " is not TOML (" + std::string(e.description()) +
+                              "): give a number, true or false, a word, or a quoted string, e.g. --set '" + key +
+                              "=\"text\"'");
+      one.insert_or_assign("v", value);
     }
     // build {a = {b = value}} for key a.b
     toml::table layer;
@@ -311,6 +446,15 @@ Config load_preset(const std::string& path, const std::vector<std::string>& over
     layers.push_back({std::move(layer), where});
   }
   for (const auto& l : layers) check_unknown(l.table, "", l.file);
+  // A --set of the backstop's motion replaces the preset's, whichever of the three keys
+  // the preset used: the files' motion keys are dropped (exactly one may be set).
+  bool motion_set = false;
+  for (std::size_t k = file_layers; k < layers.size(); ++k)
+    for (const char* key : kMotionKeys) motion_set |= layers[k].table.at_path(key).node() != nullptr;
+  if (motion_set)
+    for (std::size_t k = 0; k < file_layers; ++k)
+      if (auto* b = layers[k].table["backstop"].as_table())
+        for (const char* key : kMotionKeys) b->erase(std::string(key).substr(std::string("backstop.").size()));
   Config c;
   c.source = path;
   c.name = fs::path(path).stem().string();
@@ -321,6 +465,65 @@ Config load_preset(const std::string& path, const std::vector<std::string>& over
   // long enough for a pop-up to rise well clear of the noise threshold
   if (c.output.measure_interval_m <= 0) c.output.measure_interval_m = 4.0 * c.output.metrics_every_m;
   return c;
+}
+
+std::vector<PresetKey> preset_keys() {
+  Config defaults;
+  std::vector<PresetKey> out;
+  for (const auto& key : schema()) {
+    PresetKey k;
+    k.path = key.path;
+    k.meaning = key.doc;
+    // the unit is the doc's [..]
+    if (const auto open = k.meaning.find('['), close = k.meaning.find(']'); open != std::string::npos &&
+                                                                              close != std::string::npos && close > open) {
+      k.unit = k.meaning.substr(open + 1, close - open - 1);
+      k.meaning = k.meaning.substr(0, open) + k.meaning.substr(close + 1);
+      while (!k.meaning.empty() && k.meaning.back() == ' ') k.meaning.pop_back();
+      if (const auto dbl = k.meaning.find("  "); dbl != std::string::npos) k.meaning.erase(dbl, 1);
+    }
+    if (k.meaning.empty()) k.meaning = "-";
+    if (k.unit.empty()) k.unit = "-";
+    bool numeric = false;
+    std::visit(
+        [&](auto* p) {
+          using T = std::remove_pointer_t<decltype(p)>;
+          std::ostringstream v;
+          if constexpr (std::is_same_v<T, double>) {
+            k.type = "number";
+            numeric = true;
+            v << fmt(*p);
+          } else if constexpr (std::is_same_v<T, bool>) {
+            k.type = "bool";
+            v << (*p ? "true" : "false");
+          } else if constexpr (std::is_same_v<T, std::string>) {
+            k.type = "string";
+            v << '"' << *p << '"';
+          } else if constexpr (std::is_same_v<T, std::vector<int>>) {
+            k.type = "integers";
+            numeric = true;
+            v << '[';
+            for (std::size_t q = 0; q < p->size(); ++q) v << (q ? ", " : "") << (*p)[q];
+            v << ']';
+          } else {
+            k.type = "integer";
+            numeric = true;
+            v << *p;
+          }
+          k.default_value = v.str();
+        },
+        key.ref(defaults));
+    if (numeric) {
+      k.range = std::string(key.lo_open ? "> " : ">= ") + fmt(key.lo);
+      if (std::isfinite(key.hi)) k.range += ", <= " + fmt(key.hi);
+    } else if (k.path == "time.integrator") {
+      k.range = "paper, verlet";
+    } else {
+      k.range = "-";
+    }
+    out.push_back(std::move(k));
+  }
+  return out;
 }
 
 std::string to_toml(const Config& c0) {

@@ -40,6 +40,14 @@ std::vector<std::string> list_presets();
 // Loads and validates; overrides are "key.path=value" with a TOML value.
 Config load_preset(const std::string& path, const std::vector<std::string>& overrides = {});
 
+// One key of the preset format as `decm info --keys` prints it (from the schema in
+// preset.cpp): its type, unit ("" for a pure number), the values it takes, its default
+// and what it means. Plain value.
+struct PresetKey {
+  std::string path, type, unit, range, default_value, meaning;
+};
+std::vector<PresetKey> preset_keys();
+
 // The complete configuration as TOML (written into every run directory).
 std::string to_toml(const Config& c);
 
