@@ -102,8 +102,14 @@ Metrics read_metrics(const std::string& csv_path) {
 std::unique_ptr<StageReader> open_stages(const std::string& dir) {
   const std::string p = dir + "/stages.bin";
   if (!exists(p)) throw UsageError(dir + ": no stages.bin (run `decm run` with stages, or check the directory)");
-  auto r = std::make_unique<StageReader>(p);
+  auto r = std::make_unique<StageReader>(p);  // a damaged record is an error naming it
   if (r->count() == 0) throw std::runtime_error(p + ": holds no complete stage");
+  // a record cut short at the end: the run was killed there, or is still writing it
+  if (r->tail_bytes() > 0)
+    std::fprintf(stderr,
+                 "decm: %s: record %zu is cut short (%llu bytes of it; the run was killed while writing it, or is "
+                 "still running): using the %zu complete records\n",
+                 p.c_str(), r->count(), static_cast<unsigned long long>(r->tail_bytes()), r->count());
   return r;
 }
 

@@ -17,6 +17,7 @@
 #include <type_traits>
 
 #include "engine/preset.h"
+#include "engine/snapshot.h"
 #include "engine/world_impl.h"
 
 namespace decm {
@@ -190,7 +191,7 @@ void World::save(const std::string& path) const {
   }
 }
 
-World World::load(const std::string& path, const Config& c) {
+std::string read_snapshot_payload(const std::string& path) {
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) throw std::runtime_error(path + ": cannot open snapshot");
   char magic[8];
@@ -206,11 +207,26 @@ World World::load(const std::string& path, const Config& c) {
     throw std::runtime_error(path + ": snapshot version " + std::to_string(version) + ", this program reads " +
                              std::to_string(kVersion));
   }
+  // the size before the allocation: a damaged size field must not ask for the moon
+  std::fseek(f, 0, SEEK_END);
+  const long end = std::ftell(f);
+  constexpr std::uint64_t kFraming = 8 + 4 + 8 + 8;
+  if (end < 0 || static_cast<std::uint64_t>(end) != kFraming + size) {
+    std::fclose(f);
+    throw std::runtime_error(path + ": snapshot is damaged (" + std::to_string(end) + " bytes, its header says " +
+                             std::to_string(kFraming + size) + ")");
+  }
+  std::fseek(f, static_cast<long>(kFraming), SEEK_SET);
   std::string payload(size, '\0');
   const bool complete = std::fread(payload.data(), 1, size, f) == size;
   std::fclose(f);
   if (!complete || XXH3_64bits(payload.data(), payload.size()) != hash)
-    throw std::runtime_error(path + ": snapshot is damaged (size or checksum)");
+    throw std::runtime_error(path + ": snapshot is damaged (checksum)");
+  return payload;
+}
+
+World World::load(const std::string& path, const Config& c) {
+  const std::string payload = read_snapshot_payload(path);
   In in{payload.data(), payload.data() + payload.size()};
   std::string cfg_text;
   in.str(cfg_text);

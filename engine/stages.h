@@ -3,15 +3,19 @@
 // DIR/stages.bin; renderers, movies and figures read them back after the fact and
 // compute shift and uplift between any two stages with engine/fields.h.
 //
-// Layout (little-endian, version 1):
+// Layout (little-endian, version 2):
 //   header: "DECMSTG1", u32 version, u32 n, u32 meta_bytes, meta (JSON text: title,
 //           mu_e, mu_b, length0_m, height0_m, preset), then n x f32 r, n x f32 x0,
-//           n x f32 y0, n x i32 layer
+//           n x f32 y0, n x i32 layer, u64 xxh3 of the header's bytes before it
 //   record: u32 magic 'STGE', u32 record_bytes, i64 step, f64 time_s, f64 convergence_m,
 //           f64 backstop_x_m, u32 nwalls, 8 x WallDraw, n x f32 each of x, y, theta,
-//           speed, force
-// Every record has the same size, so stage k is at a known offset and a record cut
-// short by a crash is recognised and ignored (and truncated away on --resume).
+//           speed, force, u64 xxh3 of the record's bytes before it
+// Version 1 is the same without the two checksums; it is still read (unchecked), and a
+// run resumed on such a file writes the records it keeps again in version 2.
+// Every record has the same size, so stage k is at a known offset. The reader checks
+// every record when it opens the file and names the first damaged one; a last record cut
+// short by a crash is left out and counted in tail_bytes() (and truncated away on
+// --resume), so the reader's user can say so.
 #include <cstdint>
 #include <cstdio>
 #include <memory>
@@ -54,7 +58,8 @@ class StageWriter {
 // Reads a stage file. Not thread-safe; one per thread.
 class StageReader {
  public:
-  explicit StageReader(const std::string& path);  // throws std::runtime_error naming the file
+  // Throws std::runtime_error naming the file (and the record, for a damaged one).
+  explicit StageReader(const std::string& path);
   const StageHeader& header() const { return header_; }
   std::size_t count() const { return steps_.size(); }
   const std::vector<std::int64_t>& steps() const { return steps_; }
@@ -64,11 +69,18 @@ class StageReader {
   Frame read(std::size_t k) const;
   // Index of the stage whose convergence is closest to c [m].
   std::size_t nearest(double convergence_m) const;
+  std::uint32_t version() const { return version_; }
+  // Bytes after the last complete record: a record cut short (0 for a whole file).
+  std::uint64_t tail_bytes() const { return tail_bytes_; }
+  // Where record k starts in the file (k = count(): where the next one goes).
+  std::uint64_t record_offset(std::size_t k) const;
 
  private:
+  Frame read_record(std::FILE* f, std::uint64_t k, std::string& buffer, bool index_only) const;
   std::string path_;
   StageHeader header_;
-  std::uint64_t data_offset_ = 0, record_bytes_ = 0;
+  std::uint32_t version_ = 0;
+  std::uint64_t data_offset_ = 0, record_bytes_ = 0, tail_bytes_ = 0;
   std::vector<std::int64_t> steps_;
   std::vector<double> convergence_;
 };
