@@ -155,7 +155,10 @@ int guarded(const char* command, const std::function<int()>& fn) {
   try {
     return fn();
   } catch (const UsageError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
+    // messages from shared helpers (--stages, --at ...) get the command's name
+    const std::string m = e.what();
+    std::fprintf(stderr, "%s%s\n", m.rfind("decm ", 0) == 0 ? "" : ("decm " + std::string(command) + ": ").c_str(),
+                 m.c_str());
     return 2;
   } catch (const ConfigError& e) {
     std::fprintf(stderr, "decm %s: %s\n", command, e.what());

@@ -12,6 +12,7 @@
 #include "app/cli.h"
 #include "app/commands.h"
 #include "app/figure_runs.h"
+#include "engine/suggest.h"
 #include "app/plot.h"
 #include "render/headless.h"
 
@@ -162,7 +163,7 @@ int fig_final_stages(const std::string& name, int argc, char** argv) {
   std::vector<std::pair<RunInfo, Panel>> runs;
   for (const auto& d : dirs) {
     auto st = open_stages(d);
-    const std::size_t k = a.has("at") ? st->nearest(a.get_double("at") * 1000) : st->count() - 1;
+    const std::size_t k = a.has("at") ? stage_at_km(a.get_double("at"), *st, d + ": --at") : st->count() - 1;
     const RunInfo info = read_run_info(d);
     runs.push_back({info, Panel{stage_frame(*st, k, o, interval_option(a, *st, d)), mu_label(info, false), {}}});
   }
@@ -295,9 +296,12 @@ int fig_lines(const LineFigure& d, int argc, char** argv) {
     const auto* cx = m.column(xc);
     const auto* cy = m.column(yc);
     if (!cx || !cy) {
+      const std::string& missing = cx ? yc : xc;
       std::string have;
       for (const auto& n : m.names) have += (have.empty() ? "" : ", ") + n;
-      throw std::runtime_error(info.dir + "/metrics.csv: needs columns " + xc + " and " + yc + " (it has " + have + ")");
+      throw UsageError(std::string("decm figure ") + d.name + ": --" + (cx ? "y" : "x") + " " + missing + ": " +
+                       info.dir + "/metrics.csv has no column '" + missing + "'" + did_you_mean(missing, m.names) +
+                       "; it has " + have);
     }
     Series s;
     s.label = runs.size() > 1 ? mu_label(info, false) : info.title;

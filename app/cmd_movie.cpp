@@ -1,7 +1,9 @@
 // `decm movie RUN_DIR --mode M --out FILE.mp4`: one video frame per stored stage, piped to
 // ffmpeg. Paced by the stages (evenly spaced in convergence), so a movie is the same
 // every time it is made.
+#include <cctype>
 #include <cstdio>
+#include <filesystem>
 
 #include "app/cli.h"
 #include "app/commands.h"
@@ -26,6 +28,11 @@ int cmd_movie(int argc, char** argv) {
         .option("stages", "a:b:step", "stage indices, inclusive, negative from the end (default all)");
     if (!a.parse(argc, argv)) return 0;
     if (!a.has("out")) throw UsageError("decm movie: --out FILE.mp4 is required");
+    // the pipe makes H.264 in an MP4 container (render/movie.h); another name would get
+    // a container ffmpeg picks from it, which this command does not promise
+    if (std::string ext = std::filesystem::path(a.get("out")).extension().string();
+        ext.size() != 4 || std::tolower(ext[1]) != 'm' || std::tolower(ext[2]) != 'p' || ext[3] != '4')
+      throw UsageError("decm movie: --out " + a.get("out") + ": the movie is an MP4 (H.264): give a name ending in .mp4");
     render::DrawOptions o = draw_options(a);
     int w = 0, h = 0;
     parse_size(a.get("size"), w, h);

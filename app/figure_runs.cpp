@@ -165,12 +165,32 @@ std::vector<std::size_t> parse_stage_range(const std::string& spec, std::size_t 
     return v < 0 ? static_cast<long long>(count) + v : v;
   };
   const long long n = static_cast<long long>(count);
-  const long long a = std::clamp(idx(parts[0], 0), 0LL, n - 1);
+  // the first stage must be in the run (a range that starts beyond it draws nothing the
+  // user asked for); the end may run past the last stage, as a slice does
+  const long long first = idx(parts[0], 0);
+  if (first < 0 || first >= n)
+    throw UsageError("--stages: '" + spec + "' starts beyond the run, which has stages 0 to " + std::to_string(n - 1) +
+                     " (or -" + std::to_string(n) + " to -1 from the end)");
+  const long long a = first;
   const long long b = parts.size() == 1 ? a : std::clamp(idx(parts[1], n - 1), 0LL, n - 1);
   const long long step = parts.size() == 3 ? idx(parts[2], 1) : 1;
   if (step <= 0) throw UsageError("--stages: step must be positive");
   for (long long k = a; k <= b; k += step) out.push_back(static_cast<std::size_t>(k));
   return out;
+}
+
+std::size_t stage_at_km(double km, const StageReader& r, const std::string& option) {
+  const auto& cv = r.convergence();
+  // within half a stage spacing of the run's first and last stage
+  const double spacing = cv.size() > 1 ? (cv.back() - cv.front()) / double(cv.size() - 1) : 0.0;
+  const double slack = std::max(0.5 * spacing, 1.0);
+  if (!(km * 1000 >= cv.front() - slack && km * 1000 <= cv.back() + slack)) {
+    char b[256];
+    std::snprintf(b, sizeof b, "%s %g km is beyond the run: its %zu stages go from %.3f to %.3f km of convergence",
+                  option.c_str(), km, cv.size(), cv.front() / 1000, cv.back() / 1000);
+    throw UsageError(b);
+  }
+  return r.nearest(km * 1000);
 }
 
 std::vector<std::size_t> stages_at_km(const std::string& list, const StageReader& r) {
@@ -181,7 +201,7 @@ std::vector<std::size_t> stages_at_km(const std::string& list, const StageReader
     char* end = nullptr;
     const double km = std::strtod(p.c_str(), &end);
     if (p.empty() || *end) throw UsageError("--at: '" + list + "' is not a comma list of km");
-    out.push_back(r.nearest(km * 1000));
+    out.push_back(stage_at_km(km, r, "--at"));
   }
   return out;
 }

@@ -41,7 +41,11 @@ double parse_interval(const std::string& s, const StageReader& r);
 double interval_option(const Args& a, const StageReader& r, const std::string& run_dir);
 // "a:b:step" (inclusive, negative from the end, parts may be empty), "a", or "" (all).
 std::vector<std::size_t> parse_stage_range(const std::string& spec, std::size_t count);
-// Comma list of convergences in km ("10.9,12.8") -> nearest stage indices.
+// The stage nearest km of convergence; a UsageError naming the option and the run's
+// range when km lies beyond the run (more than half a stage spacing past either end).
+std::size_t stage_at_km(double km, const StageReader& r, const std::string& option);
+// Comma list of convergences in km ("10.9,12.8") -> nearest stage indices (each checked
+// as stage_at_km does).
 std::vector<std::size_t> stages_at_km(const std::string& list, const StageReader& r);
 // "WxH"; H = 0 means "fit the model's aspect" (see fit_height). Throws UsageError.
 void parse_size(const std::string& s, int& w, int& h);
