@@ -427,7 +427,9 @@ int cmd_figure(int argc, char** argv) {
                                   {"fig15", "height", "", "2"}, {"stages", "height", "", "0"}};
     for (const auto& k : kKinds)
       if (name == k.name) return fig_stages(name, k.mode, k.interval, k.bands, argc, argv);
-    std::fprintf(stderr, "decm figure: unknown figure '%s'\n\n", name.c_str());
+    std::vector<std::string> names = {"fig4", "fig12", "fig13", "fig8", "fig3", "plot", "fig11"};
+    for (const auto& k : kKinds) names.emplace_back(k.name);
+    std::fprintf(stderr, "decm figure: unknown figure '%s'%s\n\n", name.c_str(), did_you_mean(name, names).c_str());
     usage();
     return 2;
   });

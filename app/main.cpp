@@ -11,6 +11,7 @@
 #include "app/build_info.h"
 #include "app/commands.h"
 #include "app/cpus.h"
+#include "engine/suggest.h"
 
 namespace decm::app {
 namespace {
@@ -86,7 +87,9 @@ int main(int argc, char** argv) {
   }
   for (const auto& c : kCommands)
     if (!std::strcmp(argv[1], c.name)) return c.fn(argc - 2, argv + 2);
-  std::fprintf(stderr, "decm: unknown command '%s'\n\n", argv[1]);
+  std::vector<std::string> names;
+  for (const auto& c : kCommands) names.emplace_back(c.name);
+  std::fprintf(stderr, "decm: unknown command '%s'%s\n\n", argv[1], decm::did_you_mean(argv[1], names).c_str());
   usage(stderr);
   return 2;
 }

@@ -103,6 +103,8 @@ for c in run info bench sweep validate accuracy render movie "figure fig4" "figu
   out=$("$DECM" $c --help 2>&1) || fail "decm $c --help: exit $?"
   echo "$out" | grep -q "^Usage: decm $c" || fail "decm $c --help: no usage line: $out"
 done
+out=$("$DECM" rnu table1 2>&1); [ $? -eq 2 ] && echo "$out" | grep -qF "did you mean 'run'?" || fail "command typo: $out"
+out=$("$DECM" figure fig44 "$WORK" 2>&1); [ $? -eq 2 ] && echo "$out" | grep -qF "did you mean 'fig4'?" || fail "figure typo: $out"
 echo "ok: option typos and --help"
 for args in "--repeat 3" "--repeat 0" "--kernel -1" "--kernel 5 --scale 0.5"; do
   # shellcheck disable=SC2086
