@@ -28,7 +28,8 @@ Args& Args::option(const std::string& name, const std::string& value, const std:
   } else {
     // one value per occurrence; an option given again adds a value (--set) or, for the
     // others, replaces it (the last one counts, as get() reads it)
-    o->cli = app_.add_option("--" + name, o->values, help + (default_value.empty() ? "" : " (default " + default_value + ")"))
+    o->cli = app_.add_option("--" + name, o->values,
+                             help + (default_value.empty() ? "" : " (default " + default_value + ")"))
                  ->expected(1)
                  ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
                  ->allow_extra_args(false)
@@ -56,8 +57,8 @@ const Args::Opt* Args::find(const std::string& name) const {
 }
 
 void Args::usage_error(const std::string& what) const {
-  throw UsageError("decm " + command_ + ": " + what + "\nusage: decm " + command_ + " " + synopsis_ +
-                   "   (decm " + command_ + " --help for every option)");
+  throw UsageError("decm " + command_ + ": " + what + "\nusage: decm " + command_ + " " + synopsis_ + "   (decm " +
+                   command_ + " --help for every option)");
 }
 
 void Args::unknown_option(const std::string& name) const {

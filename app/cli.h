@@ -5,7 +5,6 @@
 // Args declares a subcommand's options in one place and reads them back as text, so each
 // command converts and checks its own values with messages that name the option.
 #include <CLI/CLI.hpp>
-
 #include <functional>
 #include <memory>
 #include <stdexcept>
@@ -31,7 +30,7 @@ class Args {
   // Returns false if --help was asked (help already printed).
   bool parse(int argc, char** argv);
 
-  bool has(const std::string& name) const;  // given on the command line
+  bool has(const std::string& name) const;         // given on the command line
   std::string get(const std::string& name) const;  // last value or default
   std::vector<std::string> all(const std::string& name) const;
   std::string pos(std::size_t k) const;  // the positionals in order, "" past the end

@@ -7,9 +7,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <optional>
 #include <sstream>
-#include <numbers>
 
 #include "app/cli.h"
 #include "app/commands.h"
@@ -62,15 +62,15 @@ FileCheck check_metrics(const std::string& path) {
       char* end = nullptr;
       const double v = std::strtod(cells[k].c_str(), &end);
       if (cells[k].empty() || *end != '\0' || !std::isfinite(v))
-        return {"metrics.csv", false,
-                "line " + std::to_string(lineno) + ", column " + names[k] + ": '" + cells[k] +
-                    "' is not a finite number"};
+        return {
+            "metrics.csv", false,
+            "line " + std::to_string(lineno) + ", column " + names[k] + ": '" + cells[k] + "' is not a finite number"};
     }
     ++rows;
     last_step = cells[0];
   }
-  c.what = std::to_string(rows) + " rows of " + std::to_string(names.size()) + " columns, every value finite, last at step " +
-           last_step;
+  c.what = std::to_string(rows) + " rows of " + std::to_string(names.size()) +
+           " columns, every value finite, last at step " + last_step;
   return c;
 }
 
@@ -108,7 +108,9 @@ int check_run_dir(const std::string& dir) {
         std::snprintf(h, sizeof h, "%llx", static_cast<unsigned long long>(w.state_hash()));
         snap_hash = h;
         what += ", made with config.toml, " +
-                std::string(w.phase() == Phase::Settling ? "settling" : w.phase() == Phase::Done ? "finished" : "compressing") +
+                std::string(w.phase() == Phase::Settling ? "settling"
+                            : w.phase() == Phase::Done   ? "finished"
+                                                         : "compressing") +
                 " at step " + std::to_string(w.phase() == Phase::Settling ? w.settle_steps() : w.step_count());
       }
       found.push_back({"snapshot.bin", true, what});
@@ -150,8 +152,9 @@ int check_run_dir(const std::string& dir) {
     const auto cells = std::count(line.begin(), line.end(), ',');
     while (std::getline(in, line)) (std::count(line.begin(), line.end(), ',') == cells ? rows : cut) += 1;
     found.push_back({"faults.csv", cut == 0 && cells > 0,
-                     cells == 0 ? "no header" : std::to_string(rows) + " fault segments" +
-                                                    (cut ? ", " + std::to_string(cut) + " rows cut short" : "")});
+                     cells == 0 ? "no header"
+                                : std::to_string(rows) + " fault segments" +
+                                      (cut ? ", " + std::to_string(cut) + " rows cut short" : "")});
   } else {
     missing("faults.csv", "");
   }
@@ -161,7 +164,8 @@ int check_run_dir(const std::string& dir) {
       std::string what = "status " + summary_text(j, "status") + " at step " + summary_text(j, "steps") + " of " +
                          summary_text(j, "total_steps");
       if (j.contains("program_version"))
-        what += ", written by decm " + summary_text(j, "program_version") + " (git " + summary_text(j, "program_commit") + ")";
+        what += ", written by decm " + summary_text(j, "program_version") + " (git " +
+                summary_text(j, "program_commit") + ")";
       const bool same_step = snap_step >= 0 && summary_text(j, "steps") == std::to_string(snap_step);
       if (same_step && summary_text(j, "state_hash") != snap_hash)
         found.push_back({"summary.json", false, what + "; its state_hash is not the snapshot's (" + snap_hash + ")"});

@@ -3,15 +3,14 @@
 #include <omp.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cctype>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
-
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "app/build_info.h"
 #include "app/cli.h"
@@ -65,8 +64,8 @@ std::string metrics_row(const Metrics& m, const FaultCounts& fc) {
 }
 
 // The files a run writes into its directory.
-constexpr const char* kRunFiles[] = {"snapshot.bin", "metrics.csv", "stages.bin", "faults.csv", "summary.json",
-                                     "config.toml"};
+constexpr const char* kRunFiles[] = {"snapshot.bin", "metrics.csv",  "stages.bin",
+                                     "faults.csv",   "summary.json", "config.toml"};
 
 std::string join(const std::vector<std::string>& v) {
   std::string o;
@@ -74,7 +73,9 @@ std::string join(const std::vector<std::string>& v) {
   return o;
 }
 
-std::size_t count_char(const std::string& s, char c) { return static_cast<std::size_t>(std::count(s.begin(), s.end(), c)); }
+std::size_t count_char(const std::string& s, char c) {
+  return static_cast<std::size_t>(std::count(s.begin(), s.end(), c));
+}
 
 // Calls row(step, line) for each complete row of a CSV the runner wrote: one with as many
 // cells as the header (a row cut short by a kill has fewer, or a step cut to fewer digits).
@@ -300,31 +301,33 @@ int run_experiment(const RunOptions& o) {
     // the regular rows and stages up to the snapshot must all be there: they cannot be
     // made again from the snapshot (it holds the state now, not the past)
     const auto refuse = [&](const std::string& file, const std::string& what) {
-      throw UsageError("decm run: cannot resume " + o.out_dir + ": " + file + " " + what + " (snapshot.bin is at step " +
-                       std::to_string(at) + "); the rows before it cannot be rebuilt from the snapshot: restore the "
+      throw UsageError("decm run: cannot resume " + o.out_dir + ": " + file + " " + what +
+                       " (snapshot.bin is at step " + std::to_string(at) +
+                       "); the rows before it cannot be rebuilt from the snapshot: restore the "
                        "file, or start again with --force");
     };
     for (const std::string& f : {metrics_path, faults_path, stages_path})
       if (!fs::exists(f)) refuse(f, "is missing");
     const std::int64_t want_m = kept(metrics_every) / metrics_every * metrics_every;
     const std::int64_t last_m = last_csv_step(metrics_path, kept(metrics_every));
-    if (last_m < want_m)
-      refuse(metrics_path, last_m < 0 ? "has no rows" : "ends at step " + std::to_string(last_m));
+    if (last_m < want_m) refuse(metrics_path, last_m < 0 ? "has no rows" : "ends at step " + std::to_string(last_m));
     const std::int64_t want_s = keep / stage_every * stage_every;
     std::int64_t last_s = -1;
     {
       const StageReader rd(stages_path);  // throws naming the file and record if damaged
       for (std::size_t k = 0; k < rd.count() && rd.steps()[k] <= keep; ++k) last_s = rd.steps()[k];
     }
-    if (last_s < want_s)
-      refuse(stages_path, last_s < 0 ? "has no stages" : "ends at step " + std::to_string(last_s));
+    if (last_s < want_s) refuse(stages_path, last_s < 0 ? "has no stages" : "ends at step " + std::to_string(last_s));
     final_row_missing = ends_here && last_m < at;
     final_stage_missing = ends_here && last_s < at;
   }
   if (resumed && !o.quiet)
-    std::fprintf(stderr, "decm run: resuming %s from step %lld (%s)\n", cfg.name.c_str(),
-                 static_cast<long long>(world->phase() == Phase::Settling ? world->settle_steps() : world->step_count()),
-                 world->phase() == Phase::Settling ? "settling" : world->phase() == Phase::Done ? "finished" : "compressing");
+    std::fprintf(
+        stderr, "decm run: resuming %s from step %lld (%s)\n", cfg.name.c_str(),
+        static_cast<long long>(world->phase() == Phase::Settling ? world->settle_steps() : world->step_count()),
+        world->phase() == Phase::Settling ? "settling"
+        : world->phase() == Phase::Done   ? "finished"
+                                          : "compressing");
   write_text_atomic(config_path, program_comment() + to_toml(cfg));
   if (resumed) {
     truncate_csv(metrics_path, metrics_header(), kept(metrics_every));

@@ -22,8 +22,8 @@ struct RunOptions {
   std::vector<std::string> overrides;  // --set key=value
   std::string out_dir;
   std::int64_t max_steps = -1;  // stop after this many compression steps (-1: all)
-  bool resume = false;  // continue from out_dir/snapshot.bin
-  bool force = false;   // replace the run out_dir holds (without: refused, exit 2)
+  bool resume = false;          // continue from out_dir/snapshot.bin
+  bool force = false;           // replace the run out_dir holds (without: refused, exit 2)
   bool quiet = false;
   int threads = 0;  // 0: all cores
   // called with every stage frame (e.g. to write PNGs); may be empty

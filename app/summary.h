@@ -2,10 +2,9 @@
 // Reading a run's summary.json (written by app/runner.cpp) with nlohmann-json. Header-only
 // so that every command that looks at run directories can use it. Any thread.
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
-
-#include <nlohmann/json.hpp>
 
 namespace decm::app {
 

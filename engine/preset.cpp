@@ -65,13 +65,17 @@ const std::vector<Key>& schema() {
        "contact dashpots, fraction of critical"},
       {"base.enabled", [](Config& c) -> Ref { return &c.base.enabled; }, -kInf, kInf, false, "the base is a wall"},
       {"base.mu", [](Config& c) -> Ref { return &c.base.mu; }, 0, kInf, false, "base friction mu_b"},
-      {"base.cohesion_N", [](Config& c) -> Ref { return &c.base.cohesion_N; }, 0, kInf, false, "cohesion of base contacts [N]"},
+      {"base.cohesion_N", [](Config& c) -> Ref { return &c.base.cohesion_N; }, 0, kInf, false,
+       "cohesion of base contacts [N]"},
       {"left.enabled", [](Config& c) -> Ref { return &c.left.enabled; }, -kInf, kInf, false, "the left wall is there"},
       {"left.mu", [](Config& c) -> Ref { return &c.left.mu; }, 0, kInf, false, "left wall friction"},
-      {"left.cohesion_N", [](Config& c) -> Ref { return &c.left.cohesion_N; }, 0, kInf, false, "cohesion of left-wall contacts [N]"},
-      {"backstop.enabled", [](Config& c) -> Ref { return &c.backstop.enabled; }, -kInf, kInf, false, "the backstop is there"},
+      {"left.cohesion_N", [](Config& c) -> Ref { return &c.left.cohesion_N; }, 0, kInf, false,
+       "cohesion of left-wall contacts [N]"},
+      {"backstop.enabled", [](Config& c) -> Ref { return &c.backstop.enabled; }, -kInf, kInf, false,
+       "the backstop is there"},
       {"backstop.mu", [](Config& c) -> Ref { return &c.backstop.mu; }, 0, kInf, false, "backstop friction"},
-      {"backstop.cohesion_N", [](Config& c) -> Ref { return &c.backstop.cohesion_N; }, 0, kInf, false, "cohesion of backstop contacts [N]"},
+      {"backstop.cohesion_N", [](Config& c) -> Ref { return &c.backstop.cohesion_N; }, 0, kInf, false,
+       "cohesion of backstop contacts [N]"},
       {"backstop.strain_per_step", [](Config& c) -> Ref { return &c.motion.strain_per_step; }, 0, 1e-2, false,
        "delta epsilon per step (of L0)"},
       {"backstop.step_m", [](Config& c) -> Ref { return &c.motion.step_m; }, 0, kInf, false,
@@ -79,7 +83,8 @@ const std::vector<Key>& schema() {
       {"backstop.speed_m_s", [](Config& c) -> Ref { return &c.motion.speed_m_s; }, 0, kInf, false, "speed [m/s]"},
       {"backstop.shortening", [](Config& c) -> Ref { return &c.motion.shortening; }, 0, 0.95, false,
        "total shortening, fraction of L0"},
-      {"shear_box.enabled", [](Config& c) -> Ref { return &c.shear_box.enabled; }, -kInf, kInf, false, "the shear box of Figs 1b and 3 instead of a wedge"},
+      {"shear_box.enabled", [](Config& c) -> Ref { return &c.shear_box.enabled; }, -kInf, kInf, false,
+       "the shear box of Figs 1b and 3 instead of a wedge"},
       {"shear_box.top_stress_Pa", [](Config& c) -> Ref { return &c.shear_box.top_stress_Pa; }, 0, kInf, false,
        "stress on the top elements [Pa]"},
       {"shear_box.split_height", [](Config& c) -> Ref { return &c.shear_box.split_height; }, 0, 1, true,
@@ -91,13 +96,16 @@ const std::vector<Key>& schema() {
       {"time.integrator", [](Config& c) -> Ref { return &c.time.integrator; }, -kInf, kInf, false,
        "\"paper\" (A8-A13) or \"verlet\""},
       {"time.gravity_m_s2", [](Config& c) -> Ref { return &c.time.gravity_m_s2; }, 0, kInf, false, "gravity [m/s^2]"},
-      {"settle.enabled", [](Config& c) -> Ref { return &c.settle.enabled; }, -kInf, kInf, false, "settle under gravity before compression"},
+      {"settle.enabled", [](Config& c) -> Ref { return &c.settle.enabled; }, -kInf, kInf, false,
+       "settle under gravity before compression"},
       {"settle.force_ratio", [](Config& c) -> Ref { return &c.settle.force_ratio; }, 0, 1, true,
        "settled when max net force < this * weight"},
       {"settle.damping", [](Config& c) -> Ref { return &c.settle.damping; }, 0, 10, false,
        "extra damping while settling, fraction of sqrt(k/m)"},
-      {"settle.max_steps", [](Config& c) -> Ref { return &c.settle.max_steps; }, 1, kInf, false, "give up settling after this many steps"},
-      {"settle.check_every", [](Config& c) -> Ref { return &c.settle.check_every; }, 1, kInf, false, "steps between checks of the settling criterion"},
+      {"settle.max_steps", [](Config& c) -> Ref { return &c.settle.max_steps; }, 1, kInf, false,
+       "give up settling after this many steps"},
+      {"settle.check_every", [](Config& c) -> Ref { return &c.settle.check_every; }, 1, kInf, false,
+       "steps between checks of the settling criterion"},
       {"output.metrics_every_m", [](Config& c) -> Ref { return &c.output.metrics_every_m; }, 0, kInf, true,
        "convergence between metrics rows [m]"},
       {"output.stage_every_m", [](Config& c) -> Ref { return &c.output.stage_every_m; }, 0, kInf, true,
@@ -182,9 +190,12 @@ void parse_layers(const std::string& path, std::vector<std::string>& chain, std:
   toml::table t = parse_toml_file(path, "preset file");
   if (auto b = t["extends"]) {
     const auto* s = b.as_string();
-    if (!s) fail(*b.node(), path, "extends", "must be a string naming another preset (a file or a name like \"table1-paper\")");
+    if (!s)
+      fail(*b.node(), path, "extends",
+           "must be a string naming another preset (a file or a name like \"table1-paper\")");
     const std::string name = s->get();
-    if (name.empty()) fail(*b.node(), path, "extends", "is empty: name a preset (e.g. \"table1-paper\") or remove the key");
+    if (name.empty())
+      fail(*b.node(), path, "extends", "is empty: name a preset (e.g. \"table1-paper\") or remove the key");
     const fs::path given = fs::path(path).parent_path() / name;
     if (const std::string why = not_a_preset_file(given); !why.empty() && why != "no such file")
       fail(*b.node(), path, "extends", "'" + name + "' is " + why);
@@ -238,8 +249,7 @@ void check_unknown(const toml::table& t, const std::string& prefix, const std::s
       std::vector<std::string> all;
       for (const auto& key : schema()) all.emplace_back(key.path);
       const std::string near = nearest_word(path, all);
-      if (!near.empty())
-        fail(v, file, path, "unknown key (did you mean '" + near + "'?)");
+      if (!near.empty()) fail(v, file, path, "unknown key (did you mean '" + near + "'?)");
       fail(v, file, path, "unknown key" + (hint.empty() ? std::string() : " (known here: " + hint + ")"));
     }
   }
@@ -366,8 +376,8 @@ void check_config(const Config& c, const std::vector<Layer>& layers, const std::
                        : c.motion.step_m > 0  ? c.motion.step_m / dt
                                               : c.motion.strain_per_step * length0 / dt;  // [m/s]
   if (!std::isfinite(speed))
-    fail_key("time.dt_over_period", "gives a time step of " + fmt(dt) + " s, at which the backstop would move at " +
-                                        fmt(speed) + " m/s");
+    fail_key("time.dt_over_period",
+             "gives a time step of " + fmt(dt) + " s, at which the backstop would move at " + fmt(speed) + " m/s");
   if (c.settle.enabled && c.time.dt_over_period * double(c.settle.max_steps) < 1.0)
     fail_key("time.dt_over_period",
              "settle.max_steps (" + std::to_string(c.settle.max_steps) + ") steps of this time step (" + fmt(dt) +
@@ -401,8 +411,9 @@ void check_config(const Config& c, const std::vector<Layer>& layers, const std::
 Config load_preset(const std::string& path, const std::vector<std::string>& overrides) {
   if (const std::string why = not_a_preset_file(path); !why.empty()) {
     if (why != "no such file") throw ConfigError(path, 0, "", why);
-    throw ConfigError(path, 0, "", "no such preset file or preset name" +
-                                       did_you_mean(fs::path(path).stem().string(), list_presets()));
+    throw ConfigError(
+        path, 0, "",
+        "no such preset file or preset name" + did_you_mean(fs::path(path).stem().string(), list_presets()));
   }
   std::vector<Layer> layers;
   std::error_code ec;
@@ -475,8 +486,8 @@ std::vector<PresetKey> preset_keys() {
     k.path = key.path;
     k.meaning = key.doc;
     // the unit is the doc's [..]
-    if (const auto open = k.meaning.find('['), close = k.meaning.find(']'); open != std::string::npos &&
-                                                                              close != std::string::npos && close > open) {
+    if (const auto open = k.meaning.find('['), close = k.meaning.find(']');
+        open != std::string::npos && close != std::string::npos && close > open) {
       k.unit = k.meaning.substr(open + 1, close - open - 1);
       k.meaning = k.meaning.substr(0, open) + k.meaning.substr(close + 1);
       while (!k.meaning.empty() && k.meaning.back() == ' ') k.meaning.pop_back();

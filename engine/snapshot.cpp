@@ -6,6 +6,8 @@
 // Layout (little-endian): "DECMSNP1", u32 version, u64 payload bytes, u64 xxh3 of the
 // payload, payload. The payload is the config text, then every scalar and array of
 // World::Impl in the order of serialise() below.
+#include "engine/snapshot.h"
+
 #include <fcntl.h>
 #include <unistd.h>
 #include <xxhash.h>
@@ -17,7 +19,6 @@
 #include <type_traits>
 
 #include "engine/preset.h"
-#include "engine/snapshot.h"
 #include "engine/world_impl.h"
 
 namespace decm {

@@ -6,9 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <stdexcept>
-
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 
 #include "engine/fields.h"
 
@@ -16,14 +15,13 @@ namespace decm {
 
 namespace {
 constexpr char kMagic[8] = {'D', 'E', 'C', 'M', 'S', 'T', 'G', '1'};
-constexpr std::uint32_t kVersion = 2;  // 2: a checksum after the header and after every record
+constexpr std::uint32_t kVersion = 2;                // 2: a checksum after the header and after every record
 constexpr std::uint32_t kRecordMagic = 0x45475453u;  // "STGE"
 constexpr std::size_t kMaxWalls = 8;
 constexpr std::uint64_t kFixedHeaderBytes = 8 + 4 + 4 + 4;  // magic, version, n, meta bytes
 
 std::uint64_t record_bytes_for(std::size_t n, std::uint32_t version) {
-  return 4 + 4 + 8 + 8 + 8 + 8 + 4 + kMaxWalls * sizeof(WallDraw) + 5 * 4 * std::uint64_t(n) +
-         (version >= 2 ? 8 : 0);
+  return 4 + 4 + 8 + 8 + 8 + 8 + 4 + kMaxWalls * sizeof(WallDraw) + 5 * 4 * std::uint64_t(n) + (version >= 2 ? 8 : 0);
 }
 
 // What a stage header and a frame share: the run's name, frictions and sizes, and the
@@ -73,9 +71,8 @@ void write_all(std::FILE* f, const std::string& b, const std::string& path) {
 }
 
 std::string header_bytes(const StageHeader& h) {
-  const std::string meta = nlohmann::json{{"title", h.title},         {"preset", h.preset},
-                                          {"mu_e", h.mu_e},           {"mu_b", h.mu_b},
-                                          {"length0_m", h.length0_m}, {"height0_m", h.height0_m}}
+  const std::string meta = nlohmann::json{{"title", h.title}, {"preset", h.preset},       {"mu_e", h.mu_e},
+                                          {"mu_b", h.mu_b},   {"length0_m", h.length0_m}, {"height0_m", h.height0_m}}
                                .dump();
   std::string b(kMagic, 8);
   put(b, kVersion);
