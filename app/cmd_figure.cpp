@@ -12,6 +12,7 @@
 #include "app/cli.h"
 #include "app/commands.h"
 #include "app/figure_runs.h"
+#include "engine/suggest.h"
 #include "app/plot.h"
 #include "render/headless.h"
 
@@ -41,20 +42,11 @@ void make_parent(const std::string& p) {
   if (!parent.empty()) std::filesystem::create_directories(parent);
 }
 
-// Splits "DIR... --opts" into run dirs and option argv for Args.
-std::vector<char*> split_dirs(int argc, char** argv, std::vector<std::string>& dirs, const std::vector<std::string>& flags) {
-  std::vector<char*> rest;
-  for (int k = 0; k < argc; ++k) {
-    const std::string s = argv[k];
-    if (s.rfind("--", 0) == 0) {
-      rest.push_back(argv[k]);
-      const bool is_flag = std::find(flags.begin(), flags.end(), s) != flags.end() || s.find('=') != std::string::npos;
-      if (!is_flag && k + 1 < argc) rest.push_back(argv[++k]);
-    } else {
-      dirs.push_back(s);
-    }
-  }
-  return rest;
+// The run directories given (the positionals of a RUN_DIR... command).
+std::vector<std::string> run_dirs(const Args& a) {
+  std::vector<std::string> dirs;
+  for (std::size_t k = 0; k < a.npos(); ++k) dirs.push_back(a.pos(k));
+  return dirs;
 }
 
 // One panel of a stacked figure: a frame, its label, the elements to mark. Plain value.
@@ -165,16 +157,13 @@ int fig_final_stages(const std::string& name, int argc, char** argv) {
       .option("width", "PX", "figure width", "1800")
       .option("interval", "I", "shift/uplift interval: metres (1824, 1.8km) or steps (100000steps); default the run's output.shift_interval_m, else 1824")
       .option("at", "KM", "use the stage nearest this convergence instead of the last");
-  // Args takes one positional per declaration: collect the run directories ourselves.
-  std::vector<std::string> dirs;
-  auto rest = split_dirs(argc, argv, dirs, {"--help", "--no-title", "--no-bars"});
-  if (!dirs.empty()) rest.insert(rest.begin(), dirs.front().data());
-  if (!a.parse(int(rest.size()), rest.data())) return 0;
+  if (!a.parse(argc, argv)) return 0;
+  const std::vector<std::string> dirs = run_dirs(a);
   const render::DrawOptions o = draw_options(a);
   std::vector<std::pair<RunInfo, Panel>> runs;
   for (const auto& d : dirs) {
     auto st = open_stages(d);
-    const std::size_t k = a.has("at") ? st->nearest(a.get_double("at") * 1000) : st->count() - 1;
+    const std::size_t k = a.has("at") ? stage_at_km(a.get_double("at"), *st, d + ": --at") : st->count() - 1;
     const RunInfo info = read_run_info(d);
     runs.push_back({info, Panel{stage_frame(*st, k, o, interval_option(a, *st, d)), mu_label(info, false), {}}});
   }
@@ -286,10 +275,9 @@ int fig_lines(const LineFigure& d, int argc, char** argv) {
       .option("x-label", "TEXT", "x axis label", d.x_label)
       .option("y-label", "TEXT", "y axis label", d.y_label)
       .option("title", "TEXT", "chart title", d.title);
-  std::vector<std::string> dirs;
-  auto rest = split_dirs(argc, argv, dirs, {"--help"});
-  if (!a.parse(int(rest.size()), rest.data())) return 0;
-  if (dirs.empty()) throw UsageError(std::string("decm figure ") + d.name + ": give at least one run directory");
+  a.positional("RUN_DIR...", "run directories (one line each)");
+  if (!a.parse(argc, argv)) return 0;
+  const std::vector<std::string> dirs = run_dirs(a);
   int w = 0, h = 0;
   parse_size(a.get("size"), w, h);
   const std::string xc = a.get("x"), yc = a.get("y");
@@ -308,9 +296,12 @@ int fig_lines(const LineFigure& d, int argc, char** argv) {
     const auto* cx = m.column(xc);
     const auto* cy = m.column(yc);
     if (!cx || !cy) {
+      const std::string& missing = cx ? yc : xc;
       std::string have;
       for (const auto& n : m.names) have += (have.empty() ? "" : ", ") + n;
-      throw std::runtime_error(info.dir + "/metrics.csv: needs columns " + xc + " and " + yc + " (it has " + have + ")");
+      throw UsageError(std::string("decm figure ") + d.name + ": --" + (cx ? "y" : "x") + " " + missing + ": " +
+                       info.dir + "/metrics.csv has no column '" + missing + "'" + did_you_mean(missing, m.names) +
+                       "; it has " + have);
     }
     Series s;
     s.label = runs.size() > 1 ? mu_label(info, false) : info.title;
@@ -333,10 +324,9 @@ int fig11(int argc, char** argv) {
       .option("size", "WxH", "chart size", "1200x800")
       .option("at", "KM,...", "convergences [km] (default four evenly spaced up to the shortest run)")
       .option("log-x", "", "logarithmic μb axis (for μb = 100)");
-  std::vector<std::string> dirs;
-  auto rest = split_dirs(argc, argv, dirs, {"--help", "--log-x"});
-  if (!a.parse(int(rest.size()), rest.data())) return 0;
-  if (dirs.empty()) throw UsageError("decm figure fig11: give at least one run directory");
+  a.positional("RUN_DIR...", "run directories (one point each on every line)");
+  if (!a.parse(argc, argv)) return 0;
+  const std::vector<std::string> dirs = run_dirs(a);
   int w = 0, h = 0;
   parse_size(a.get("size"), w, h);
   std::vector<std::pair<RunInfo, Metrics>> runs;
@@ -437,7 +427,9 @@ int cmd_figure(int argc, char** argv) {
                                   {"fig15", "height", "", "2"}, {"stages", "height", "", "0"}};
     for (const auto& k : kKinds)
       if (name == k.name) return fig_stages(name, k.mode, k.interval, k.bands, argc, argv);
-    std::fprintf(stderr, "decm figure: unknown figure '%s'\n\n", name.c_str());
+    std::vector<std::string> names = {"fig4", "fig12", "fig13", "fig8", "fig3", "plot", "fig11"};
+    for (const auto& k : kKinds) names.emplace_back(k.name);
+    std::fprintf(stderr, "decm figure: unknown figure '%s'%s\n\n", name.c_str(), did_you_mean(name, names).c_str());
     usage();
     return 2;
   });

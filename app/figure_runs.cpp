@@ -10,30 +10,14 @@
 
 #include <toml++/toml.h>
 
+#include "app/summary.h"
+
 namespace decm::app {
 
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 bool exists(const std::string& p) { return std::ifstream(p).good(); }
-
-std::string slurp(const std::string& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-// value of "key": number in a flat-ish JSON text, NaN if absent
-double json_number(const std::string& j, const std::string& key) {
-  const auto k = j.find("\"" + key + "\"");
-  if (k == std::string::npos) return kNaN;
-  auto p = j.find(':', k);
-  if (p == std::string::npos) return kNaN;
-  char* end = nullptr;
-  const double v = std::strtod(j.c_str() + p + 1, &end);
-  return end == j.c_str() + p + 1 ? kNaN : v;
-}
 
 std::string basename_of(std::string d) {
   while (d.size() > 1 && d.back() == '/') d.pop_back();
@@ -65,9 +49,13 @@ RunInfo read_run_info(const std::string& dir) {
     }
   }
   if ((std::isnan(info.mu_e) || std::isnan(info.mu_b)) && exists(dir + "/summary.json")) {
-    const std::string j = slurp(dir + "/summary.json");
-    if (std::isnan(info.mu_e)) info.mu_e = json_number(j, "mu_e");
-    if (std::isnan(info.mu_b)) info.mu_b = json_number(j, "mu_b");
+    try {
+      const nlohmann::json j = read_summary(dir + "/summary.json");
+      if (std::isnan(info.mu_e) && j.value("mu_e", nlohmann::json()).is_number()) info.mu_e = j["mu_e"].get<double>();
+      if (std::isnan(info.mu_b) && j.value("mu_b", nlohmann::json()).is_number()) info.mu_b = j["mu_b"].get<double>();
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "decm: %s (ignored)\n", e.what());
+    }
   }
   return info;
 }
@@ -114,8 +102,14 @@ Metrics read_metrics(const std::string& csv_path) {
 std::unique_ptr<StageReader> open_stages(const std::string& dir) {
   const std::string p = dir + "/stages.bin";
   if (!exists(p)) throw UsageError(dir + ": no stages.bin (run `decm run` with stages, or check the directory)");
-  auto r = std::make_unique<StageReader>(p);
+  auto r = std::make_unique<StageReader>(p);  // a damaged record is an error naming it
   if (r->count() == 0) throw std::runtime_error(p + ": holds no complete stage");
+  // a record cut short at the end: the run was killed there, or is still writing it
+  if (r->tail_bytes() > 0)
+    std::fprintf(stderr,
+                 "decm: %s: record %zu is cut short (%llu bytes of it; the run was killed while writing it, or is "
+                 "still running): using the %zu complete records\n",
+                 p.c_str(), r->count(), static_cast<unsigned long long>(r->tail_bytes()), r->count());
   return r;
 }
 
@@ -171,12 +165,32 @@ std::vector<std::size_t> parse_stage_range(const std::string& spec, std::size_t 
     return v < 0 ? static_cast<long long>(count) + v : v;
   };
   const long long n = static_cast<long long>(count);
-  const long long a = std::clamp(idx(parts[0], 0), 0LL, n - 1);
+  // the first stage must be in the run (a range that starts beyond it draws nothing the
+  // user asked for); the end may run past the last stage, as a slice does
+  const long long first = idx(parts[0], 0);
+  if (first < 0 || first >= n)
+    throw UsageError("--stages: '" + spec + "' starts beyond the run, which has stages 0 to " + std::to_string(n - 1) +
+                     " (or -" + std::to_string(n) + " to -1 from the end)");
+  const long long a = first;
   const long long b = parts.size() == 1 ? a : std::clamp(idx(parts[1], n - 1), 0LL, n - 1);
   const long long step = parts.size() == 3 ? idx(parts[2], 1) : 1;
   if (step <= 0) throw UsageError("--stages: step must be positive");
   for (long long k = a; k <= b; k += step) out.push_back(static_cast<std::size_t>(k));
   return out;
+}
+
+std::size_t stage_at_km(double km, const StageReader& r, const std::string& option) {
+  const auto& cv = r.convergence();
+  // within half a stage spacing of the run's first and last stage
+  const double spacing = cv.size() > 1 ? (cv.back() - cv.front()) / double(cv.size() - 1) : 0.0;
+  const double slack = std::max(0.5 * spacing, 1.0);
+  if (!(km * 1000 >= cv.front() - slack && km * 1000 <= cv.back() + slack)) {
+    char b[256];
+    std::snprintf(b, sizeof b, "%s %g km is beyond the run: its %zu stages go from %.3f to %.3f km of convergence",
+                  option.c_str(), km, cv.size(), cv.front() / 1000, cv.back() / 1000);
+    throw UsageError(b);
+  }
+  return r.nearest(km * 1000);
 }
 
 std::vector<std::size_t> stages_at_km(const std::string& list, const StageReader& r) {
@@ -187,7 +201,7 @@ std::vector<std::size_t> stages_at_km(const std::string& list, const StageReader
     char* end = nullptr;
     const double km = std::strtod(p.c_str(), &end);
     if (p.empty() || *end) throw UsageError("--at: '" + list + "' is not a comma list of km");
-    out.push_back(r.nearest(km * 1000));
+    out.push_back(stage_at_km(km, r, "--at"));
   }
   return out;
 }

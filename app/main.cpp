@@ -8,8 +8,17 @@
 #include <string>
 #include <vector>
 
+#include "app/build_info.h"
 #include "app/commands.h"
 #include "app/cpus.h"
+#include "engine/suggest.h"
+
+namespace decm::app {
+namespace {
+const char* g_program = "decm";
+}
+const char* program_path() { return g_program; }
+}  // namespace decm::app
 
 namespace {
 struct Command {
@@ -66,17 +75,21 @@ static void bounded_spin(char** argv) {
 
 int main(int argc, char** argv) {
   bounded_spin(argv);
+  decm::app::g_program = argv[0];
   if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
     usage(stdout);
     return argc < 2 ? 2 : 0;
   }
   if (!std::strcmp(argv[1], "--version")) {
-    std::printf("decm 0.1.0\n");
+    std::printf("decm %s (git %s, %s build)\n", decm::app::program_version(), decm::app::program_commit(),
+                decm::app::program_build_type());
     return 0;
   }
   for (const auto& c : kCommands)
     if (!std::strcmp(argv[1], c.name)) return c.fn(argc - 2, argv + 2);
-  std::fprintf(stderr, "decm: unknown command '%s'\n\n", argv[1]);
+  std::vector<std::string> names;
+  for (const auto& c : kCommands) names.emplace_back(c.name);
+  std::fprintf(stderr, "decm: unknown command '%s'%s\n\n", argv[1], decm::did_you_mean(argv[1], names).c_str());
   usage(stderr);
   return 2;
 }
