@@ -24,6 +24,9 @@
 //   integrator = "verlet"
 //   dt_over_limit = 0.3
 //   speed_factor = 1.0
+//   against = "verlet_dt0.3_v2"           # also measured against that setting (optional)
+//   set = ["backstop.foot_radius_m=76"]   # overrides of its own (optional; then name it)
+//   name = "foot76_v1"                    # its label (default: from integrator, dt, speed)
 //
 // "The limit" is everywhere the one of engine/config.h, stability_limit_s: the base
 // preset's pack with the setting's (or the impact row's) integrator. For Table 1's
@@ -76,7 +79,10 @@ struct Setting {
   std::vector<std::string> dirs;  // member run directories
   double dt_factor = 0;           // or: dt as a multiple of the base preset's (exact, e.g. 1)
   std::string against;            // the label of the setting its bias is also measured against ("reference")
+  std::string name;               // the label, if the study gives one (a setting with `set`)
+  std::vector<std::string> set;   // overrides of this setting's own, after the study's
   std::string label() const {
+    if (!name.empty()) return name;
     std::ostringstream s;
     s << integrator << "_dt";
     if (dt_factor > 0)
@@ -552,9 +558,10 @@ int cmd_accuracy(int argc, char** argv) {
       for (const auto& [k, v] : st) {
         const std::string kk(k.str());
         if (kk != "integrator" && kk != "dt_over_limit" && kk != "dt_factor" && kk != "speed_factor" &&
-            kk != "seeds" && kk != "against")
+            kk != "seeds" && kk != "against" && kk != "set" && kk != "name")
           throw ConfigError(file, line(v), key + "." + kk,
-                            "unknown key (integrator, dt_over_limit, dt_factor, speed_factor, seeds, against)");
+                            "unknown key (integrator, dt_over_limit, dt_factor, speed_factor, seeds, against, set, "
+                            "name)");
       }
       s.integrator = st["integrator"].value_or<std::string>("paper");
       s.dt_over_limit = st["dt_over_limit"].value_or(0.0);
@@ -566,6 +573,16 @@ int cmd_accuracy(int argc, char** argv) {
       if (!(s.speed_factor > 0)) throw ConfigError(file, line(st), key + ".speed_factor", "must be > 0");
       s.seeds = st.contains("seeds") ? seeds_of(st.get("seeds"), key + ".seeds") : seeds;
       s.against = st["against"].value_or<std::string>("");
+      s.name = st["name"].value_or<std::string>("");
+      if (const auto* arr = st["set"].as_array()) {
+        for (const auto& e : *arr) {
+          const auto v = e.value<std::string>();
+          if (!v) throw ConfigError(file, line(e), key + ".set", "must be an array of \"key=value\" strings");
+          s.set.push_back(*v);
+        }
+        if (s.name.empty())
+          throw ConfigError(file, line(st), key + ".name", "a setting with its own `set` needs a `name`");
+      }
       return s;
     };
     std::vector<Setting> settings;
@@ -622,6 +639,7 @@ int cmd_accuracy(int argc, char** argv) {
                  "backstop.step_m=" + exact(v0 * dt0 * s.speed_factor * ratio), "pack.perturbation=" + g(perturbation),
                  "pack.seed=" + std::to_string(seed)})
           r.overrides.push_back(o);
+        r.overrides.insert(r.overrides.end(), s.set.begin(), s.set.end());
         load_preset(preset, r.overrides);  // every configuration is checked before any run starts
         costs.push_back(1.0 / (ratio * s.speed_factor));
         s.dirs.push_back((fs::path(out) / r.name).string());

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "engine/preset.h"
+#include "engine/wall_contact.h"
 
 namespace decm {
 
@@ -22,6 +23,13 @@ Pack make_pack(const Config& c) {
   const int max_rows = p.layer_steps.empty() ? p.rows : *std::max_element(p.layer_steps.begin(), p.layer_steps.end());
   const double seg_w = p.layer_steps.empty() ? 0.0 : lattice_len / double(p.layer_steps.size());
   std::vector<std::int64_t> band;  // 2R-wide column of the lattice site (see the end)
+  // The backstop's rounded foot (backstop.foot_radius_m) takes the corner of the box: a
+  // disc that the arc would overlap is left out (one of the bottom row at 2R).
+  const bool foot = c.motion.foot_radius_m > 0 && c.backstop.enabled && c.base.enabled && !c.shear_box.enabled;
+  const Foot arc{foot ? c.motion.foot_radius_m : 0.0, out.length_m - c.motion.foot_radius_m};
+  const auto overlaps_foot = [&](double xc, double yc, double rc) {
+    return arc.holds(xc, yc) && foot_contact(arc, xc, yc, rc).touching;
+  };
   for (int row = 0; row < max_rows; ++row) {
     const bool odd = (row % 2) == 1;
     const int count = odd ? p.bottom_row - 1 : p.bottom_row;
@@ -40,6 +48,8 @@ Pack make_pack(const Config& c) {
         r *= 1.0 - p.perturbation * out.rng.uniform();
         xx += (R - r) * (2.0 * out.rng.uniform() - 1.0);
       }
+      // (after the draws, so that the other discs are those of the sharp corner)
+      if (overlaps_foot(xx, y - (R - r), r)) continue;
       out.x.push_back(xx);
       out.y.push_back(y - (R - r));  // rest on the row below (or the base)
       out.r.push_back(r);

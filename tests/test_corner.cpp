@@ -91,6 +91,8 @@ TEST_CASE("a strong base and backstop lock the sharp corner; the rounded foot fr
   }
   SECTION("rounded foot of 2R") {
     World w(config(2 * kR));
+    // the disc of the bottom row in the corner, which the arc would overlap, is left out
+    CHECK(w.size() + 1 == World(config(0.0)).size());
     double deepest = 1;
     REQUIRE_NOTHROW(run(w, deepest));
     CHECK(w.convergence_m() == Approx(0.3 * w.length0_m()).margin(1.0));
