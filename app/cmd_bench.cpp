@@ -169,15 +169,6 @@ double time_call(F&& f) {
   return best;
 }
 
-// The warm-up before a timing of `steps` steps on up to `threads` threads: when the timing
-// is long enough for two threads to step in storage of their own (World::kOwnStoresMinRun),
-// a warm-up as long, so that the storage's pages (faulted in once per World, some 20 ms for
-// Table 1's pack: 4 % of a 3,000-step timing) are in place before the clock starts, as
-// LAMMPS's memory is before its timed run.
-std::int64_t warm_up_steps(std::int64_t warm, std::int64_t steps, double threads) {
-  return threads > 1 && steps >= World::kOwnStoresMinRun ? std::max(warm, World::kOwnStoresMinRun) : warm;
-}
-
 // Times `steps` compression steps (after `warm`) for each thread count, each from the
 // state saved in `snap`. The diagnostics are timed as single calls and charged at the
 // intervals a run makes them (a short timing window would otherwise hold none or one).
@@ -443,11 +434,7 @@ int cmd_bench(int argc, char** argv) {
     a.positional("PRESET", "a preset file or name")
         .option("set", "KEY=VALUE", "override a preset key (repeatable)")
         .option("steps", "N", "compression steps timed per thread count", "2000")
-        .option("warmup", "N",
-                "compression steps before timing (at least " + std::to_string(World::kOwnStoresMinRun) +
-                    " before a timing as long on 2 threads or more: the two-thread path's own storage is then in "
-                    "place)",
-                "200")
+        .option("warmup", "N", "compression steps before timing", "200")
         .option("threads", "T[,T...]", "thread counts to measure", "1,2")
         .option("json", "", "one JSON object per line")
         .option("lammps", "DIR",
@@ -488,8 +475,7 @@ int cmd_bench(int argc, char** argv) {
     const Config c0 = load_preset(path, a.all("set"));
     const std::int64_t steps = a.get_int("steps");
     const auto threads = parse_list(a.get("threads"));
-    const double most_threads = threads.empty() ? 1 : *std::max_element(threads.begin(), threads.end());
-    const std::int64_t warm = warm_up_steps(a.get_int("warmup"), steps, most_threads);
+    const std::int64_t warm = a.get_int("warmup");
     const bool json = a.has("json");
     const std::string machine = cpu_model();
     const std::vector<double> scales = a.has("scale") ? parse_list(a.get("scale")) : std::vector<double>{1.0};
@@ -542,9 +528,7 @@ int cmd_bench(int argc, char** argv) {
                                                                      std::max<std::int64_t>(steps, 20))
                                           : steps;
       const std::int64_t nwarm =
-          scaling ? warm_up_steps(std::min<std::int64_t>(a.get_int("warmup"), std::max<std::int64_t>(nsteps / 10, 5)),
-                                  nsteps, most_threads)
-                  : warm;
+          scaling ? std::min<std::int64_t>(a.get_int("warmup"), std::max<std::int64_t>(nsteps / 10, 5)) : warm;
       const std::string snap = scratch_snapshot("");
       w->save(snap);
       if (!json)

@@ -55,37 +55,6 @@ namespace {
 // pairs per call of the pair kernel (engine/pair_kernel.h), so that the dispatch costs
 // nothing per pair
 constexpr std::int64_t kPairBlock = 256;
-// The shortest interval between rebuilds [steps] at which the threads' stores are used
-// (World::Impl::stores, within World::run calls of World::kOwnStoresMinRun steps or more:
-// the viewer's batches of about 5 ms are shorter): each rebuild parks them and the next
-// step enters them again, some 0.1 ms with Table 1's pack. `table1` rebuilds every ~13
-// steps: with the stores there (this bound 8, it was 64) `decm bench table1 --threads 2`
-// did 35.4-43.8 M element-steps/s against 31.6-39.1 M without, alternating, faster in 8
-// of 8 rounds.
-constexpr std::int64_t kStoresMinInterval = 8;
-
-// How an array a step writes is indexed: by element, as slot columns (q * n + e), per wall
-// (wall * n + e), by pair, or as the element records (kPackedStride per element).
-enum class Indexed { Element, Slots, Walls, Pairs, Records };
-// f(the store's array, the World's, how indexed) for every array a compression step writes:
-// the one list of what a ThreadStore holds (World::Impl::stores)
-template <class Store, class Impl, class F>
-void each_written_array(Store& st, Impl& w, F&& f) {
-  for (auto [mine, world] : {std::pair{&st.x, &w.x}, {&st.y, &w.y}, {&st.th, &w.th}, {&st.vx, &w.vx}, {&st.vy, &w.vy},
-                             {&st.w, &w.w}, {&st.dx, &w.dx}, {&st.dy, &w.dy}, {&st.dth, &w.dth}, {&st.fx, &w.fx},
-                             {&st.fy, &w.fy}, {&st.tq, &w.tq}, {&st.elem_damping_J, &w.elem_damping_J},
-                             {&st.elem_work_J, &w.elem_work_J}, {&st.wall_fx, &w.wall_fx}, {&st.wall_fy, &w.wall_fy},
-                             {&st.wall_tq, &w.wall_tq}})
-    f(*mine, *world, Indexed::Element);
-  for (auto [mine, world] : {std::pair{&st.sfx, &w.pairs.sfx}, {&st.sfy, &w.pairs.sfy}, {&st.st, &w.pairs.st}})
-    f(*mine, *world, Indexed::Slots);
-  for (auto [mine, world] : {std::pair{&st.wall_shear, &w.wall_shear}, {&st.wall_friction_J, &w.wall_friction_J}})
-    f(*mine, *world, Indexed::Walls);
-  for (auto [mine, world] :
-       {std::pair{&st.shear, &w.pairs.shear}, {&st.friction_J, &w.pairs.friction_J}, {&st.damping_J, &w.pairs.damping_J}})
-    f(*mine, *world, Indexed::Pairs);
-  f(st.packed, w.packed, Indexed::Records);
-}
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -304,10 +273,6 @@ void World::Impl::rebuild() {
   refresh_wall_candidates();
   max_disp_since_build = 0;
   ++profile.rebuilds;
-  if (phase == Phase::Compressing) {
-    build_interval = build_step < 0 ? -1 : step - build_step;
-    build_step = step;
-  }
 }
 
 void World::Impl::refresh_wall_candidates() {
@@ -363,8 +328,6 @@ std::size_t World::Impl::bytes() const {
   add(packed);
   add(wall_mask);
   add(walls);
-  for (const auto& st : stores)
-    if (st) each_written_array(*st, *this, [&](const auto& mine, const auto&, Indexed) { add(mine); });
   return b;
 }
 
@@ -392,7 +355,6 @@ double World::Impl::backstop_time() const {
 
 void World::Impl::begin_compression() {
   phase = Phase::Compressing;
-  build_step = build_interval = -1;
   x0 = x;
   y0 = y;
   {
@@ -414,7 +376,6 @@ void World::Impl::begin_compression() {
 }
 
 void World::Impl::drift() {
-  leave_stores();  // (never live here: a run's steps after its first drift in their updates)
   double maxd2 = max_disp_since_build;
   const auto N = static_cast<std::int64_t>(n);
   DECM_ELEMENT_POINTERS;
@@ -490,139 +451,6 @@ PairKernelArgs World::Impl::pair_kernel_args() {
   a.dt = dt;
   a.limit = max_overlap_limit;
   return a;
-}
-
-namespace {
-template <class V, class W>
-void copy_span(V& to, const W& from, std::int64_t a, std::int64_t b) {
-  if (b > a) std::copy(from.begin() + a, from.begin() + b, to.begin() + a);
-}
-// the kinds of array (Indexed) a copy takes, as bits
-constexpr unsigned bit(Indexed how) { return 1u << static_cast<unsigned>(how); }
-constexpr unsigned kEveryKind = ~0u;
-// what a parked store keeps (World::Impl::park_stores): the arrays indexed by element
-constexpr unsigned kElementKinds = bit(Indexed::Element) | bit(Indexed::Walls) | bit(Indexed::Records);
-// Copies the ranges of thread t (elements [e0, e1), pairs [p0, p1)) of the arrays a step
-// writes of the given kinds, between the World's arrays (w) and a store (st), in the
-// direction of `in`.
-void copy_ranges(World::Impl& w, ThreadStore& st, std::int64_t e0, std::int64_t e1, std::int64_t p0, std::int64_t p1,
-                 bool in, unsigned kinds = kEveryKind) {
-  const auto n = static_cast<std::int64_t>(w.n);
-  each_written_array(st, w, [&](auto& mine, auto& world, Indexed how) {
-    if (!(kinds & bit(how))) return;
-    const auto span = [&](std::int64_t a, std::int64_t b) {
-      if (in)
-        copy_span(mine, world, a, b);
-      else
-        copy_span(world, mine, a, b);
-    };
-    switch (how) {
-      case Indexed::Element:
-        span(e0, e1);
-        break;
-      case Indexed::Slots:
-        for (std::int64_t q = 0; q < w.pairs.slot_cols; ++q) span(q * n + e0, q * n + e1);
-        break;
-      case Indexed::Walls:
-        for (std::int64_t q = 0; q < static_cast<std::int64_t>(w.walls.size()); ++q) span(q * n + e0, q * n + e1);
-        break;
-      case Indexed::Pairs:
-        span(p0, p1);
-        break;
-      case Indexed::Records:
-        if (!world.empty()) span(kPackedStride * e0, kPackedStride * e1);
-        break;
-    }
-  });
-}
-}  // namespace
-
-bool World::Impl::split_lists() {
-  const int team = static_cast<int>(elem_start.size()) - 1;
-  const auto P = static_cast<std::int64_t>(pairs.size());
-  if (stores.size() != static_cast<std::size_t>(team)) stores.resize(static_cast<std::size_t>(team));
-  // the split's hand-over lists: the elements of thread t that thread t - 1's pairs (its
-  // tail) reach, and their slots those pairs write; none if a tail reaches further
-  for (int t = 1; t < team; ++t) {
-    const auto u = static_cast<std::size_t>(t);
-    if (!stores[u]) stores[u] = std::make_unique<ThreadStore>();
-    ThreadStore& st = *stores[u];
-    st.ghosts.clear();
-    st.handed_slots.clear();
-    const std::int64_t e_lo = elem_start[u], e_hi = elem_start[u + 1];
-    const std::int64_t p_hi = std::min(P, block_start[u] * kPairBlock);
-    for (std::int64_t p = std::min(P, tail_block[u - 1] * kPairBlock); p < p_hi; ++p)
-      for (const auto& [e, slot] : {std::pair{pairs.i[static_cast<std::size_t>(p)], pairs.slot_i[static_cast<std::size_t>(p)]},
-                                    {pairs.j[static_cast<std::size_t>(p)], pairs.slot_j[static_cast<std::size_t>(p)]}}) {
-        if (e < e_lo) continue;
-        if (e >= e_hi) return false;
-        st.ghosts.push_back(e);
-        st.handed_slots.push_back(slot);
-      }
-    std::sort(st.ghosts.begin(), st.ghosts.end());
-    st.ghosts.erase(std::unique(st.ghosts.begin(), st.ghosts.end()), st.ghosts.end());
-  }
-  return true;
-}
-
-void World::Impl::enter_stores() {
-  const auto P = static_cast<std::int64_t>(pairs.size());
-  if (!split_lists()) {  // a tail past the next thread's elements: not used
-    leave_stores();
-    return;
-  }
-  // parked (after a rebuild): the element arrays are in the stores already
-  const unsigned kinds = stores_parked ? ~kElementKinds : kEveryKind;
-  // each thread its own store's size (allocated, and so first touched, by it) and ranges
-  parallel_region(true, [&](int, int me) {
-    if (me == 0) return;
-    ThreadStore& st = *stores[static_cast<std::size_t>(me)];
-    // as long as the World's array at least; grown only, with room for the list to grow (a
-    // rebuild changes its length; a new allocation would be new pages, each faulted in on
-    // first touch)
-    each_written_array(st, *this, [](auto& mine, const auto& world, Indexed) {
-      if (mine.size() < world.size()) mine.resize(world.size() + world.size() / 8);
-    });
-    const auto u = static_cast<std::size_t>(me);
-    copy_ranges(*this, st, elem_start[u], elem_start[u + 1], std::min(P, block_start[u] * kPairBlock),
-                std::min(P, block_start[u + 1] * kPairBlock), true, kinds);
-  });
-  stores_reentered += stores_parked;
-  stores_parked = false;
-  stores_live = true;
-  ++stores_entered;
-}
-
-void World::Impl::leave_stores() {
-  if (!stores_live && !stores_parked) return;
-  const auto P = static_cast<std::int64_t>(pairs.size());
-  const unsigned kinds = stores_parked ? kElementKinds : kEveryKind;
-  parallel_region(true, [&](int, int me) {
-    if (me == 0) return;
-    const auto u = static_cast<std::size_t>(me);
-    copy_ranges(*this, *stores[u], elem_start[u], elem_start[u + 1], std::min(P, block_start[u] * kPairBlock),
-                std::min(P, block_start[u + 1] * kPairBlock), false, kinds);
-  });
-  stores_live = stores_parked = false;
-}
-
-void World::Impl::park_stores() {
-  if (!stores_live) return;
-  const auto P = static_cast<std::int64_t>(pairs.size());
-  parallel_region(true, [&](int, int me) {
-    if (me == 0) return;
-    const auto u = static_cast<std::size_t>(me);
-    ThreadStore& st = *stores[u];
-    const std::int64_t e0 = elem_start[u], e1 = elem_start[u + 1];
-    // the pairs' arrays, which the rebuild replaces with those of its list (the history
-    // carried over), and the positions, which it reads
-    copy_ranges(*this, st, e0, e1, std::min(P, block_start[u] * kPairBlock),
-                std::min(P, block_start[u + 1] * kPairBlock), false, ~kElementKinds);
-    copy_span(x, st.x, e0, e1);
-    copy_span(y, st.y, e0, e1);
-  });
-  stores_live = false;
-  stores_parked = true;
 }
 
 void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
@@ -719,15 +547,6 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
   // measured in one run alternating 50 steps with and without (docs/PERFORMANCE.md).
   if (block_start.size() != static_cast<std::size_t>(team) + 1)
     block_start.assign(static_cast<std::size_t>(team) + 1, -1);
-  // The stores (see stores) only for compression steps on World::run's hosted team, when
-  // rebuilds are rare enough that their copies pay (kStoresMinInterval).
-  const bool hosted_team = team == 2 && team_detail::hosted != nullptr && team_detail::hosted->n == team;
-  const bool use_stores =
-      stores_allowed && hosted_team && fast_update && (build_interval < 0 || build_interval >= kStoresMinInterval);
-  if (!use_stores) leave_stores();
-  // the split of the last step, for the stores' hand-over of what changes thread
-  const std::int64_t old_e1 = elem_start.size() > 2 ? elem_start[1] : -1;
-  const std::int64_t old_p1 = block_start.size() > 2 ? std::min(P, block_start[1] * kPairBlock) : -1;
   {
     double acc = 0;
     block_start[0] = 0;
@@ -768,24 +587,6 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
     tail_block[u] = std::clamp<std::int64_t>(p_tail / kPairBlock, block_start[u], block_start[u + 1]);
   }
   if (handoff.size() != static_cast<std::size_t>(team)) handoff = std::vector<Handoff>(static_cast<std::size_t>(team));
-  if ((stores_live || stores_parked) &&
-      (elem_start[1] != old_e1 || std::min(P, block_start[1] * kPairBlock) != old_p1)) {
-    // the split moved (by a block, every few dozen steps, and at rebuilds): the elements
-    // and pairs that change thread go from the store to the World's arrays or back (this
-    // thread, between steps, while the other waits), and the hand-over lists follow the
-    // new split. Parked, after a rebuild: the elements only (the pairs are a new list, in
-    // the World's arrays until the entry that follows).
-    const std::int64_t e1 = elem_start[1], p1 = std::min(P, block_start[1] * kPairBlock);
-    const unsigned kinds = stores_live ? kEveryKind : kElementKinds;
-    ThreadStore& s1 = *stores[1];
-    if (e1 < old_e1 || p1 < old_p1)
-      copy_ranges(*this, s1, std::min(e1, old_e1), old_e1, std::min(p1, old_p1), old_p1, true, kinds);
-    if (e1 > old_e1 || p1 > old_p1)
-      copy_ranges(*this, s1, old_e1, std::max(e1, old_e1), old_p1, std::max(p1, old_p1), false, kinds);
-    if (stores_live && !split_lists()) leave_stores();
-    ++stores_moved;
-  }
-  if (use_stores && !stores_live) enter_stores();
   const std::uint32_t seq = ++region_seq;
   Clock::time_point t_pairs_done{}, t_walls_done{}, t_forces_done{};
   double chunk_walls_s = -1, chunk_elements_s = 0;  // thread 0's, when it ran in chunks
@@ -818,54 +619,12 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
     const std::int64_t k1 = shared_split ? elem_start[u + 1] : N * (me + 1) / nthreads;
     double my_maxd2 = max_disp_since_build, my_max_ratio = 0;
     int my_runaway = 0;
-    // the arrays this thread writes: its store (stores), or the World's own
-    const bool own = stores_live && shared_split && me > 0;
-    ThreadStore* const S = own ? stores[u].get() : nullptr;
-    double* const mX = own ? S->x.data() : X;
-    double* const mY = own ? S->y.data() : Y;
-    double* const mVX = own ? S->vx.data() : VX;
-    double* const mVY = own ? S->vy.data() : VY;
-    double* const mW = own ? S->w.data() : W;
-    double* const mDX = own ? S->dx.data() : DX;
-    double* const mDY = own ? S->dy.data() : DY;
-    double* const mDTH = own ? S->dth.data() : DTH;
-    double* const mWSHEAR = own ? S->wall_shear.data() : wshear;
-    double* const mW_FRIC = own ? S->wall_friction_J.data() : W_FRIC;
-    double* const mE_DAMP = own ? S->elem_damping_J.data() : E_DAMP;
-    double* const mE_WORK = own ? S->elem_work_J.data() : E_WORK;
-    double* const mWFX = own ? S->wall_fx.data() : WFX;
-    double* const mWFY = own ? S->wall_fy.data() : WFY;
-    double* const mWTQ = own ? S->wall_tq.data() : WTQ;
-    double* const mPACKED = own ? S->packed.data() : packed.data();
     PairKernelArgs ka = kargs;
     ElementKernelArgs ea = eargs;
-    if (own) {
-      ka.x = mX, ka.y = mY, ka.vx = mVX, ka.vy = mVY, ka.w = mW, ka.dx = mDX, ka.dy = mDY, ka.dth = mDTH;
-      ka.shear = S->shear.data(), ka.friction_J = S->friction_J.data(), ka.damping_J = S->damping_J.data();
-      ka.sfx = S->sfx.data(), ka.sfy = S->sfy.data(), ka.st = S->st.data();
-      ka.packed = kargs.packed ? mPACKED : nullptr;
-      ea.sfx = ka.sfx, ea.sfy = ka.sfy, ea.st = ka.st, ea.wfx = mWFX, ea.wfy = mWFY, ea.wtq = mWTQ;
-      ea.x = mX, ea.y = mY, ea.th = S->th.data(), ea.vx = mVX, ea.vy = mVY, ea.w = mW;
-      ea.dx = mDX, ea.dy = mDY, ea.dth = mDTH, ea.fx = S->fx.data(), ea.fy = S->fy.data(), ea.tq = S->tq.data();
-      ea.packed = eargs.packed ? mPACKED : nullptr;
-    }
     if (repack) {
       // each thread packs its own elements; every pair may read any element, so all wait
-      pack_elements(ka, mPACKED, k0, k1);
+      pack_elements(ka, packed.data(), k0, k1);
       sync();
-    }
-    // the next thread's elements that this thread's pairs read: their records as that
-    // thread's last update left them (in its store), before any of this thread's pairs
-    if (stores_live && shared_split && me + 1 < nthreads) {
-      const ThreadStore& next = *stores[u + 1];
-      const bool rec = kargs.packed != nullptr;
-      for (const std::int32_t ghost : next.ghosts) {
-        const auto e = static_cast<std::size_t>(ghost);
-        mX[e] = next.x[e], mY[e] = next.y[e], mVX[e] = next.vx[e], mVY[e] = next.vy[e], mW[e] = next.w[e];
-        mDX[e] = next.dx[e], mDY[e] = next.dy[e], mDTH[e] = next.dth[e];
-        if (rec)
-          std::copy_n(next.packed.data() + kPackedStride * e, kPackedStride, mPACKED + kPackedStride * e);
-      }
     }
     const auto t_start = Clock::now();
     const bool hand_over = shared_split && nthreads > 1;
@@ -900,19 +659,19 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
         for (std::size_t q = 0; q < nw; ++q) {
           if (!((wmask >> q) & 1u)) continue;  // not near this wall: no contact, no history
           const Wall& wa = wl[q];
-          const double along = wa.vertical ? mY[k] : mX[k];
-          const double across = wa.vertical ? mX[k] : mY[k];
+          const double along = wa.vertical ? Y[k] : X[k];
+          const double across = wa.vertical ? X[k] : Y[k];
           const double dist_plane = wa.side * (across - wa.pos);
           const std::size_t qk = q * n + k;
-          double& s = mWSHEAR[qk];
+          double& s = wshear[qk];
           // the backstop's rounded foot holds this element: the arc replaces the base and
           // the backstop's plane (engine/wall_contact.h)
-          const bool on_foot = foot_at.holds(mX[k], mY[k]) && (wa.kind == WallDraw::Base || wa.kind == WallDraw::Backstop);
+          const bool on_foot = foot_at.holds(X[k], Y[k]) && (wa.kind == WallDraw::Base || wa.kind == WallDraw::Backstop);
           const WallGeometry arc =
-              on_foot && wa.kind == WallDraw::Backstop ? foot_contact(foot_at, mX[k], mY[k], RAD[k]) : WallGeometry{};
+              on_foot && wa.kind == WallDraw::Backstop ? foot_contact(foot_at, X[k], Y[k], RAD[k]) : WallGeometry{};
           if (on_foot ? !arc.touching : dist_plane >= RAD[k]) {  // clear of the wall: most elements
             if (s != 0.0) {
-              mW_FRIC[qk] += 0.5 * s * s * ks_inv_w;
+              W_FRIC[qk] += 0.5 * s * s * ks_inv_w;
               s = 0.0;
             }
             continue;
@@ -933,7 +692,7 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
             }
             const double e = std::clamp(along, wa.lo, wa.hi);
             const double px = wa.vertical ? wa.pos : e, py = wa.vertical ? e : wa.pos;
-            const double ex = px - mX[k], ey = py - mY[k];
+            const double ex = px - X[k], ey = py - Y[k];
             dist = std::sqrt(ex * ex + ey * ey);
             if (dist <= 0) continue;
             nx = ex / dist;
@@ -941,7 +700,7 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
           }
           if (dist >= RAD[k]) {
             if (s != 0.0) {
-              mW_FRIC[qk] += 0.5 * s * s * ks_inv_w;
+              W_FRIC[qk] += 0.5 * s * s * ks_inv_w;
               s = 0.0;
             }
             continue;
@@ -950,23 +709,23 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
           const double tx = -ny, ty = nx;
           const double wvx = wa.vertical && !settling ? wa.speed * rate : 0.0;
           const double wvy = !wa.vertical && !settling ? wa.speed * rate : 0.0;
-          const double rvx = mVX[k] - wvx, rvy = mVY[k] - wvy;
+          const double rvx = VX[k] - wvx, rvy = VY[k] - wvy;
           const double vn = rvx * nx + rvy * ny;
-          const double vt = rvx * tx + rvy * ty + mW[k] * dist;
-          const double slip = (mDX[k] - wvx * h) * tx + (mDY[k] - wvy * h) * ty + mDTH[k] * dist;
+          const double vt = rvx * tx + rvy * ty + W[k] * dist;
+          const double slip = (DX[k] - wvx * h) * tx + (DY[k] - wvy * h) * ty + DTH[k] * dist;
           const ContactForce f = contact_force(wa.law, overlap, vn, vt, slip, s, h);
           const double cfx = -f.fn * nx + f.ft * tx, cfy = -f.fn * ny + f.ft * ty;
           Fx += cfx;
           Fy += cfy;
           T += dist * f.ft;
-          mW_FRIC[qk] += f.friction_J;
-          mE_DAMP[k] += f.damping_J;
-          mE_WORK[k] += (cfx * wvx + cfy * wvy) * h;
+          W_FRIC[qk] += f.friction_J;
+          E_DAMP[k] += f.damping_J;
+          E_WORK[k] += (cfx * wvx + cfy * wvy) * h;
           my_max_ratio = std::max(my_max_ratio, overlap / RAD[k]);
         }
-        mWFX[k] = Fx;
-        mWFY[k] = Fy;
-        mWTQ[k] = T;
+        WFX[k] = Fx;
+        WFY[k] = Fy;
+        WTQ[k] = T;
       }
     };
     // Before this thread moves any element: the earlier threads' tails, which read its
@@ -1001,13 +760,6 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
         if (first) {
           first = false;
           if (hand_over) wait_for_tails(deepest);
-          // the slots of this thread's elements that thread 0's pairs wrote (in the World's
-          // arrays: the stores are for two threads)
-          if (own)
-            for (const std::int32_t q : S->handed_slots) {
-              const auto qs = static_cast<std::size_t>(q);
-              S->sfx[qs] = sfx[qs], S->sfy[qs] = sfy[qs], S->st[qs] = st[qs];
-            }
           const auto t_now = Clock::now();
           waited_s = std::chrono::duration<double>(t_now - t_e).count();
           t_e = t_now;
@@ -1125,8 +877,6 @@ void World::Impl::forces_and_update(bool check_settled, bool drift_next) {
     profile.integrate_s += span(t_forces_done, t_end);
   }
   rebalance_pairs();
-  // a step that stops the run: its messages read the World's arrays
-  if (!(pair_excess <= 0) || runaway || !(max_ratio <= wall_overlap_limit)) leave_stores();
 
   if (!(pair_excess <= 0)) {
     // find the worst pair for the message (rare path, serial)
@@ -1226,10 +976,7 @@ Phase World::Impl::step_once(bool another_follows) {
   profile.integrate_s += seconds_since(t0);
 
   t0 = Clock::now();
-  if (needs_rebuild()) {
-    park_stores();  // the rebuild reads the positions and replaces the pairs' arrays
-    rebuild();
-  }
+  if (needs_rebuild()) rebuild();
   profile.neighbour_s += seconds_since(t0);
 
   // pairs, walls and the update (timed inside)
@@ -1386,25 +1133,12 @@ std::int64_t World::run_steps(std::int64_t steps, bool settling_only) {
       ++done;
     }
   };
-  // the steps' parallel phases on one team (engine/team.h), not a region each; there the
-  // threads may step in stores of their own (World::Impl::stores), copied back at the end
+  // the steps' parallel phases on one team (engine/team.h), not a region each
   const int threads = omp_get_max_threads();
-  if (threads > 1 && steps > 1 && !omp_in_parallel()) {
-    host_team(threads, [&] {
-      // the stores copied back however the loop ends (an error's message reads the arrays)
-      struct StoresWithin {
-        Impl& w;
-        ~StoresWithin() {
-          w.leave_stores();
-          w.stores_allowed = false;
-        }
-      } within{*impl_};
-      impl_->stores_allowed = steps >= World::kOwnStoresMinRun;
-      loop();
-    });
-  } else {
+  if (threads > 1 && steps > 1 && !omp_in_parallel())
+    host_team(threads, loop);
+  else
     loop();
-  }
   return done;
 }
 

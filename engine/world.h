@@ -115,12 +115,6 @@ class World {
   Phase step();
   // Runs n steps or until Done. Returns the steps done.
   std::int64_t run(std::int64_t n);
-  // The fewest steps of one run() call in which two threads step in storage of their own
-  // (engine/world_impl.h, ThreadStore): a shorter call pays more to enter and leave it
-  // (0.23 ms with Table 1's pack) than it saves. Its pages are faulted in on the first
-  // such call (about 20 ms for that pack, measured before the half that the thread never
-  // writes was left untouched), so a benchmark warms up with a call this long at least.
-  static constexpr std::int64_t kOwnStoresMinRun = 256;
   // Runs at most n steps while the pack settles (the last one the step that ends
   // settling): run()'s steps, stopped where the phase changes. Returns the steps done.
   std::int64_t settle(std::int64_t n);

@@ -8,7 +8,6 @@
 #include <memory>
 #include <new>
 #include <string>
-#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -39,52 +38,6 @@ struct CacheLineAllocator {
   bool operator==(const CacheLineAllocator<U>&) const {
     return true;
   }
-};
-
-// An allocator (over A) whose vectors' resize() leaves new elements unwritten (default-
-// initialised, not zeroed), so that the pages of an array that nobody writes are never
-// faulted in: for arrays of which a thread fills only its own range (ThreadStore).
-template <class T, class A = std::allocator<T>>
-struct UnwrittenAllocator : A {
-  using value_type = T;
-  UnwrittenAllocator() = default;
-  template <class U, class B>
-  UnwrittenAllocator(const UnwrittenAllocator<U, B>& o) : A(static_cast<const B&>(o)) {}
-  template <class U>
-  struct rebind {
-    using other = UnwrittenAllocator<U, typename std::allocator_traits<A>::template rebind_alloc<U>>;
-  };
-  template <class U>
-  void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
-    ::new (static_cast<void*>(p)) U;
-  }
-  template <class U, class... Args>
-  void construct(U* p, Args&&... args) {
-    std::allocator_traits<A>::construct(static_cast<A&>(*this), p, std::forward<Args>(args)...);
-  }
-  template <class U, class B>
-  bool operator==(const UnwrittenAllocator<U, B>&) const {
-    return true;
-  }
-};
-
-// One thread's own instance of the arrays a compression step writes (World::Impl::stores):
-// full-size, indexed as the World's own, of which the thread touches only its range (the
-// other pages are never faulted in: with Table 1's pack a two-thread bench's peak RSS
-// was 4.7 MB above one thread's when they were, 3.0-3.2 MB since).
-struct ThreadStore {
-  using Array = std::vector<double, UnwrittenAllocator<double>>;
-  Array x, y, th, vx, vy, w, dx, dy, dth, fx, fy, tq;
-  Array sfx, sfy, st;                                   // slots [q * n + e]
-  Array wall_shear, wall_friction_J;                    // [wall * n + e]
-  Array elem_damping_J, elem_work_J, wall_fx, wall_fy, wall_tq;
-  Array shear, friction_J, damping_J;                   // [pair]
-  std::vector<double, UnwrittenAllocator<double, CacheLineAllocator<double>>> packed;
-  // for the split with the thread before (t - 1 -> t): the elements of this thread that
-  // the earlier thread's pairs read (their records copied to it at each step's start), and
-  // the slots of this thread's elements that the earlier thread's pairs write (copied from
-  // it after its hand-over)
-  std::vector<std::int32_t> ghosts, handed_slots;
 };
 
 struct World::Impl {
@@ -205,28 +158,6 @@ struct World::Impl {
   // about 300 kB). Any value gives the same bits (tests vary it).
   std::int64_t chunk_blocks = 8;
   MeasureTracker measure;  // positions at past metrics rows (diagnostics, saved)
-  // Each thread's own storage for a compression step (ThreadStore). With two threads, a
-  // 4 kB page that both write costs each of them, when the host places the virtual cores
-  // far apart, even when no cache line holds both threads' data (docs/PERFORMANCE.md,
-  // "Pages both threads touch"); the World's arrays put such pages at every split and at
-  // every junction between two arrays. So within a World::run of 256 steps or more on two
-  // threads, between rebuilds that come at least 8 steps apart, thread 1 steps its
-  // elements and pairs in stores[1] (thread 0 in the World's own arrays): entered with a
-  // copy of its ranges, handed the split's records and slots at each step, the elements
-  // and pairs that a move of the split hands to the other thread copied across, and
-  // copied back before anything else reads the arrays (the end of the run, a step of
-  // another kind, an error's message). A rebuild parks them (park_stores): it gets the
-  // positions and the pairs' arrays back and the store keeps the rest, so that the entry
-  // after it copies in only the new list's pairs and the slots. Never saved; the same bits
-  // as without them (tests/test_world.cpp).
-  std::vector<std::unique_ptr<ThreadStore>> stores;
-  bool stores_live = false;     // stores[t >= 1] hold their threads' ranges (the World's are stale there)
-  bool stores_parked = false;   // they hold those of the arrays indexed by element only (park_stores)
-  bool stores_allowed = false;  // within a long enough World::run on a hosted team (run_steps sets it)
-  std::int64_t build_step = -1, build_interval = -1;  // the last rebuild's step, and the steps between the last two
-  // entries, those of them from parked stores, and moves of the split while live or parked (for tests)
-  std::int64_t stores_entered = 0, stores_reentered = 0, stores_moved = 0;
-
   // The backstop's time [s]: the time a backstop at full speed from the start would have
   // taken to reach today's convergence, so that convergence = speed * backstop_time()
   // (= time without a ramp, to the bit).
@@ -250,13 +181,6 @@ struct World::Impl {
   // half kick and drift (ElementKernelArgs::drift_next), and sets drifted.
   void forces_and_update(bool check_settled, bool drift_next = false);
   void rebalance_pairs();  // pair_share from tally's busy_s
-  // stores: copy thread t's ranges in (entering) or back (leaving), on the team
-  void enter_stores();
-  void leave_stores();
-  // Before a rebuild: thread t's ranges of the pairs' arrays and of the positions back in
-  // the World's; the rest stays in the stores until the next entry (stores_parked).
-  void park_stores();
-  bool split_lists();  // the stores' hand-over lists for this step's split (false: a tail reaches too far)
   // another_follows: the caller steps again at once (World::run), so that Verlet's drift
   // of that step may be made in this one's update.
   Phase step_once(bool another_follows = false);

@@ -132,45 +132,6 @@ TEST_CASE("a compression step in chunks of any size gives the bits of one pass",
   omp_set_num_threads(omp_get_num_procs());
 }
 
-TEST_CASE("the second thread stepping in stores of its own gives the bits of one thread", "[world][determinism]") {
-  // Within World::run on two threads, between rebuilds, thread 1 steps in its own copies
-  // of the arrays a step writes (World::Impl::stores), handed the split's records and
-  // slots at each step, the split's moves copying what changes thread, a rebuild parking
-  // them. A record or slot missed at the split, or a range copied short, changes the bits.
-  for (const char* integ : {"paper", "verlet"}) {
-    Config c = small_wedge(6, 300);  // about 4,800 pairs
-    c.time.integrator = integ;
-    omp_set_num_threads(2);
-    World settled(c);
-    while (settled.phase() == Phase::Settling) settled.settle(200);
-    const auto snap =
-        (std::filesystem::temp_directory_path() / ("decm-test-stores-" + std::to_string(getpid()) + ".bin")).string();
-    settled.save(snap);
-    omp_set_num_threads(1);
-    World one = World::load(snap, c);
-    one.run(3000);
-    omp_set_num_threads(2);
-    World two = World::load(snap, c);
-    two.run(3000);
-    // a run in uneven calls: the stores left at each call's end, some calls too short for them
-    World calls = World::load(snap, c);
-    for (const std::int64_t n : {700, 1, 300, 99, 1400, 500}) calls.run(n);
-    INFO(integ << ": " << two.state().stores_entered << " entries (" << two.state().stores_reentered
-                << " after a rebuild parked them), " << two.state().stores_moved << " moves of the split, "
-                << two.state().profile.rebuilds << " rebuilds");
-    CHECK(two.state().stores_entered > 1);
-    CHECK(two.state().stores_reentered > 0);
-    CHECK(two.state().stores_moved > 0);
-    CHECK_FALSE(two.state().stores_live);
-    CHECK(two.state_hash() == one.state_hash());
-    CHECK(calls.step_count() == one.step_count());
-    CHECK(calls.state_hash() == one.state_hash());
-    CHECK(two.metrics().kinetic_energy_J == one.metrics().kinetic_energy_J);
-    std::filesystem::remove(snap);
-  }
-  omp_set_num_threads(omp_get_num_procs());
-}
-
 TEST_CASE("settle() stops at the step that ends settling, with the bits of single steps", "[world][settle]") {
   Config c = small_wedge(5, 80);
   for (int threads : {1, 2}) {
