@@ -13,7 +13,7 @@
 #include <sys/mman.h>
 
 #include "app/cpus.h"
-#include "engine/spin_barrier.h"
+#include "engine/parallel/spin_barrier.h"
 
 namespace decm::app {
 

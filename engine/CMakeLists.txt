@@ -1,11 +1,16 @@
-# The DEM engine: no GL, no window, no threads of its own beyond OpenMP loops.
+# The DEM engine: no GL, no window, no threads of its own beyond its OpenMP team.
 add_library(decm_engine STATIC
   preset.cpp
   packing.cpp
   neighbour_list.cpp
   pair_kernel.cpp
-  element_kernel.cpp
+  wall_forces.cpp
+  integrate.cpp
+  checks.cpp
+  parallel/partition.cpp
   world.cpp
+  world_build.cpp
+  world_frame.cpp
   diagnostics.cpp
   fields.cpp
   faults.cpp

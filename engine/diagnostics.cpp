@@ -1,6 +1,6 @@
 // Diagnostics: what metrics.csv reports, computed on request from the state (never in
 // the step loop). The costly terms (a square root per contact, the walls' geometry) are
-// computed on the OpenMP threads into per-contact arrays; every sum is then taken on
+// computed on the World's threads into per-contact arrays; every sum is then taken on
 // one thread in the same fixed order as before, so the numbers are the same bits for
 // any thread count (and the same as the serial code's).
 #include <algorithm>
@@ -82,18 +82,18 @@ Metrics World::Impl::metrics() const {
   {
     double* ratio = sc.ratio.data();
     double* elp = sc.el.data();
-    const auto snp = static_cast<std::int64_t>(np);
-#pragma omp parallel for schedule(static) if (np >= 4096)
-    for (std::int64_t sp = 0; sp < snp; ++sp) {
-      const auto p = static_cast<std::size_t>(sp);
-      const auto a = static_cast<std::size_t>(pairs.i[p]), b = static_cast<std::size_t>(pairs.j[p]);
-      // the pair kernel's distance and overlap, bit for bit (std::hypot, which avoids an
-      // overflow no pack comes near, took half of a row's metrics() at Table 1's size)
-      const double ex = x[b] - x[a], ey = y[b] - y[a];
-      const double ov = r[a] + r[b] - std::sqrt(ex * ex + ey * ey);
-      ratio[p] = ov > 0 ? ov / std::min(r[a], r[b]) : -1.0;
-      elp[p] = contact_elastic_energy(pair_law, std::max(ov, 0.0), pairs.shear[p]);
-    }
+    sched.run_even(static_cast<std::int64_t>(np), [&](int, int, Range range) {
+      for (std::int64_t sp = range.begin; sp < range.end; ++sp) {
+        const auto p = static_cast<std::size_t>(sp);
+        const auto a = static_cast<std::size_t>(pairs.i[p]), b = static_cast<std::size_t>(pairs.j[p]);
+        // the pair kernel's distance and overlap, bit for bit (std::hypot, which avoids an
+        // overflow no pack comes near, took half of a row's metrics() at Table 1's size)
+        const double ex = x[b] - x[a], ey = y[b] - y[a];
+        const double ov = r[a] + r[b] - std::sqrt(ex * ex + ey * ey);
+        ratio[p] = ov > 0 ? ov / std::min(r[a], r[b]) : -1.0;
+        elp[p] = contact_elastic_energy(pair_law, std::max(ov, 0.0), pairs.shear[p]);
+      }
+    });
   }
   sc.virial.assign(n, 0.0);
   sc.nvx.assign(n, 0.0);
@@ -125,16 +125,16 @@ Metrics World::Impl::metrics() const {
   for (std::size_t q = 0; q < walls.size(); ++q) {
     {
       double *wov = sc.wall_ov.data(), *wfn = sc.wall_fn.data(), *wel = sc.wall_el.data();
-      const auto sn = static_cast<std::int64_t>(n);
-#pragma omp parallel for schedule(static) if (n >= 1024)
-      for (std::int64_t sk = 0; sk < sn; ++sk) {
-        const auto k = static_cast<std::size_t>(sk);
-        const WallState ws = wall_state(*this, foot_at, q, k);
-        wov[k] = ws.overlap;
-        if (ws.overlap <= 0) continue;
-        wfn[k] = ws.fn;
-        wel[k] = contact_elastic_energy(walls[q].law, ws.overlap, wall_shear[q * n + k]);
-      }
+      sched.run_even(static_cast<std::int64_t>(n), [&](int, int, Range range) {
+        for (std::int64_t sk = range.begin; sk < range.end; ++sk) {
+          const auto k = static_cast<std::size_t>(sk);
+          const WallState ws = wall_state(*this, foot_at, q, k);
+          wov[k] = ws.overlap;
+          if (ws.overlap <= 0) continue;
+          wfn[k] = ws.fn;
+          wel[k] = contact_elastic_energy(walls[q].law, ws.overlap, wall_shear[q * n + k]);
+        }
+      });
     }
     const Wall& wq = walls[q];
     const double wall_v = phase == Phase::Settling ? 0.0 : wq.speed * wall_rate;  // along its normal [m/s]

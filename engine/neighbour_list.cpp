@@ -1,17 +1,15 @@
 #include "engine/neighbour_list.h"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <cmath>
 #include <span>
 
-#include "engine/team.h"
+#include "engine/parallel/scheduler.h"
 
 namespace decm {
 
 void NeighbourList::build(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& r,
-                          double skin_m, double ks, double* friction_total, double* damping_total) {
+                          double skin_m, double ks, double* friction_total, double* damping_total, Scheduler& sched) {
   const std::size_t n = x.size(), old_np = i.size();
   skin = skin_m;
   ++builds;
@@ -36,11 +34,10 @@ void NeighbourList::build(const std::vector<double>& x, const std::vector<double
   // same i, which falls in the same block. An element's incidences are numbered in pair
   // order by starting each block's count at the element's incidences in the blocks before
   // it. At 33 x Table 1's dt the list is rebuilt every ~13 steps.
-  // (on World::run's team when it hosts one: engine/team.h)
-  parallel_region(n >= 1024, [&](int team_size, int thread) {
+  sched.run([&](int thread, int team_size) {
     const auto nt = static_cast<std::size_t>(team_size), me = static_cast<std::size_t>(thread);
-#pragma omp single
-    blocks.resize(nt);
+    if (me == 0) blocks.resize(nt);
+    sched.barrier();
     Block& b = blocks[me];
     const std::size_t lo = n * me / nt, hi = n * (me + 1) / nt;
     // The cell grid: CellGrid::build's counting sort, each thread binning its own block,
@@ -55,7 +52,7 @@ void NeighbourList::build(const std::vector<double>& x, const std::vector<double
       b.box[2] = std::min(b.box[2], y[k]);
       b.box[3] = std::max(b.box[3], y[k]);
     }
-#pragma omp barrier
+    sched.barrier();
     double xmin = 0, xmax = 0, ymin = 0, ymax = 0;
     for (std::size_t t = 0, seen = 0; t < nt; ++t) {
       if (n * t / nt == n * (t + 1) / nt) continue;  // an empty block
@@ -65,17 +62,16 @@ void NeighbourList::build(const std::vector<double>& x, const std::vector<double
       ymin = seen ? std::min(ymin, c[2]) : c[2];
       ymax = seen++ ? std::max(ymax, c[3]) : c[3];
     }
-#pragma omp single
-    {
+    if (me == 0) {
       grid.size_for(xmin, xmax, ymin, ymax);
       grid.start.resize(static_cast<std::size_t>(grid.nx * grid.ny) + 1);
     }
+    sched.barrier();
     const auto cells = static_cast<std::size_t>(grid.nx * grid.ny);
     b.cell_count.assign(cells, 0);
     for (std::size_t k = lo; k < hi; ++k) ++b.cell_count[grid.bin(k)];
-#pragma omp barrier
-#pragma omp single
-    {
+    sched.barrier();
+    if (me == 0) {
       // each cell's start, and each block's first place in it (its count becomes that)
       std::int32_t at = 0;
       for (std::size_t c = 0; c < cells; ++c) {
@@ -88,9 +84,10 @@ void NeighbourList::build(const std::vector<double>& x, const std::vector<double
       }
       grid.start[cells] = at;
     }
+    sched.barrier();
     for (std::size_t k = lo; k < hi; ++k)
       grid.order[static_cast<std::size_t>(b.cell_count[grid.cell_of(k)]++)] = static_cast<std::int32_t>(k);
-#pragma omp barrier
+    sched.barrier();
     b.j.clear();
     b.fill.assign(n, 0);
     for (std::size_t a = lo; a < hi; ++a) {
@@ -102,7 +99,7 @@ void NeighbourList::build(const std::vector<double>& x, const std::vector<double
         ++b.fill[static_cast<std::size_t>(m.j)];
       }
     }
-#pragma omp barrier
+    sched.barrier();
     for (std::size_t e = lo; e < hi; ++e) {
       std::int32_t before = 0;
       for (std::size_t t = 0; t < nt; ++t) {
@@ -112,9 +109,8 @@ void NeighbourList::build(const std::vector<double>& x, const std::vector<double
       }
       inc_start[e + 1] = before;
     }
-#pragma omp barrier
-#pragma omp single
-    {
+    sched.barrier();
+    if (me == 0) {
       std::size_t np = 0;
       for (Block& c : blocks) {
         c.first = np;
@@ -136,6 +132,7 @@ void NeighbourList::build(const std::vector<double>& x, const std::vector<double
       }
       for (auto* v : {&sfx, &sfy, &st}) fit(*v, static_cast<std::size_t>(slot_cols) * n);
     }
+    sched.barrier();
     {
       // (i, j) as one number, in the list's order
       const auto key = [](std::int32_t a, std::int32_t c) {

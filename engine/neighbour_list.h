@@ -13,6 +13,8 @@
 
 namespace decm {
 
+class Scheduler;
+
 struct NeighbourList {
   // hot: walked every step
   std::vector<std::int32_t> i, j;  // i < j
@@ -54,8 +56,9 @@ struct NeighbourList {
   void slots_from_csr(const std::vector<std::int32_t>& si, const std::vector<std::int32_t>& sj,
                       const std::vector<double>& fx, const std::vector<double>& fy, const std::vector<double>& t);
 
+  // On the scheduler's team (a parallel phase of its own).
   void build(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& r, double skin_m,
-             double ks, double* friction_J_total, double* damping_J_total);
+             double ks, double* friction_J_total, double* damping_J_total, Scheduler& sched);
 
   // bytes held by the scratch arrays below (their capacity), for `decm bench`
   std::size_t scratch_bytes() const;

@@ -15,10 +15,11 @@
 #include "engine/contact_law.h"
 #include "engine/fields.h"
 #include "engine/frame.h"
+#include "engine/integrate.h"
 #include "engine/neighbour_list.h"
 #include "engine/pair_kernel.h"
+#include "engine/parallel/scheduler.h"
 #include "engine/rng.h"
-#include "engine/spin_barrier.h"
 #include "engine/wall_contact.h"
 #include "engine/world.h"
 
@@ -66,14 +67,10 @@ struct World::Impl {
   // paper's update, Verlet's drift), or else copied from the arrays above at the start of
   // the force evaluation. Never saved.
   std::vector<double, CacheLineAllocator<double>> packed;
-  // packed holds the arrays' values: set by the steps that wrote every record, cleared by
-  // any other step and on entering step() or run() (between calls the state may have
-  // been changed through state())
+  // packed holds the arrays' values: set by the phases that wrote every record (the
+  // paper's update, Verlet's drift), cleared by any other and on entering step() or run()
+  // (between calls the state may have been changed through state())
   bool packed_fresh = false;
-  // Velocity Verlet: the last step's update already made this step's first half kick and
-  // drift (forces_and_update's drift_next). Only within World::run, between two of its
-  // steps: never set between calls, so the state as saved or measured is a whole step's.
-  bool drifted = false;
   // walls each element may touch before the next rebuild (bit q: wall q), and where the
   // walls were at that rebuild [m]
   std::vector<std::uint8_t> wall_mask;
@@ -117,46 +114,17 @@ struct World::Impl {
   double last_max_force_ratio = 0;
   double max_disp_since_build = 0;
   StepProfile profile;
-  // The pair blocks each thread evaluates: thread t takes the fraction pair_share[t] of
-  // them, adapted after every step towards equal time for each thread's pairs and walls
-  // (which half of the pack is deeper, and so costs more per pair, is not known ahead;
-  // a core another program is using gets less). Which thread evaluates a pair changes no
-  // bit of its result. Not saved: it is relearnt in a few steps.
-  std::vector<double> pair_share;
-  // What each thread of the last step's region hands back, a cache line each (no line
-  // written by two cores): its time at its pairs, walls and elements [s] (0: not part of
-  // the shared split), its pairs' largest overlap excess [m], and its share of the step's maxima
-  // and runaway flag, combined in thread order after the region.
+  // The threads a step runs on (engine/parallel/scheduler.h), and what each thread of the
+  // last parallel phase hands back, a cache line each: its time at work [s], its pairs'
+  // largest overlap excess [m], and its share of the step's maxima and runaway flag,
+  // combined in thread order after the phase. Never saved.
+  mutable Scheduler sched;
   struct alignas(64) ThreadTally {
     double busy_s = 0, excess = 0, maxd2 = 0, max_ratio = 0;
     int runaway = 0;
   };
   std::vector<ThreadTally> tally;
-  SpinBarrier team_barrier;  // the region's barriers (engine/spin_barrier.h says why)
-  // The hand-over between the pair phase of thread t and the update of the later threads
-  // (forces_and_update): thread t's pairs that write into a later thread's elements are
-  // the last of its range (the pairs are sorted by i, and j - i is at most pair_gap),
-  // from block tail_block[t] on. It evaluates them first, then stores their largest
-  // excess and the region's number here; a later thread updates its elements once it
-  // has seen every earlier thread's hand-over, instead of all waiting at a barrier.
-  struct alignas(64) Handoff {
-    std::atomic<std::uint32_t> seq{0};  // (wraps: compared for equality with this region's)
-    double excess = 0;
-  };
-  std::vector<Handoff> handoff;
-  std::vector<std::int64_t> tail_block;
-  std::uint32_t region_seq = 0;
-  std::int64_t pair_gap = 0, pair_gap_builds = -1, pair_gap_pairs = -1;  // of the list of that build
-  // This step's split, derived from pair_share at its start (members only so that a step
-  // allocates nothing): each thread's first pair block, element and wall candidate, the
-  // team's end last. block_start is kept from step to step (a boundary moves only by a
-  // whole block or more).
-  std::vector<std::int64_t> block_start, elem_start, cand_start;
-  // Pair blocks (of 256 pairs) per chunk of a compression step: each chunk's pairs are
-  // followed by the walls and the update of the elements they complete, while their slots
-  // and records are in the core's caches (8 blocks: some 700 elements of Table 1's pack,
-  // about 300 kB). Any value gives the same bits (tests vary it).
-  std::int64_t chunk_blocks = 8;
+  std::vector<double> busy_s;
   MeasureTracker measure;  // positions at past metrics rows (diagnostics, saved)
   // The backstop's time [s]: the time a backstop at full speed from the start would have
   // taken to reach today's convergence, so that convergence = speed * backstop_time()
@@ -164,26 +132,25 @@ struct World::Impl {
   double backstop_time() const;
   double convergence() const { return speed * backstop_time(); }  // [m]
 
-  // phases of a step (world.cpp)
+  // building (world_build.cpp)
   void init(const Config& c);
   void init(const Config& c, struct Pack pk);
   void place_walls();
   void begin_compression();
   void rebuild();
   void refresh_wall_candidates();
-  bool needs_rebuild() const;
-  void drift();  // velocity Verlet: kick half, drift
-  // The pair kernel's arguments on this World's arrays (the packed records not set).
+
+  // the phases of a step (world.cpp), in the order step_once() runs them
+  Phase step_once();
+  void drift();                                // velocity Verlet: first half kick and drift
+  void move_walls(bool settling);              // the walls where they are at this step's forces
+  bool needs_rebuild() const;                  // the neighbour list must be rebuilt
+  void forces_and_update(bool check_settled);  // pair forces, wall forces, update
+  void settle_or_advance(bool checked);        // the phase after the step: settled? done?
+  // The phases' arguments on this World's arrays (pair_kernel_args: the records not set).
   PairKernelArgs pair_kernel_args();
-  // pair contacts, wall contacts, then the sum and update of every element, in one
-  // parallel region (engine/team.h), the pairs handed over to the update without a barrier
-  // drift_next (velocity Verlet, compression): the update also makes the next step's first
-  // half kick and drift (ElementKernelArgs::drift_next), and sets drifted.
-  void forces_and_update(bool check_settled, bool drift_next = false);
-  void rebalance_pairs();  // pair_share from tally's busy_s
-  // another_follows: the caller steps again at once (World::run), so that Verlet's drift
-  // of that step may be made in this one's update.
-  Phase step_once(bool another_follows = false);
+  IntegrateArgs integrate_args(bool check_settled);
+  IntegratePath integrate_path() const;
 
   // bytes held by the state's arrays (their capacity), for `decm bench`
   std::size_t bytes() const;

@@ -254,8 +254,9 @@ void same_state_on_every_path(Drive drive) {
   }
 }
 
-// The path also chooses the element kernel (engine/element_kernel.h: scalar with
-// "generic", AVX2 with the others), so this compares both kernels, with each integrator.
+// The path also chooses the integration kernel (engine/integrate.h: the portable loop
+// with "generic", AVX2 with the others), so this compares both kernels, with each
+// integrator.
 TEST_CASE("a small wedge steps to the same state on every pair-kernel path", "[pair_kernel][determinism]") {
   same_state_on_every_path([](World& w) { w.run(1500); });
 }
@@ -297,10 +298,10 @@ bool upper_halves_in_use() {
 __attribute__((target("avx"))) void clear_upper_halves() { _mm256_zeroupper(); }
 }  // namespace
 
-// SSE code run while the upper halves are in use ran 3.5 times slower on this project's
-// machines (engine/element_kernel.cpp, where the update's tail call once left them so):
-// every call into the engine hands them back cleared, on every path, with either
-// integrator, through run() (the update that makes the next step's drift too) and step().
+// SSE code run while the upper halves are in use ran several times slower on this
+// project's machines (docs/PERFORMANCE.md; an AVX2 update once left them so through a
+// tail call): every call into the engine hands them back cleared, on every path, with
+// either integrator, through run() and step().
 TEST_CASE("every kernel path hands back the vector registers' upper halves cleared", "[pair_kernel][vzeroupper]") {
   if (!can_read_xinuse()) {
     WARN("this CPU does not report XINUSE: nothing to check");

@@ -1,63 +1,99 @@
-// engine/team.h: World::run's one OpenMP region for many steps. The parallel phases
-// handed to the hosted team must run on every thread, with `omp barrier` and `omp single`
-// inside them binding as they would in a region of their own, and what the hosting code
-// throws must come out of host_team.
+// engine/parallel/scheduler.h: the World's threads. A phase run on a hosted team must
+// run on every thread, with the scheduler's barrier between its parts; what the hosting
+// code throws must come out of host(); the partition must cover every pair, element and
+// wall candidate once, for any thread count.
 #include <omp.h>
 
 #include <catch2/catch.hpp>
+#include <numeric>
 #include <stdexcept>
 #include <vector>
 
-#include "engine/team.h"
+#include "engine/parallel/scheduler.h"
 #include "tests/scenes.h"
 
 using namespace decm;
 
-TEST_CASE("a hosted team runs each parallel region on all its threads", "[team]") {
-  int team_size = 0;
-  std::vector<int> seen(2, 0), other(2, -1);
-  int singles = 0;
-  host_team(2, [&] {
-    for (int round = 1; round <= 50; ++round) {
-      parallel_region(true, [&](int nt, int me) {
-        if (me == 0) team_size = nt;
-        seen[static_cast<std::size_t>(me)] = round;
-#pragma omp barrier
-        // after the barrier each thread sees the other's write of this round
-        other[static_cast<std::size_t>(me)] = seen[static_cast<std::size_t>(1 - me)];
-#pragma omp single
-        ++singles;
-      });
-      REQUIRE(other[0] == round);
-      REQUIRE(other[1] == round);
-    }
-  });
-  CHECK(team_size == 2);
-  CHECK(singles == 50);
-  // outside a host the same call opens a region of its own, or none
-  int outside = 0;
-  parallel_region(false, [&](int nt, int me) { outside = nt * 10 + me; });
-  CHECK(outside == 10);
+TEST_CASE("a hosted team runs each phase on all its threads, the barrier between its parts", "[team]") {
+  for (const int size : {1, 2, 3}) {
+    Scheduler sched(size);
+    int team_size = 0;
+    std::vector<int> seen(static_cast<std::size_t>(size), 0), other(static_cast<std::size_t>(size), -1);
+    sched.host([&] {
+      for (int round = 1; round <= 50; ++round) {
+        sched.run([&](int me, int nt) {
+          if (me == 0) team_size = nt;
+          seen[static_cast<std::size_t>(me)] = round;
+          sched.barrier();
+          // after the barrier each thread sees the next thread's write of this round
+          other[static_cast<std::size_t>(me)] = seen[static_cast<std::size_t>((me + 1) % nt)];
+        });
+        for (int t = 0; t < team_size; ++t) REQUIRE(other[static_cast<std::size_t>(t)] == round);
+      }
+    });
+    CHECK(team_size == size);
+    // outside a host the same call hosts itself
+    int outside = 0;
+    sched.run([&](int me, int nt) {
+      if (me == 0) outside = nt;
+    });
+    CHECK(outside == size);
+  }
 }
 
-TEST_CASE("what the hosting code throws comes out of host_team, and a team can be hosted again", "[team]") {
+TEST_CASE("what the hosting code throws comes out of host(), and a team can be hosted again", "[team]") {
+  Scheduler sched(2);
   int ran = 0;
-  CHECK_THROWS_AS(host_team(2,
-                            [&] {
-                              parallel_region(true, [&](int, int me) {
-                                if (me == 1) ran = 1;
-                              });
-                              throw std::runtime_error("stop");
-                            }),
+  CHECK_THROWS_AS(sched.host([&] {
+    sched.run([&](int me, int) {
+      if (me == 1) ran = 1;
+    });
+    throw std::runtime_error("stop");
+  }),
                   std::runtime_error);
   CHECK(ran == 1);
   int sum = 0;
-  host_team(2, [&] {
+  sched.host([&] {
     std::vector<int> part(2, 0);
-    parallel_region(true, [&](int, int me) { part[static_cast<std::size_t>(me)] = me + 1; });
+    sched.run([&](int me, int) { part[static_cast<std::size_t>(me)] = me + 1; });
     sum = part[0] + part[1];
   });
   CHECK(sum == 3);
+}
+
+TEST_CASE("the partition gives every pair, element and wall candidate to one thread", "[team]") {
+  // pairs sorted by i, as the contact table lists them
+  std::vector<std::int32_t> pair_i;
+  for (std::int32_t e = 0; e < 3000; ++e)
+    for (int k = 0; k < (e % 7); ++k) pair_i.push_back(e);
+  std::vector<std::int32_t> cand;
+  for (std::int32_t e = 0; e < 3000; e += 13) cand.push_back(e);
+  for (const int threads : {1, 2, 3, 4, 7}) {
+    Partition part;
+    std::vector<double> busy(static_cast<std::size_t>(threads));
+    for (int step = 0; step < 20; ++step) {
+      part.split(threads, pair_i.data(), static_cast<std::int64_t>(pair_i.size()), 3000, cand.data(),
+                 static_cast<std::int64_t>(cand.size()));
+      std::int64_t pairs = 0, elements = 0, cands = 0;
+      for (int t = 0; t < threads; ++t) {
+        if (t > 0) {
+          CHECK(part.pairs(t).begin == part.pairs(t - 1).end);
+          CHECK(part.elements(t).begin == part.elements(t - 1).end);
+          CHECK(part.candidates(t).begin == part.candidates(t - 1).end);
+        }
+        pairs += part.pairs(t).size();
+        elements += part.elements(t).size();
+        cands += part.candidates(t).size();
+        // thread 0 slower: the shares move towards the others
+        busy[static_cast<std::size_t>(t)] = t == 0 ? 2.0 : 1.0;
+      }
+      CHECK(pairs == static_cast<std::int64_t>(pair_i.size()));
+      CHECK(elements == 3000);
+      CHECK(cands == static_cast<std::int64_t>(cand.size()));
+      part.rebalance(busy);
+    }
+    if (threads > 1) CHECK(part.pairs(0).size() < part.pairs(1).size());
+  }
 }
 
 TEST_CASE("a run that goes unstable on two threads stops with Unstable from run()", "[team][stability]") {

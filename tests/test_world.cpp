@@ -61,10 +61,8 @@ TEST_CASE("the same state hash for 1 and 2 threads", "[world][determinism]") {
 
 TEST_CASE("velocity Verlet: one run of N steps, N single steps and uneven runs end in the same bits",
           "[world][determinism]") {
-  // World::run makes each step's first half kick and drift in the update of the step
-  // before; step() and the last step of a run do not, so that between calls the state is
-  // a whole step's. Any difference in the fused pass, or a drift made twice or not at all
-  // at a call's end, changes the bits.
+  // run(n) and step() run the same step, and each step makes its own first half kick and
+  // drift: a drift made twice or not at all at a call's end changes the bits.
   Config c = small_wedge(5, 80);
   c.motion.step_m = 0.05;
   c.time.integrator = "verlet";
@@ -98,37 +96,6 @@ TEST_CASE("velocity Verlet: one run of N steps, N single steps and uneven runs e
   }
   REQUIRE(set_pair_kernel(""));
   std::filesystem::remove(snap);
-  omp_set_num_threads(omp_get_num_procs());
-}
-
-TEST_CASE("a compression step in chunks of any size gives the bits of one pass", "[world][determinism]") {
-  // forces_and_update updates the elements a chunk of pairs completes right after the
-  // chunk: an element moved before all its pairs are in, or a pair reading a moved
-  // element, changes the bits
-  for (const char* integ : {"paper", "verlet"}) {
-    Config c = small_wedge(6, 300);  // about 4,800 pairs: 19 blocks, 9-10 chunks of 1 per thread
-    c.motion.step_m = 0.05;
-    c.time.integrator = integ;
-    omp_set_num_threads(2);
-    World settled(c);
-    while (settled.phase() == Phase::Settling) settled.step();
-    const auto snap =
-        (std::filesystem::temp_directory_path() / ("decm-test-chunks-" + std::to_string(getpid()) + ".bin")).string();
-    settled.save(snap);
-    std::set<std::uint64_t> hashes;
-    for (int threads : {1, 2})
-      for (std::int64_t chunk : {1, 3, 8, 1000000}) {
-        omp_set_num_threads(threads);
-        World w = World::load(snap, c);
-        w.state().chunk_blocks = chunk;
-        w.run(1500);
-        INFO(integ << ", " << threads << " threads, chunks of " << chunk << " blocks");
-        CHECK(w.state().pairs.size() > 16 * 256);
-        hashes.insert(w.state_hash());
-      }
-    CHECK(hashes.size() == 1);
-    std::filesystem::remove(snap);
-  }
   omp_set_num_threads(omp_get_num_procs());
 }
 
@@ -205,14 +172,14 @@ TEST_CASE("a rebuild of the neighbour list is the same for 1 and 2 threads and a
   std::vector<std::pair<double, double>> totals;
   std::vector<std::vector<std::uint8_t>> masks;
   for (int threads : {1, 2}) {
-    omp_set_num_threads(threads);
+    Scheduler sched(threads);
     built.push_back(old);
     totals.emplace_back(0.5, 0.25);
-    built.back().build(s.x, s.y, s.r, s.skin, s.pair_law.ks, &totals.back().first, &totals.back().second);
+    built.back().build(s.x, s.y, s.r, s.skin, s.pair_law.ks, &totals.back().first, &totals.back().second, sched);
+    s.sched.set_threads(threads);
     s.rebuild();
     masks.push_back(s.wall_mask);
   }
-  omp_set_num_threads(omp_get_num_procs());
   const NeighbourList &l1 = built[0], &l2 = built[1];
   CHECK(l1.i == l2.i);
   CHECK(l1.j == l2.j);
