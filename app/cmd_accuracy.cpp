@@ -633,12 +633,20 @@ int cmd_accuracy(int argc, char** argv) {
         r.preset = preset;
         r.name = (s.reference ? "reference_" : "") + s.label() + "_s" + std::to_string(seed);
         r.overrides = fixed;
-        for (const std::string& o : std::vector<std::string>{
-                 "time.integrator=" + s.integrator, "time.dt_over_period=" + exact(base.time.dt_over_period * ratio),
-                 "backstop.strain_per_step=0", "backstop.speed_m_s=0",
-                 "backstop.step_m=" + exact(v0 * dt0 * s.speed_factor * ratio), "pack.perturbation=" + g(perturbation),
-                 "pack.seed=" + std::to_string(seed)})
-          r.overrides.push_back(o);
+        // a setting whose own overrides give the backstop's motion (say, as a speed when they
+        // change the stiffness and so the time step) keeps it
+        const bool own_motion = std::any_of(s.set.begin(), s.set.end(), [](const std::string& o) {
+          return o.rfind("backstop.step_m=", 0) == 0 || o.rfind("backstop.speed_m_s=", 0) == 0 ||
+                 o.rfind("backstop.strain_per_step=", 0) == 0;
+        });
+        std::vector<std::string> mine{"time.integrator=" + s.integrator,
+                                      "time.dt_over_period=" + exact(base.time.dt_over_period * ratio)};
+        if (!own_motion)
+          for (const char* o : {"backstop.strain_per_step=0", "backstop.speed_m_s=0"}) mine.emplace_back(o);
+        if (!own_motion) mine.push_back("backstop.step_m=" + exact(v0 * dt0 * s.speed_factor * ratio));
+        mine.push_back("pack.perturbation=" + g(perturbation));
+        mine.push_back("pack.seed=" + std::to_string(seed));
+        for (const std::string& o : mine) r.overrides.push_back(o);
         r.overrides.insert(r.overrides.end(), s.set.begin(), s.set.end());
         load_preset(preset, r.overrides);  // every configuration is checked before any run starts
         costs.push_back(1.0 / (ratio * s.speed_factor));
