@@ -21,6 +21,7 @@ int cmd_render(int argc, char** argv) {
         .option("interval", "I", "shift/uplift interval: metres (1824, 1.8km) or steps (100000steps); default the run's output.shift_interval_m, else 1824")
         .option("size", "WxH", "picture size in pixels (Wx0: the height that fits the model)", "1920x0")
         .option("wedge", "", "zoom to the wedge next to the backstop")
+        .option("box", "X0,Y0,X1,Y1", "show this rectangle of the model [m] (x from the left wall, y from the base)")
         .option("stages", "a:b:step", "stage indices, inclusive, negative from the end (default all)")
         .option("at", "KM,...", "stages nearest these convergences [km] instead of --stages")
         .option("fit", "all|each", "one view for all pictures, or each fitted on its own", "all");
@@ -40,13 +41,24 @@ int cmd_render(int argc, char** argv) {
 
     render::WorldBox box = render::frame_box(stages->read(ks.front()), wedge);
     for (std::size_t k : {ks[ks.size() / 2], ks.back()}) box.unite(render::frame_box(stages->read(k), wedge));
+    const bool fixed_box = a.has("box");
+    if (fixed_box) {
+      double b[4];
+      char tail = 0;
+      const std::string spec = a.get("box");
+      if (std::sscanf(spec.c_str(), "%lf,%lf,%lf,%lf%c", &b[0], &b[1], &b[2], &b[3], &tail) != 4 || !(b[2] > b[0]) ||
+          !(b[3] > b[1]))
+        throw UsageError("--box " + spec + ": X0,Y0,X1,Y1 in metres with X1 > X0 and Y1 > Y0");
+      box = render::WorldBox{b[0], b[2], b[1], b[3]};
+    }
     if (h == 0) h = fit_height(box, w, o.ui_scale);
     render::FrameWriter writer(w, h);
     using clock = std::chrono::steady_clock;
     double draw_ms = 0, png_ms = 0;
     for (std::size_t k : ks) {
       const Frame f = stage_frame(*stages, k, o, interval);
-      const render::View v = fit == "all" ? render::view_for_box(box, w, h, o.ui_scale) : render::fit_view(f, w, h, wedge, o.ui_scale);
+      const render::View v = fit == "all" || fixed_box ? render::view_for_box(box, w, h, o.ui_scale)
+                                                       : render::fit_view(f, w, h, wedge, o.ui_scale);
       char name[64];
       std::snprintf(name, sizeof name, "/%s_%04zu.png", render::mode_name(o.mode), k);
       const std::string path = out + name;

@@ -251,6 +251,7 @@ void declare_draw_options(Args& a, const std::string& default_mode, const std::s
       .option("colormap", "NAME", "greys (the paper's) or viridis", "greys")
       .option("bands", "N", "initial-height bands (0 = one per layer, 2 = the halves of Fig. 15)", "0")
       .option("saturation", "M", "shift/uplift shading saturates at this many metres", default_saturation)
+      .option("force-max", "N", "force shading saturates at this many newtons (default: the 99th percentile)")
       .option("no-title", "", "leave out the title line")
       .option("no-bars", "", "leave out the scale bar and colour bar");
 }
@@ -265,6 +266,10 @@ render::DrawOptions draw_options(const Args& a) {
   if (o.height_bands < 0 || o.height_bands > 1000) throw UsageError("--bands must be 0..1000");
   o.shift_saturation_m = o.uplift_saturation_m = a.get_double("saturation");
   if (!(o.shift_saturation_m > 0)) throw UsageError("--saturation must be positive");
+  if (a.has("force-max")) {
+    o.force_max = a.get_double("force-max");
+    if (!(o.force_max > 0)) throw UsageError("--force-max must be positive");
+  }
   o.title = !a.has("no-title");
   o.scale_bar = o.colour_bar = !a.has("no-bars");
   return o;

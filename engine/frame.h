@@ -42,7 +42,7 @@ struct Frame {
   std::vector<float> shift;   // recent neighbour shift over the interval [m]
   std::vector<float> uplift;  // vertical displacement over the interval [m]
   std::vector<float> speed;   // |v| [m/s]
-  std::vector<float> force;   // sum of |contact force| on the element [N]
+  std::vector<float> force;   // sum of |contact force| over its pairs and walls [N]
 
   std::size_t size() const { return x.size(); }
 };

@@ -1497,6 +1497,7 @@ std::shared_ptr<Frame> World::make_frame() const {
   const auto snp = static_cast<std::int64_t>(np), sn = static_cast<std::int64_t>(n);
   // (no incidence before the first neighbour-list build: then there are no pairs either)
   const bool have_incidence = s.pairs.inc_start.size() == n + 1 && s.pairs.inc.size() == 2 * np;
+  const Foot foot = s.foot();
 #pragma omp parallel if (n >= 1024)
   {
 #pragma omp for schedule(static)
@@ -1517,6 +1518,12 @@ std::shared_ptr<Frame> World::make_frame() const {
       if (have_incidence)
         for (auto e = s.pairs.inc_start[k]; e < s.pairs.inc_start[k + 1]; ++e)
           sum += pf[s.pairs.inc[static_cast<std::size_t>(e)] >> 1];
+      // and each wall's contact (its spring's force): in a jammed corner the two walls'
+      // forces cancel, and their sum says how hard the element is squeezed
+      if (k < s.wall_mask.size() && s.wall_mask[k] != 0)
+        for (std::size_t q = 0; q < s.walls.size(); ++q)
+          if (const WallGeometry g = wall_contact(s.walls[q], foot, s.x[k], s.y[k], s.r[k]); g.touching)
+            sum += static_cast<float>(std::hypot(s.walls[q].law.kn * (s.r[k] - g.dist), s.wall_shear[q * n + k]));
       f->force[k] = sum;
     }
   }

@@ -473,7 +473,7 @@ TEST_CASE("mean and max overlap over the contacts of a hand-made scene", "[world
   CHECK(m.contacts_per_element == Approx(4.0 / 3.0).epsilon(1e-12));
 }
 
-TEST_CASE("metrics and frames are the same bits for 1 and 2 threads; a frame's force sums each element's pairs",
+TEST_CASE("metrics and frames are the same bits for 1 and 2 threads; a frame's force sums each element's contacts",
           "[world][metrics][determinism]") {
   // over 4,096 pairs: metrics() and the frame take their OpenMP paths; contacts at the
   // walls and a wedge
@@ -518,6 +518,14 @@ TEST_CASE("metrics and frames are the same bits for 1 and 2 threads; a frame's f
     force[static_cast<std::size_t>(s.pairs.i[p])] += fm;
     force[static_cast<std::size_t>(s.pairs.j[p])] += fm;
   }
+  // and each wall's contact: its spring's normal and shear force
+  for (std::size_t k = 0; k < w.size(); ++k)
+    for (std::size_t q = 0; q < s.walls.size(); ++q) {
+      const Wall& wa = s.walls[q];
+      const double d = wa.side * ((wa.vertical ? s.x[k] : s.y[k]) - wa.pos);
+      if (s.wall_mask[k] != 0 && d < s.r[k])
+        force[k] += static_cast<float>(std::hypot(wa.law.kn * (s.r[k] - d), s.wall_shear[q * w.size() + k]));
+    }
   CHECK(f2->force == force);
   // ANS: the mean over the initial neighbour pairs of |separation now - then|, in pair order
   double sum = 0;
