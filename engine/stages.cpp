@@ -179,6 +179,16 @@ StageReader::StageReader(const std::string& path) : path_(path) {
     std::fclose(f);
     throw std::runtime_error(path + ": not a DECM stage file (version 1)");
   }
+  // The header's sizes against the file's before anything is allocated for them: a
+  // damaged count would otherwise ask for up to 4 GB of metadata and 64 GB of fields.
+  const long at = std::ftell(f);
+  const bool sized = at >= 0 && std::fseek(f, 0, SEEK_END) == 0;
+  const long file_bytes = sized ? std::ftell(f) : -1;
+  if (file_bytes < 0 || std::fseek(f, at, SEEK_SET) != 0 ||
+      static_cast<std::uint64_t>(at) + mb + std::uint64_t{n} * (4 * 3 + 4) > static_cast<std::uint64_t>(file_bytes)) {
+    std::fclose(f);
+    throw std::runtime_error(path + ": stage file header is cut short");
+  }
   std::string meta(mb, '\0');
   if (std::fread(meta.data(), 1, mb, f) != mb || !get_vec(f, header_.r, n) || !get_vec(f, header_.x0, n) ||
       !get_vec(f, header_.y0, n) || !get_vec(f, header_.layer, n)) {

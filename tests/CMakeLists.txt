@@ -16,6 +16,7 @@ add_executable(decm_tests
   test_wedge.cpp
   test_stability.cpp
   test_team.cpp
+  test_readers.cpp
 )
 target_include_directories(decm_tests PRIVATE ${CMAKE_SOURCE_DIR})
 target_link_libraries(decm_tests PRIVATE decm_engine Catch2::Catch2)
