@@ -49,6 +49,11 @@ struct In {
   void need(std::size_t k) {
     if (static_cast<std::size_t>(end - p) < k) throw std::runtime_error("snapshot is cut short");
   }
+  // room for k items of `each` bytes, before anything is allocated for them (k * each
+  // could wrap around)
+  void need_items(std::uint64_t k, std::size_t each) {
+    if (k > static_cast<std::size_t>(end - p) / each) throw std::runtime_error("snapshot is cut short");
+  }
   template <class T>
   void val(T& v) {
     need(sizeof(T));
@@ -59,7 +64,7 @@ struct In {
   void vec(std::vector<T>& v) {
     std::uint64_t k = 0;
     val(k);
-    need(k * sizeof(T));
+    need_items(k, sizeof(T));
     v.resize(k);
     if (k) std::memcpy(v.data(), p, k * sizeof(T));
     p += k * sizeof(T);
@@ -98,6 +103,7 @@ void serialise(IO& io, S& s) {
   io.vec(s.initial_pairs);
   std::uint64_t nw = s.walls.size();
   io.val(nw);
+  if constexpr (std::is_same_v<IO, In>) io.need_items(nw, sizeof(Wall));
   s.walls.resize(nw);
   for (std::size_t q = 0; q < nw; ++q) {
     io.val(s.walls[q]);
@@ -145,6 +151,7 @@ void serialise(IO& io, S& s) {
   // the measure references: part of what a resumed run must reproduce (metrics.csv)
   std::uint64_t nref = s.measure.references().size();
   io.val(nref);
+  if constexpr (std::is_same_v<IO, In>) io.need_items(nref, 4 * 8);  // step, convergence and two counts each
   auto& refs = s.measure.references();
   refs.resize(nref);
   for (auto& rf : refs) {
@@ -205,6 +212,14 @@ World World::load(const std::string& path, const Config& c) {
     std::fclose(f);
     throw std::runtime_error(path + ": snapshot version " + std::to_string(version) + ", this program reads " +
                              std::to_string(kVersion));
+  }
+  // the payload's size against the file's before it is allocated
+  const long at = std::ftell(f);
+  const bool sized = at >= 0 && std::fseek(f, 0, SEEK_END) == 0;
+  const long file_bytes = sized ? std::ftell(f) : -1;
+  if (file_bytes < at || std::fseek(f, at, SEEK_SET) != 0 || size > static_cast<std::uint64_t>(file_bytes - at)) {
+    std::fclose(f);
+    throw std::runtime_error(path + ": snapshot is damaged (size or checksum)");
   }
   std::string payload(size, '\0');
   const bool complete = std::fread(payload.data(), 1, size, f) == size;

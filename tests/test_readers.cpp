@@ -2,6 +2,7 @@
 // instead of believing a size field (the inputs the fuzzers of tests/fuzz found, made
 // by hand here).
 #include <unistd.h>
+#include <xxhash.h>
 
 #include <catch2/catch.hpp>
 #include <cstring>
@@ -10,6 +11,8 @@
 #include <string>
 
 #include "engine/stages.h"
+#include "engine/world.h"
+#include "tests/scenes.h"
 
 using namespace decm;
 
@@ -23,6 +26,39 @@ template <class T>
 std::string bytes_of(const T& v) {
   return std::string(reinterpret_cast<const char*>(&v), sizeof(T));
 }
+template <class T>
+T get_at(const std::string& b, std::size_t at) {
+  T v;
+  std::memcpy(&v, b.data() + at, sizeof(T));
+  return v;
+}
+template <class T>
+void put_at(std::string& b, std::size_t at, T v) {
+  std::memcpy(b.data() + at, &v, sizeof(T));
+}
+// A snapshot's header (engine/snapshot.cpp): magic, version, payload bytes at 12, the
+// payload's xxh3 at 20, the payload at 28.
+constexpr std::size_t kPayloadAt = 28;
+void fix_checksum(std::string& b) {
+  put_at<std::uint64_t>(b, 12, b.size() - kPayloadAt);
+  put_at<std::uint64_t>(b, 20, XXH3_64bits(b.data() + kPayloadAt, b.size() - kPayloadAt));
+}
+// Offsets in a snapshot's payload: the first element array's count (after the config
+// text and n), and the walls' count (after the 18 arrays of doubles, the layers and the
+// initial pairs).
+std::size_t first_array_at(const std::string& b) { return kPayloadAt + 8 + get_at<std::uint64_t>(b, kPayloadAt) + 8; }
+std::size_t walls_at(const std::string& b) {
+  std::size_t at = first_array_at(b);
+  for (int k = 0; k < 18; ++k) at += 8 + 8 * get_at<std::uint64_t>(b, at);
+  at += 8 + 4 * get_at<std::uint64_t>(b, at);  // layer
+  at += 8 + 12 * get_at<std::uint64_t>(b, at);  // initial pairs
+  return at;
+}
+std::string read_file(const std::string& p) {
+  std::ifstream f(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(f), {});
+}
+
 // A stage file's header: magic, version 1, element count, metadata length, metadata.
 std::string stage_header(std::uint32_t n, std::uint32_t meta_bytes, const std::string& meta) {
   return std::string("DECMSTG1") + bytes_of(std::uint32_t{1}) + bytes_of(n) + bytes_of(meta_bytes) + meta;
@@ -37,4 +73,39 @@ TEST_CASE("a stage file whose header counts more than the file holds is refused 
     CHECK_THROWS_WITH(StageReader(p), Catch::Contains(p) && Catch::Contains("cut short"));
     std::filesystem::remove(p);
   }
+}
+
+TEST_CASE("a snapshot whose sizes or counts exceed its bytes is refused before allocating", "[world][resume][errors]") {
+  const Config c = test::small_wedge(3, 20);
+  const World w(c);  // unsettled: no measure references yet, so the payload ends with their count 0
+  const std::string p = temp_file("snapshot-huge.bin", "");
+  w.save(p);
+  const std::string good = read_file(p);
+  REQUIRE(get_at<std::uint64_t>(good, good.size() - 8) == 0);
+  const auto refused = [&](std::string bytes, bool fix, const char* why) {
+    if (fix) fix_checksum(bytes);
+    std::ofstream(p, std::ios::binary | std::ios::trunc) << bytes;
+    CHECK_THROWS_WITH(World::load(p, c), Catch::Contains(why));
+  };
+  SECTION("the payload's size in the header") {
+    std::string b = good;
+    put_at<std::uint64_t>(b, 12, std::uint64_t{1} << 62);
+    refused(b, false, "damaged");
+  }
+  SECTION("an array's count whose size in bytes wraps around") {
+    std::string b = good;
+    put_at<std::uint64_t>(b, first_array_at(b), (std::uint64_t{1} << 61) + 1);
+    refused(b, true, "cut short");
+  }
+  SECTION("the walls' count") {
+    std::string b = good;
+    put_at<std::uint64_t>(b, walls_at(b), std::uint64_t{1} << 40);
+    refused(b, true, "cut short");
+  }
+  SECTION("the measure references' count") {
+    std::string b = good;
+    put_at<std::uint64_t>(b, b.size() - 8, std::uint64_t{1} << 40);
+    refused(b, true, "cut short");
+  }
+  std::filesystem::remove(p);
 }
