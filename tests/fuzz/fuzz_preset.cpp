@@ -26,8 +26,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   Config c;
   try {
     c = load_preset(path);
-  } catch (const std::runtime_error&) {
-    return 0;  // refused by name (ConfigError) or unreadable: the right answer to bad input
+  } catch (const std::runtime_error& e) {
+    return fuzz::refused(e);  // refused by name (ConfigError) or unreadable: the right answer to bad input
   }
   fuzz::check_round_trip(c);
   return 0;

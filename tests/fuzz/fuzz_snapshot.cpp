@@ -1,6 +1,6 @@
 // libFuzzer target: World::load of a fuzzed snapshot.bin against a fixed small config
-// (the classroom preset with a pack of 3 rows on 20 discs, the config of the seed run that
-// tests/fuzz/make_seeds.sh makes), then the loaded World's state hash.
+// (the classroom preset with a pack of 2 rows on 5 discs, 9 in all: the config of the
+// seed run that tests/fuzz/make_seeds.sh makes), then the loaded World's state hash.
 //
 // The first byte of the input is a control byte, the rest the file. A file carries the
 // xxh3 of its payload, which random mutation would almost never keep right, so with bit 0
@@ -27,7 +27,7 @@ constexpr std::size_t kSizeAt = 12, kHashAt = 20, kPayloadAt = 28;
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace decm;
   static const Config cfg =
-      load_preset(fuzz::source_preset("classroom-weak-base"), {"pack.rows=3", "pack.bottom_row=20"});
+      load_preset(fuzz::source_preset("classroom-weak-base"), {"pack.rows=2", "pack.bottom_row=5"});
   if (size == 0) return 0;
   std::string file(reinterpret_cast<const char*>(data) + 1, size - 1);
   if ((data[0] & 1) != 0 && file.size() >= kPayloadAt) {
@@ -40,8 +40,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     const World w = World::load(path, cfg);
     (void)w.state_hash();
-  } catch (const std::runtime_error&) {
-    return 0;  // refused (damaged, cut short, another config): the right answer to bad input
+  } catch (const std::runtime_error& e) {
+    return fuzz::refused(e);  // refused (damaged, cut short, another config): the right answer to bad input
   }
   return 0;
 }

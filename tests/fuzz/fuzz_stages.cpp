@@ -19,8 +19,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       fuzz::require(f.size() == rd.header().size(), "a frame's size differs from the header's");
     }
     if (rd.count() > 0) (void)rd.nearest(rd.convergence().back());
-  } catch (const std::runtime_error&) {
-    return 0;  // refused (not a stage file, cut short): the right answer to bad input
+  } catch (const std::runtime_error& e) {
+    return fuzz::refused(e);  // refused (not a stage file, cut short): the right answer to bad input
   }
   return 0;
 }

@@ -52,6 +52,14 @@ inline void require(bool ok, const char* what, const std::string& detail = {}) {
   std::abort();
 }
 
+// An input refused with an exception: the right answer to bad input, so not a finding.
+// With DECM_FUZZ_VERBOSE set the message is printed (to see why a seed goes no deeper).
+inline int refused(const std::exception& e) {
+  static const bool verbose = std::getenv("DECM_FUZZ_VERBOSE") != nullptr;
+  if (verbose) std::fprintf(stderr, "refused: %s\n", e.what());
+  return 0;
+}
+
 // A preset file from the source tree (presets/NAME.toml).
 inline std::string source_preset(const char* name) {
   return std::string(DECM_SOURCE_DIR) + "/presets/" + name + ".toml";

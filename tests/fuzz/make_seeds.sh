@@ -28,10 +28,10 @@ for p in "$repo"/presets/*.toml; do
   fi
 done
 
-# the run whose config the snapshot target loads against (fuzz_snapshot.cpp): 57 discs,
+# the run whose config the snapshot target loads against (fuzz_snapshot.cpp): 9 discs,
 # settled, then 200 steps of compression
 run="$out/run"
-"$decm" run classroom-weak-base --set pack.rows=3 --set pack.bottom_row=20 --steps 200 --out "$run" --quiet
+"$decm" run classroom-weak-base --set pack.rows=2 --set pack.bottom_row=5 --steps 200 --out "$run" --quiet
 
 # set: every key of the run's complete config.toml as one --set line each, in one input,
 # and each section's keys as an input of their own
