@@ -78,9 +78,58 @@ struct In {
   }
 };
 
+// A payload that passed its checksum but does not hold a state this config makes (written
+// by another program, or damaged before it was summed): refused here rather than indexed
+// out of bounds later.
+[[noreturn]] void invalid(const std::string& what) {
+  throw std::runtime_error("snapshot does not hold a valid state: " + what);
+}
+
+// The neighbour list as read, against what its pairs make it: pairs (i < j < n) in
+// strictly increasing order with their arrays of one length, element e's incidences
+// 2 * pair + (e is j) in pair order from inc_start[e], and each pair's two slots (si, sj,
+// numbered along the incidence) at its incidences. Before slots_from_csr, which indexes
+// by all of them. An element then has fewer slots than there are elements.
+void check_pairs(const NeighbourList& l, std::size_t n, const std::vector<std::int32_t>& si,
+                 const std::vector<std::int32_t>& sj, const std::vector<double>& fx, const std::vector<double>& fy,
+                 const std::vector<double>& t) {
+  const std::size_t np = l.i.size();
+  if (l.j.size() != np || l.shear.size() != np || l.friction_J.size() != np || l.damping_J.size() != np ||
+      si.size() != np || sj.size() != np)
+    invalid("the neighbour pairs' arrays differ in length");
+  if (l.inc_start.size() != n + 1 || l.inc.size() != 2 * np || fx.size() != 2 * np || fy.size() != 2 * np ||
+      t.size() != 2 * np)
+    invalid("the neighbour list's incidence does not fit its pairs");
+  std::vector<std::int64_t> count(n, 0);
+  for (std::size_t p = 0; p < np; ++p) {
+    const std::int64_t a = l.i[p], b = l.j[p];
+    if (a < 0 || a >= b || b >= static_cast<std::int64_t>(n)) invalid("a neighbour pair's elements are out of range");
+    if (p > 0 && (l.i[p - 1] > a || (l.i[p - 1] == a && l.j[p - 1] >= b)))
+      invalid("the neighbour pairs are not in order");
+    ++count[static_cast<std::size_t>(a)];
+    ++count[static_cast<std::size_t>(b)];
+  }
+  if (l.inc_start[0] != 0) invalid("the neighbour list's incidence does not fit its pairs");
+  for (std::size_t e = 0; e < n; ++e)
+    if (std::int64_t{l.inc_start[e + 1]} != std::int64_t{l.inc_start[e]} + count[e])
+      invalid("the neighbour list's incidence does not fit its pairs");
+  std::vector<std::int64_t> fill(l.inc_start.begin(), l.inc_start.end() - 1);
+  for (std::size_t p = 0; p < np; ++p) {
+    const std::int64_t at_i = fill[static_cast<std::size_t>(l.i[p])]++, at_j = fill[static_cast<std::size_t>(l.j[p])]++;
+    const auto pair = static_cast<std::int64_t>(2 * p);
+    if (l.inc[static_cast<std::size_t>(at_i)] != pair || l.inc[static_cast<std::size_t>(at_j)] != pair + 1)
+      invalid("the neighbour list's incidence does not fit its pairs");
+    if (si[p] != at_i || sj[p] != at_j) invalid("a neighbour pair's force slots are not its own");
+  }
+}
+
 template <class IO, class S>
 void serialise(IO& io, S& s) {
+  // reading: s is the World the config builds, so its element count is the one to hold
+  const std::size_t n_config = s.n;
   io.val(s.n);
+  if constexpr (std::is_same_v<IO, In>)
+    if (s.n != n_config) invalid(std::to_string(s.n) + " elements, the config makes " + std::to_string(n_config));
   io.vec(s.x);
   io.vec(s.y);
   io.vec(s.th);
@@ -103,7 +152,11 @@ void serialise(IO& io, S& s) {
   io.vec(s.initial_pairs);
   std::uint64_t nw = s.walls.size();
   io.val(nw);
-  if constexpr (std::is_same_v<IO, In>) io.need_items(nw, sizeof(Wall));
+  if constexpr (std::is_same_v<IO, In>) {
+    if (nw != s.walls.size())
+      invalid(std::to_string(nw) + " walls, the config makes " + std::to_string(s.walls.size()));
+    io.need_items(nw, sizeof(Wall));
+  }
   s.walls.resize(nw);
   for (std::size_t q = 0; q < nw; ++q) {
     io.val(s.walls[q]);
@@ -130,7 +183,10 @@ void serialise(IO& io, S& s) {
   io.vec(s.pairs.damping_J);
   io.vec(s.pairs.inc_start);
   io.vec(s.pairs.inc);
-  if constexpr (std::is_same_v<IO, In>) s.pairs.slots_from_csr(slot_i, slot_j, sfx, sfy, st);
+  if constexpr (std::is_same_v<IO, In>) {
+    check_pairs(s.pairs, s.n, slot_i, slot_j, sfx, sfy, st);
+    s.pairs.slots_from_csr(slot_i, slot_j, sfx, sfy, st);
+  }
   io.vec(s.pairs.x_ref);
   io.vec(s.pairs.y_ref);
   io.val(s.pairs.skin);
@@ -160,6 +216,39 @@ void serialise(IO& io, S& s) {
     io.vec(rf.x);
     io.vec(rf.y);
   }
+}
+
+// The rest of the state as read (s), against the World the config builds (its walls in
+// `walls`): every per-element array of n, every per-wall one of the walls' count, the
+// walls those the config places, indices and the phase in range.
+void check_state(const World::Impl& s, const std::vector<Wall>& walls) {
+  const std::size_t n = s.n, nw = walls.size();
+  for (const auto* v : {&s.x,           &s.y,          &s.th, &s.vx,          &s.vy,
+                        &s.w,           &s.dx,         &s.dy, &s.dth,         &s.fx,
+                        &s.fy,          &s.tq,         &s.r,  &s.inv_m,       &s.inv_i,
+                        &s.mass,        &s.x0,         &s.y0, &s.elem_work_J, &s.elem_damping_J,
+                        &s.pairs.x_ref, &s.pairs.y_ref})
+    if (v->size() != n) invalid("an element array holds " + std::to_string(v->size()) + " of " + std::to_string(n));
+  if (s.layer.size() != n || s.wall_mask.size() != n) invalid("an element array's length differs from the elements'");
+  if (s.wall_shear.size() != nw * n || s.wall_friction_J.size() != nw * n || s.wall_pos_ref.size() != nw)
+    invalid("a wall array's length differs from the walls'");
+  for (const std::uint8_t mask : s.wall_mask)
+    if (nw < 8 && (mask >> nw) != 0) invalid("an element's wall candidates name a wall there is not");
+  for (std::size_t q = 0; q < nw; ++q) {
+    // the flag's byte as it is: a bool that holds neither 0 nor 1 may not even be read
+    unsigned char vertical = 0;
+    std::memcpy(&vertical, &s.walls[q].vertical, 1);
+    if (s.walls[q].kind != walls[q].kind || vertical != static_cast<unsigned char>(walls[q].vertical) ||
+        s.walls[q].side != walls[q].side)
+      invalid("wall " + std::to_string(q) + " is not the one the config places");
+  }
+  for (const NeighbourPair& p : s.initial_pairs)
+    if (p.i < 0 || p.j < 0 || static_cast<std::size_t>(p.i) >= n || static_cast<std::size_t>(p.j) >= n)
+      invalid("an initial neighbour pair's elements are out of range");
+  for (const auto& rf : s.measure.references())
+    if (rf.x.size() != n || rf.y.size() != n) invalid("a measure reference's length differs from the elements'");
+  if (s.phase != Phase::Settling && s.phase != Phase::Compressing && s.phase != Phase::Done)
+    invalid("unknown phase " + std::to_string(static_cast<int>(s.phase)));
 }
 
 // The configuration as it bears on the state: the TOML without its comment line (which
@@ -235,7 +324,13 @@ World World::load(const std::string& path, const Config& c) {
                              "preset and --set options (see config.toml in the run directory)");
   // Build the World from the config (walls, laws, dt ...), then put the saved state in.
   World wd(c);
-  serialise(in, *wd.impl_);
+  const std::vector<Wall> walls = wd.impl_->walls;
+  try {
+    serialise(in, *wd.impl_);
+    check_state(*wd.impl_, walls);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(path + ": " + e.what());
+  }
   wd.impl_->refresh_wall_candidates();
   if (in.p != in.end) throw std::runtime_error(path + ": snapshot has trailing data");
   return wd;

@@ -1,6 +1,6 @@
 // The run files' readers on damaged files: each refuses with an exception naming the file
-// instead of believing a size field (the inputs the fuzzers of tests/fuzz found, made
-// by hand here).
+// instead of believing a size field or an index (the inputs the fuzzers of tests/fuzz
+// found, made by hand here).
 #include <unistd.h>
 #include <xxhash.h>
 
@@ -50,7 +50,7 @@ std::size_t first_array_at(const std::string& b) { return kPayloadAt + 8 + get_a
 std::size_t walls_at(const std::string& b) {
   std::size_t at = first_array_at(b);
   for (int k = 0; k < 18; ++k) at += 8 + 8 * get_at<std::uint64_t>(b, at);
-  at += 8 + 4 * get_at<std::uint64_t>(b, at);  // layer
+  at += 8 + 4 * get_at<std::uint64_t>(b, at);   // layer
   at += 8 + 12 * get_at<std::uint64_t>(b, at);  // initial pairs
   return at;
 }
@@ -100,12 +100,63 @@ TEST_CASE("a snapshot whose sizes or counts exceed its bytes is refused before a
   SECTION("the walls' count") {
     std::string b = good;
     put_at<std::uint64_t>(b, walls_at(b), std::uint64_t{1} << 40);
-    refused(b, true, "cut short");
+    refused(b, true, "walls, the config makes");
   }
   SECTION("the measure references' count") {
     std::string b = good;
     put_at<std::uint64_t>(b, b.size() - 8, std::uint64_t{1} << 40);
     refused(b, true, "cut short");
   }
+  std::filesystem::remove(p);
+}
+
+TEST_CASE("a snapshot whose state does not fit its config is refused, naming what", "[world][resume][errors]") {
+  const Config c = test::small_wedge(3, 20);
+  const std::string p = temp_file("snapshot-state.bin", "");
+  // settled and compressing: pairs, wall contacts, measure references
+  const auto compressing = [&] {
+    World w(c);
+    for (int k = 0; k < 100 && w.phase() == Phase::Settling; ++k) w.run(500);
+    w.run(200);
+    w.keep_measure_reference();
+    return w;
+  };
+  const World good = compressing();
+  REQUIRE(good.phase() == Phase::Compressing);
+  REQUIRE(!good.state().measure.references().empty());
+  good.save(p);
+  CHECK(World::load(p, c).state_hash() == good.state_hash());
+  // a state changed through state() and saved (so with a true checksum) must be refused
+  const auto refused = [&](auto&& change, const char* why) {
+    World w = compressing();
+    change(w.state());
+    w.save(p);
+    CHECK_THROWS_WITH(World::load(p, c), Catch::Contains(p) && Catch::Contains(why));
+  };
+  using S = World::Impl;
+  refused([](S& s) { s.n -= 2; }, "elements, the config makes");
+  refused([](S& s) { s.vx.pop_back(); }, "an element array holds");
+  refused([](S& s) { s.walls.pop_back(); }, "walls, the config makes");
+  refused([](S& s) { s.wall_shear.pop_back(); }, "a wall array's length");
+  refused([](S& s) { s.wall_mask[0] |= std::uint8_t{1} << s.walls.size(); }, "a wall there is not");
+  refused(
+      [](S& s) {
+        const unsigned char two = 2;  // neither false nor true
+        std::memcpy(&s.walls[0].vertical, &two, 1);
+      },
+      "wall 0 is not the one the config places");
+  refused([](S& s) { s.walls[1].kind = WallDraw::TopPlate; }, "wall 1 is not the one");
+  refused([](S& s) { s.pairs.j[0] = static_cast<std::int32_t>(s.n); }, "a neighbour pair's elements are out of range");
+  refused(
+      [](S& s) {
+        std::swap(s.pairs.i[0], s.pairs.i[1]);
+        std::swap(s.pairs.j[0], s.pairs.j[1]);
+      },
+      "not in order");
+  refused([](S& s) { s.pairs.inc[0] ^= 1; }, "incidence does not fit its pairs");
+  refused([](S& s) { s.pairs.shear.pop_back(); }, "arrays differ in length");
+  refused([](S& s) { s.initial_pairs.push_back({0, static_cast<std::int32_t>(s.n), 0.0f}); }, "initial neighbour pair");
+  refused([](S& s) { s.measure.references().back().x.pop_back(); }, "a measure reference's length");
+  refused([](S& s) { s.phase = static_cast<Phase>(7); }, "unknown phase 7");
   std::filesystem::remove(p);
 }
