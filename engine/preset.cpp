@@ -294,9 +294,9 @@ Config load_preset(const std::string& path, const std::vector<std::string>& over
     if (!find_key(key)) throw ConfigError(where, 0, key, "unknown key");
     toml::table one;
     try {
-      one = toml::parse("v = " + value);
+      one = parse_toml("v = " + value);
     } catch (const toml::parse_error&) {
-      one = toml::parse("v = \"" + value + "\"");  // a bare word is a string: --set time.integrator=verlet
+      one = parse_toml("v = \"" + value + "\"");  // a bare word is a string: --set time.integrator=verlet
     }
     // build {a = {b = value}} for key a.b
     toml::table layer;

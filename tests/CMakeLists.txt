@@ -19,7 +19,7 @@ add_executable(decm_tests
   test_readers.cpp
 )
 target_include_directories(decm_tests PRIVATE ${CMAKE_SOURCE_DIR})
-target_link_libraries(decm_tests PRIVATE decm_engine Catch2::Catch2 PkgConfig::XXHASH)
+target_link_libraries(decm_tests PRIVATE decm_engine Catch2::Catch2 PkgConfig::TOMLPP PkgConfig::XXHASH)
 catch_discover_tests(decm_tests)
 
 # Command-line tests run the real executable (bad input, exit codes, resume).

@@ -1,6 +1,7 @@
-// The run files' readers on damaged files: each refuses with an exception naming the file
-// instead of believing a size field or an index (the inputs the fuzzers of tests/fuzz
-// found, made by hand here).
+// The readers of presets and run files on damaged input: each refuses with an exception
+// naming the file instead of believing a size field or an index, or handing the TOML
+// library what it cannot read (the inputs the fuzzers of tests/fuzz found, made by hand
+// here).
 #include <unistd.h>
 #include <xxhash.h>
 
@@ -10,7 +11,9 @@
 #include <fstream>
 #include <string>
 
+#include "engine/preset.h"
 #include "engine/stages.h"
+#include "engine/toml_file.h"
 #include "engine/world.h"
 #include "tests/scenes.h"
 
@@ -159,4 +162,45 @@ TEST_CASE("a snapshot whose state does not fit its config is refused, naming wha
   refused([](S& s) { s.measure.references().back().x.pop_back(); }, "a measure reference's length");
   refused([](S& s) { s.phase = static_cast<Phase>(7); }, "unknown phase 7");
   std::filesystem::remove(p);
+}
+
+TEST_CASE("TOML text that toml++ 3.3 cannot read is found, and valid text is not", "[preset][errors]") {
+  const auto line = [](const std::string& t) { return toml_hazard(t).line; };
+  // non-ASCII characters in strings and comments of every kind
+  CHECK(
+      line(
+          "# \xc3\x8b\na = \"\xc3\x8b\"\nb = '\xc3\x8b'\nc = \"\"\"\xc3\x8b\n\xc3\x8b\"\"\"\nd = '''\n\xc3\x8b'''\n") ==
+      0);
+  CHECK(line("s = \"\\\"\xc3\x8b\"") == 0);     // an escaped quote does not end a basic string
+  CHECK(line("s = \"\"\"a\"\"\"\"\"\n") == 0);  // a multi-line string ending in two quotes
+  CHECK(line("\xef\xbb\xbf"
+             "a = 1\n") == 0);                          // a byte-order mark
+  CHECK(line("s = \"\"\"\\\n  x\xc3\x8b\"\"\"") == 0);  // after a line-ending backslash, ASCII first
+  // outside strings and comments
+  CHECK(line("a = 1\nb = 0.2\xc3\x8b\n") == 2);
+  CHECK(line("s = 'a\\'\xc3\x8b'") == 1);             // no escapes in a literal string
+  CHECK(line("s = \"\"\"a\"\"\"\"\"\xc3\x8b") == 1);  // after the quotes that end the content
+  CHECK(line("s = \"a\nb = \xc3\x8b") == 2);          // a basic string ends at the line's end
+  // the first character after a line-ending backslash (marzer/tomlplusplus issue 190)
+  CHECK(line("s = \"\"\"\\\n\xc2\xa7\"\"\"") == 2);
+  CHECK(line("s = \"\"\"\\ \t\r\n\n  \xc2\xa7\"\"\"") == 3);
+  CHECK(line("s = \"\"\"\\\xc2\xa7\"\"\"") == 1);
+}
+
+TEST_CASE("a preset or --set value that toml++ 3.3 cannot read is a syntax error with its line", "[preset][errors]") {
+  const std::string bad = temp_file("hazard.toml", "description = \"x\"\n[base]\nmu = 0.2\xc3\x8b\n");
+  try {
+    load_preset(bad);
+    FAIL("no error");
+  } catch (const ConfigError& e) {
+    CHECK_THAT(e.what(), Catch::Contains(bad + ":3") && Catch::Contains("non-ASCII"));
+  }
+  // accents in strings and comments still load, and a bare word after --set is a string
+  const std::string good =
+      temp_file("accents.toml", "extends = \"" + std::filesystem::absolute(resolve_preset("table1")).string() +
+                                    "\"\n# caf\xc3\xa9\ndescription = \"\xc3\x89t\xc3\xa9\"\n");
+  CHECK(load_preset(good).description == "\xc3\x89t\xc3\xa9");
+  CHECK(load_preset(good, {"description=caf\xc3\xa9"}).description == "caf\xc3\xa9");
+  std::filesystem::remove(bad);
+  std::filesystem::remove(good);
 }
