@@ -326,6 +326,7 @@ Config load_preset(const std::string& path, const std::vector<std::string>& over
 std::string to_toml(const Config& c0) {
   Config c = c0;
   toml::table t;
+  bool line_breaks = false;  // in a string value
   for (const auto& key : schema()) {
     const std::string path = key.path;
     const auto dot = path.find('.');
@@ -347,13 +348,25 @@ std::string to_toml(const Config& c0) {
           } else if constexpr (std::is_same_v<T, int> || std::is_same_v<T, std::uint64_t>) {
             tab->insert(leaf, static_cast<std::int64_t>(*p));
           } else {
+            if constexpr (std::is_same_v<T, std::string>) line_breaks = line_breaks || p->find('\n') != p->npos;
             tab->insert(leaf, *p);
           }
         },
         key.ref(c));
   }
   std::ostringstream s;
-  s << "# complete configuration of experiment '" << c.name << "' (from " << c.source << ")\n" << t << "\n";
+  s << "# complete configuration of experiment '" << c.name << "' (from " << c.source << ")\n";
+  // toml++ 3.3 writes a string with a line break as a multi-line string, which does not
+  // read back as it was: its first line break is dropped when it starts with one, and a
+  // ''' in it ends the literal form early (without multi-line strings, it writes the line
+  // break raw into a literal one). Such a config has every string as a basic string on
+  // one line, its line breaks as \n; any other is written as it always was.
+  if (line_breaks)
+    s << toml::toml_formatter(t, toml::toml_formatter::default_flags & ~toml::format_flags::allow_multi_line_strings &
+                                     ~toml::format_flags::allow_literal_strings);
+  else
+    s << t;
+  s << "\n";
   return s.str();
 }
 

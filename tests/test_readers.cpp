@@ -204,3 +204,20 @@ TEST_CASE("a preset or --set value that toml++ 3.3 cannot read is a syntax error
   std::filesystem::remove(bad);
   std::filesystem::remove(good);
 }
+
+TEST_CASE("config.toml reads back as the config it records, whatever its description", "[preset]") {
+  const std::string base = std::filesystem::absolute(resolve_preset("table1")).string();
+  for (const std::string description :
+       {"one line", "it's", "two\nlines", "\nstarts with a line break", "holds ''' and\na line break",
+        "ends in quotes '''\n'''", "tab\tand \"quotes\"\n", "caf\xc3\xa9\n\xc3\x89t\xc3\xa9"}) {
+    INFO(description);
+    Config c = load_preset(base);
+    c.description = description;
+    const std::string p = temp_file("config.toml", to_toml(c));
+    const Config again = load_preset(p);
+    CHECK(again.description == description);
+    const std::string a = to_toml(c), b = to_toml(again);
+    CHECK(a.substr(a.find('\n')) == b.substr(b.find('\n')));  // all but the comment naming the file
+    std::filesystem::remove(p);
+  }
+}
