@@ -166,21 +166,38 @@ TEST_CASE("a snapshot whose state does not fit its config is refused, naming wha
 
 TEST_CASE("TOML text that toml++ 3.3 cannot read is found, and valid text is not", "[preset][errors]") {
   const auto line = [](const std::string& t) { return toml_hazard(t).line; };
-  // non-ASCII characters in strings and comments of every kind
+  // U+00CB (E with diaeresis) is one of the code points its whitespace test fails on
+  CHECK(toml_unreachable_at(U'\u00CB'));
+  CHECK(toml_unreachable_at(U'\u2C8E'));
+  CHECK(toml_unreachable_at(U'\uFEFE'));
+  CHECK(!toml_unreachable_at(U'\u00A0'));  // no-break space: a whitespace it names
+  CHECK(!toml_unreachable_at(U'\u3000'));
+  CHECK(!toml_unreachable_at(U'\u4E2D'));
+  // non-ASCII characters in strings and comments of every kind, and in quoted keys
   CHECK(
       line(
           "# \xc3\x8b\na = \"\xc3\x8b\"\nb = '\xc3\x8b'\nc = \"\"\"\xc3\x8b\n\xc3\x8b\"\"\"\nd = '''\n\xc3\x8b'''\n") ==
       0);
+  CHECK(line("\"\xc3\x8b\" = 1\na.\"\xc3\x8b\" = 2\n[ \"\xc3\x8b\" ]\n[[t.'\xc3\x8b']]\n"
+             "x = {\"\xc3\x8b\" = [\"\xc3\x8b\", {y = '\xc3\x8b'}]}\n") == 0);
+  CHECK(line("a = [\n  \"\xc3\x8b\", # \xc3\x8b\n  '\xc3\x8b',\n]\n") == 0);
   CHECK(line("s = \"\\\"\xc3\x8b\"") == 0);     // an escaped quote does not end a basic string
   CHECK(line("s = \"\"\"a\"\"\"\"\"\n") == 0);  // a multi-line string ending in two quotes
   CHECK(line("\xef\xbb\xbf"
-             "a = 1\n") == 0);                          // a byte-order mark
-  CHECK(line("s = \"\"\"\\\n  x\xc3\x8b\"\"\"") == 0);  // after a line-ending backslash, ASCII first
+             "a = 1\n") == 0);                                 // a byte-order mark
+  CHECK(line("s = \"\"\"\\\n  x\xc3\x8b\"\"\"") == 0);         // after a line-ending backslash, ASCII first
+  CHECK(line("a = 1\xe4\xb8\xad\nb = 1\xe3\x80\x80\n") == 0);  // errors toml++ reports itself
   // outside strings and comments
   CHECK(line("a = 1\nb = 0.2\xc3\x8b\n") == 2);
+  CHECK(line("b = 0.2\xe2\xb2\x8e\n") == 1);
+  CHECK(line("b = 0.2\xef\xbb\xbe\n") == 1);
   CHECK(line("s = 'a\\'\xc3\x8b'") == 1);             // no escapes in a literal string
   CHECK(line("s = \"\"\"a\"\"\"\"\"\xc3\x8b") == 1);  // after the quotes that end the content
   CHECK(line("s = \"a\nb = \xc3\x8b") == 2);          // a basic string ends at the line's end
+  // a quote inside a bare value is read on by the parser to the value's end
+  CHECK(line("mu = 1f>'f>\xef\xbb\x9e") == 1);
+  CHECK(line("a = 1.\"\xc3\x8b\"") == 1);
+  CHECK(line("d = 1979-05-27 '\xc3\x8b'") == 1);
   // the first character after a line-ending backslash (marzer/tomlplusplus issue 190)
   CHECK(line("s = \"\"\"\\\n\xc2\xa7\"\"\"") == 2);
   CHECK(line("s = \"\"\"\\ \t\r\n\n  \xc2\xa7\"\"\"") == 3);
