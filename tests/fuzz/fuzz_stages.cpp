@@ -10,8 +10,7 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace decm;
-  const std::string path =
-      fuzz::write_temp("stages.bin", std::string_view(reinterpret_cast<const char*>(data), size));
+  const std::string path = fuzz::write_temp("stages.bin", std::string_view(reinterpret_cast<const char*>(data), size));
   try {
     const StageReader rd(path);
     for (std::size_t k = 0; k < rd.count(); ++k) {

@@ -37,7 +37,7 @@ run="$out/run"
 # and each section's keys as an input of their own
 awk '/^\[/ { s = substr($0, 2, length($0) - 2); next }
      /=/ { k = $1; sub(/^[^=]*= */, ""); print (s == "" ? k : s "." k) "=" $0 }' "$run/config.toml" > "$out/set/all"
-for s in $(sed -n 's/^\[\(.*\)\]$/\1/p' "$run/config.toml"); do
+sed -n 's/^\[\(.*\)\]$/\1/p' "$run/config.toml" | while read -r s; do
   grep "^$s\." "$out/set/all" > "$out/set/$s" || true
 done
 

@@ -31,8 +31,10 @@ fi
 seeds="$fuzz_build/seeds"
 bash tests/fuzz/make_seeds.sh "$decm" "$seeds"
 
-# The engine's loops on one OpenMP thread: one core for one fuzzing process.
+# The engine's loops on one OpenMP thread: one core for one fuzzing process. The targets'
+# files in memory where there is a tmpfs: each input is written once or twice.
 export OMP_NUM_THREADS=1
+if [ -z "${TMPDIR:-}" ] && [ -d /dev/shm ] && [ -w /dev/shm ]; then export TMPDIR=/dev/shm; fi
 mkdir -p "$fuzz_build/crashes"
 status=0
 for t in "${targets[@]}"; do
