@@ -28,6 +28,19 @@ for p in "$repo"/presets/*.toml; do
   fi
 done
 
+# the TOML targets' dictionary: TOML's pieces (toml.dict) and the schema's keys, read from
+# its table in engine/preset.cpp, with their leaves and sections
+{
+  cat "$here/toml.dict"
+  grep -oE '^ *\{"[a-zA-Z_.0-9]+",' "$repo/engine/preset.cpp" | grep -oE '[a-zA-Z_.0-9]+' | while read -r k; do
+    echo "key_${k//./_}=\"$k\""
+    if [ "${k#*.}" != "$k" ]; then
+      echo "leaf_${k//./_}=\"${k#*.}\""
+      echo "section_${k%%.*}=\"[${k%%.*}]\""
+    fi
+  done | sort -u
+} > "$out/toml.dict"
+
 # the run whose config the snapshot target loads against (fuzz_snapshot.cpp): 9 discs,
 # settled, then 200 steps of compression
 run="$out/run"

@@ -41,7 +41,7 @@ for t in "${targets[@]}"; do
   corpus="$fuzz_build/corpus/$t"
   mkdir -p "$corpus" "tests/fuzz/corpus/$t"
   dict=()
-  case "$t" in preset | set) dict=(-dict=tests/fuzz/toml.dict) ;; esac
+  case "$t" in preset | set) dict=(-dict="$seeds/toml.dict") ;; esac
   echo "== fuzz_$t: ${seconds} s"
   # -timeout: an input that takes 10 s is a hang. -malloc_limit_mb: one allocation of more
   # than 512 MB from files this small is a size field believed.
