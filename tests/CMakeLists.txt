@@ -10,13 +10,13 @@ add_executable(decm_tests
   test_fields.cpp
   test_faults.cpp
   test_preset.cpp
+  test_readers.cpp
   test_world.cpp
   test_thread_tuner.cpp
   test_validation.cpp
   test_wedge.cpp
   test_stability.cpp
   test_team.cpp
-  test_readers.cpp
 )
 target_include_directories(decm_tests PRIVATE ${CMAKE_SOURCE_DIR})
 target_link_libraries(decm_tests PRIVATE decm_engine Catch2::Catch2 PkgConfig::TOMLPP PkgConfig::XXHASH)
