@@ -412,6 +412,26 @@ void check_config(const Config& c, const std::vector<Layer>& layers, const std::
 
 }  // namespace
 
+// Whether s is well-formed UTF-8 (no overlong forms, surrogates or code points past
+// U+10FFFF), as a TOML string must be.
+static bool valid_utf8(const std::string& s) {
+  for (std::size_t i = 0; i < s.size();) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    const std::size_t len = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+    if (len == 0 || i + len > s.size()) return false;
+    std::uint32_t cp = len == 1 ? c : c & (0x7F >> len);
+    for (std::size_t k = 1; k < len; ++k) {
+      const auto d = static_cast<unsigned char>(s[i + k]);
+      if ((d >> 6) != 0x2) return false;
+      cp = (cp << 6) | (d & 0x3F);
+    }
+    static constexpr std::uint32_t kMin[] = {0, 0, 0x80, 0x800, 0x10000};
+    if (cp < kMin[len] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return false;
+    i += len;
+  }
+  return true;
+}
+
 Config load_preset(const std::string& path, const std::vector<std::string>& overrides) {
   if (const std::string why = not_a_preset_file(path); !why.empty()) {
     if (why != "no such file") throw ConfigError(path, 0, "", why);
@@ -439,13 +459,15 @@ Config load_preset(const std::string& path, const std::vector<std::string>& over
     // (--set time.integrator=verlet), unless it starts as TOML syntax and breaks off
     toml::table one;
     try {
-      one = toml::parse("v = " + value);
+      one = parse_toml("v = " + value);
     } catch (const toml::parse_error& e) {
       if (value.empty() || std::string("\"'[{").find(value[0]) != std::string::npos)
         throw ConfigError(where, 0, key,
                           "the value " + value + " is not TOML (" + std::string(e.description()) +
                               "): give a number, true or false, a word, or a quoted string, e.g. --set '" + key +
                               "=\"text\"'");
+      if (!valid_utf8(value))
+        throw ConfigError(where, 0, key, "the value is not UTF-8 text (TOML's strings are)");
       one.insert_or_assign("v", value);
     }
     // build {a = {b = value}} for key a.b
@@ -544,6 +566,7 @@ std::vector<PresetKey> preset_keys() {
 std::string to_toml(const Config& c0) {
   Config c = c0;
   toml::table t;
+  bool line_breaks = false;  // in a string value
   for (const auto& key : schema()) {
     const std::string path = key.path;
     const auto dot = path.find('.');
@@ -565,13 +588,25 @@ std::string to_toml(const Config& c0) {
           } else if constexpr (std::is_same_v<T, int> || std::is_same_v<T, std::uint64_t>) {
             tab->insert(leaf, static_cast<std::int64_t>(*p));
           } else {
+            if constexpr (std::is_same_v<T, std::string>) line_breaks = line_breaks || p->find('\n') != p->npos;
             tab->insert(leaf, *p);
           }
         },
         key.ref(c));
   }
   std::ostringstream s;
-  s << "# complete configuration of experiment '" << c.name << "' (from " << c.source << ")\n" << t << "\n";
+  s << "# complete configuration of experiment '" << c.name << "' (from " << c.source << ")\n";
+  // toml++ 3.3 writes a string with a line break as a multi-line string, which does not
+  // read back as it was: its first line break is dropped when it starts with one, and a
+  // ''' in it ends the literal form early (without multi-line strings, it writes the line
+  // break raw into a literal one). Such a config has every string as a basic string on
+  // one line, its line breaks as \n; any other is written as it always was.
+  if (line_breaks)
+    s << toml::toml_formatter(t, toml::toml_formatter::default_flags & ~toml::format_flags::allow_multi_line_strings &
+                                     ~toml::format_flags::allow_literal_strings);
+  else
+    s << t;
+  s << "\n";
   return s.str();
 }
 
