@@ -53,8 +53,11 @@ case_ mue10 0 "" fig18-mue10-mub0.8 "${S[@]}" "${C[@]}" --steps 3000
 r=$(residual_over_work "$WORK/mue10") && below "$r" 0.02 || fail "mue10: energy residual $r of the backstop work"
 o=$(max_overlap "$WORK/mue10") && below "$o" 0.3 || fail "mue10: overlap $o R"
 
-# mu_b = 100 welds the bottom row to the base: the backstop crushes the corner element
-case_ mub100 3 "jammed in the corner" mue0.5-mub100 "${S[@]}" "${C[@]}" --steps 3000
+# mu_b = 100 on every wall with the paper's sharp corner: a strut of elements from the
+# backstop to the base locks (mu_base mu_backstop >= 1, docs/PHYSICS.md "The corner") and
+# the backstop crushes the corner; the message points to the rounded foot
+case_ mub100 3 "jammed in the corner" mue0.5-mub100 "${S[@]}" "${C[@]}" --set backstop.foot_radius_m=0 --steps 3000
+echo "$(cat "$WORK/mub100/summary.json")" | grep -q "foot_radius_m" || fail "mub100: the message does not name backstop.foot_radius_m"
 
 # frictionless base: the settled base force is the weight (no wall friction to hold any)
 case_ mub0 0 "" table1-paper "${S[@]}" "${C[@]}" --set base.mu=0 --set left.mu=0 --steps 3000

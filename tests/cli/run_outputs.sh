@@ -23,7 +23,9 @@ grep -qi "nan" "$WORK/bad/metrics.csv" && fail "NaN in metrics.csv"
 python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); assert j["status"]=="unstable" and j["message"]' "$WORK/bad/summary.json" ||
   fail "summary.json of the unstable run is not valid JSON"
 echo "ok: unstable -> exit 3: $(echo "$out" | grep unstable | head -1)"
-"$DECM" info table1 | grep -q "^elements *8993" || fail "info"
+"$DECM" info table1-paper | grep -q "^elements *8993" || fail "info"
+# (table1's rounded foot takes the disc of the bottom row in the corner)
+"$DECM" info table1 | grep -q "^elements *8992" || fail "info: table1 with its foot"
 "$DECM" bench table1-paper "${SMALL[@]}" --steps 200 --threads 1 --json | grep -q '"element_steps_per_s"' || fail "bench --json"
 # the per-phase profile and, with --scale, one line per pack size, the bytes per element and a CSV
 b=$("$DECM" bench table1-paper "${SMALL[@]}" --steps 50 --threads 1 --json)
