@@ -124,7 +124,14 @@ std::string overlap_cause(const World::Impl& w, std::size_t k) {
       // Two ways in (docs/validation-notes.md, "Stiffness"): the load of the underthrust
       // sheet, which a stiffer contact carries at a proportionally smaller overlap, and a
       // bottom row welded to the base (mu_b far above mu_e), which only a crush can shorten.
-      if (w.foot_radius > 0)
+      if (w.foot_radius > 0 && c.base.mu >= 10.0)
+        std::snprintf(b, sizeof b,
+                      "the element is jammed in the corner, at the backstop's rounded foot: the base (mu %.3g, far "
+                      "above the elements' %.3g) welds the bottom row, which cannot slide along it, and the backstop "
+                      "can move it only by crushing it against the foot; the overlap under a given load falls as "
+                      "1/kn (material.kn_N_m and ks_N_m)",
+                      c.base.mu, c.material.mu);
+      else if (w.foot_radius > 0)
         std::snprintf(b, sizeof b,
                       "the element is jammed in the corner, at the backstop's rounded foot (radius %.3g m), between the base "
                       "(mu %.3g) and the backstop (mu %.3g); the overlap under a given load falls as 1/kn "
