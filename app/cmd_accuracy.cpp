@@ -431,65 +431,75 @@ std::string exact(double v) {
   return s.str();
 }
 
-// The speed-against-error chart of a speed_error.csv (the table this command writes):
-// one column of markers per setting at its mean wall time, the four measures' bias over
-// one reference member's sd (or, with one reference run, the reference's error over the
-// setting's own spread), each column labelled with its setting.
-Chart speed_error_chart(const std::string& csv_text, const std::string& title) {
-  std::istringstream in(csv_text);
-  std::string line;
-  std::vector<std::string> head;
-  if (std::getline(in, line)) head = split_csv_line(line);
-  const auto col = [&](const char* name) {
-    const auto it = std::find(head.begin(), head.end(), name);
-    if (it == head.end()) throw std::runtime_error(std::string("speed_error.csv: no column ") + name);
-    return static_cast<std::size_t>(it - head.begin());
-  };
-  const std::size_t c_setting = col("setting"), c_wall = col("wall_s_mean"), c_done = col("finished");
-  const char* bias[] = {"height_bias", "ans_bias", "profile_bias", "slope_bias_deg"};
-  const char* sd[] = {"height_sd", "ans_sd", "profile_sd", "slope_sd_deg"};
-  const char* err[] = {"ref_err_height", "ref_err_ans", "ref_err_profile", "ref_err_slope_deg"};
-  const char* own[] = {"own_spread_height", "own_spread_ans", "own_spread_profile", "own_spread_slope_deg"};
+// The speed-against-error chart of one or more speed_error.csv tables (the table this
+// command writes; say, a time-step study and a backstop-speed study): one column of
+// markers per setting at its cost, the compression steps per run (the wall time at any
+// one rate, free of the load the runs shared a machine with), the four measures' bias
+// over one reference member's sd (or, with one reference run, the reference's error over
+// the setting's own spread), each column labelled with its setting.
+Chart speed_error_chart(const std::vector<std::string>& csv_texts, const std::string& title) {
   Chart chart;
   chart.title = title;
-  chart.x_label = "wall time per run [s]";
+  chart.x_label = "compression steps per run (the cost: wall time = steps / rate)";
   chart.y_label = "bias / one reference member's spread";
   chart.log_x = true;
   const char* names[] = {"max height", "ANS", "final surface", "final slope"};
   for (const char* n : names) chart.series.push_back(Series{n, {}, {}, true});
-  const auto num = [](const std::vector<std::string>& f, std::size_t c) {
-    return c < f.size() && !f[c].empty() ? std::strtod(f[c].c_str(), nullptr) : kNaN;
-  };
   double xmin = std::numeric_limits<double>::infinity(), xmax = 0;
-  while (std::getline(in, line)) {
-    const auto f = split_csv_line(line);
-    if (f.size() <= c_setting || f[c_setting] == "reference" || !(num(f, c_done) > 0)) continue;
-    const double x = num(f, c_wall);
-    if (!(x > 0)) continue;
-    xmin = std::min(xmin, x), xmax = std::max(xmax, x);
-    // with one reference run there is no reference sd: the reference's distance from
-    // this setting's mean over the setting's own spread
-    const bool one_ref = !std::isfinite(num(f, col(sd[0])));
-    if (one_ref) chart.y_label = "reference's error / the setting's own spread";
-    double top = 0;
-    for (int k = 0; k < 4; ++k) {
-      const double y = one_ref ? num(f, col(err[k])) / num(f, col(own[k])) : num(f, col(bias[k])) / num(f, col(sd[k]));
-      chart.series[static_cast<std::size_t>(k)].x.insert(chart.series[static_cast<std::size_t>(k)].x.end(), {x, kNaN});
-      chart.series[static_cast<std::size_t>(k)].y.insert(chart.series[static_cast<std::size_t>(k)].y.end(), {y, kNaN});
-      if (std::isfinite(y)) top = std::max(top, y);
+  for (const std::string& csv_text : csv_texts) {
+    std::istringstream in(csv_text);
+    std::string line;
+    std::vector<std::string> head;
+    if (std::getline(in, line)) head = split_csv_line(line);
+    const auto col = [&](const char* name) {
+      const auto it = std::find(head.begin(), head.end(), name);
+      if (it == head.end()) throw std::runtime_error(std::string("speed_error.csv: no column ") + name);
+      return static_cast<std::size_t>(it - head.begin());
+    };
+    const std::size_t c_setting = col("setting"), c_steps = col("steps"), c_done = col("finished");
+    const char* bias[] = {"height_bias", "ans_bias", "profile_bias", "slope_bias_deg"};
+    const char* sd[] = {"height_sd", "ans_sd", "profile_sd", "slope_sd_deg"};
+    const char* err[] = {"ref_err_height", "ref_err_ans", "ref_err_profile", "ref_err_slope_deg"};
+    const char* own[] = {"own_spread_height", "own_spread_ans", "own_spread_profile", "own_spread_slope_deg"};
+    const auto num = [](const std::vector<std::string>& f, std::size_t c) {
+      return c < f.size() && !f[c].empty() ? std::strtod(f[c].c_str(), nullptr) : kNaN;
+    };
+    while (std::getline(in, line)) {
+      const auto f = split_csv_line(line);
+      if (f.size() <= c_setting || f[c_setting] == "reference" || !(num(f, c_done) > 0)) continue;
+      const double x = num(f, c_steps);
+      if (!(x > 0)) continue;
+      xmin = std::min(xmin, x), xmax = std::max(xmax, x);
+      // with one reference run there is no reference sd: the reference's distance from
+      // this setting's mean over the setting's own spread
+      const bool one_ref = !std::isfinite(num(f, col(sd[0])));
+      if (one_ref) chart.y_label = "reference's error / the setting's own spread";
+      double top = 0;
+      for (int k = 0; k < 4; ++k) {
+        const double y =
+            one_ref ? num(f, col(err[k])) / num(f, col(own[k])) : num(f, col(bias[k])) / num(f, col(sd[k]));
+        chart.series[static_cast<std::size_t>(k)].x.insert(chart.series[static_cast<std::size_t>(k)].x.end(), {x, kNaN});
+        chart.series[static_cast<std::size_t>(k)].y.insert(chart.series[static_cast<std::size_t>(k)].y.end(), {y, kNaN});
+        if (std::isfinite(y)) top = std::max(top, y);
+      }
+      // "verlet_dtx33_v2" -> "verlet dt x33, v x2"; a setting named in its study keeps its name
+      const std::string label = f[c_setting];
+      std::string text;
+      if (label.rfind("verlet_", 0) == 0 || label.rfind("paper_", 0) == 0) {
+        std::istringstream parts(label);
+        for (std::string part; std::getline(parts, part, '_');) {
+          if (part.rfind("dt", 0) == 0)
+            text += " dt " + part.substr(2);
+          else if (part.rfind("v", 0) == 0 && part != "verlet")
+            text += part == "v1" ? "" : ", v x" + part.substr(1);
+          else
+            text += part;
+        }
+      } else {
+        text = label;
+      }
+      chart.notes.push_back(Note{x, top, text});
     }
-    // "verlet_dtx33_v2" -> "verlet dt x33, v x2"
-    std::string label = f[c_setting], text;
-    std::istringstream parts(label);
-    for (std::string part; std::getline(parts, part, '_');) {
-      if (part.rfind("dt", 0) == 0)
-        text += " dt " + part.substr(2);
-      else if (part.rfind("v", 0) == 0 && part != "verlet")
-        text += part == "v1" ? "" : ", v x" + part.substr(1);
-      else
-        text += part;
-    }
-    chart.notes.push_back(Note{x, top, text});
   }
   if (xmax > 0) chart.series.push_back(Series{"within the spread below 1", {xmin, xmax}, {1.0, 1.0}, false});
   return chart;
@@ -514,7 +524,8 @@ int cmd_accuracy(int argc, char** argv) {
         .option("out", "DIR", "where the runs and the tables go")
         .option("reference", "RUN_DIR", "a finished run to add to the reference ensemble (repeatable)")
         .option("no-run", "", "measure what is in DIR, start no run")
-        .option("plot", "CSV", "only draw DIR/speed_error.png from a speed_error.csv (its runs may be gone)");
+        .option("plot", "CSV", "only draw DIR/speed_error.png from a speed_error.csv (its runs may be gone); "
+                               "repeatable: one chart of several studies");
     if (!a.parse(argc, argv)) return 0;
     if (!a.has("out")) throw UsageError("decm accuracy: --out DIR is required");
     const std::string file = a.pos(0), out = a.get("out");
@@ -611,7 +622,9 @@ int cmd_accuracy(int argc, char** argv) {
     if (a.has("plot")) {
       fs::create_directories(out);
       const std::string png = (fs::path(out) / "speed_error.png").string();
-      write_chart_png(speed_error_chart(read_text_file(a.get("plot")), title), png);
+      std::vector<std::string> tables;
+      for (const auto& p : a.all("plot")) tables.push_back(read_text_file(p));
+      write_chart_png(speed_error_chart(tables, title), png);
       std::printf("%s\n", png.c_str());
       return 0;
     }
@@ -837,7 +850,7 @@ int cmd_accuracy(int argc, char** argv) {
       csv << '\n';
     }
     write_text_file((fs::path(out) / "speed_error.csv").string(), csv.str());
-    write_chart_png(speed_error_chart(csv.str(), title), (fs::path(out) / "speed_error.png").string());
+    write_chart_png(speed_error_chart({csv.str()}, title), (fs::path(out) / "speed_error.png").string());
 
     // the analytic contact check: one two-disc impact per integrator and time step
     std::vector<double> impact_dt;
