@@ -2,7 +2,7 @@
 # Remakes every picture in docs/images from the classroom presets, headless:
 #   bash docs/images/make.sh            (runs what is missing under runs/, then draws)
 # DECM: the decm executable (default build/app/decm); RUNS: where the runs go (runs).
-# About 20 minutes on two cores when no run exists yet; seconds when they all do.
+# Drawing takes seconds once the runs exist; `decm info PRESET` estimates each run's time.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 DECM=${DECM:-build/app/decm}
