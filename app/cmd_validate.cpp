@@ -889,7 +889,7 @@ std::string write_report(const std::vector<RunResult>& rs, const std::vector<std
   md << "\n## How each claim is measured\n\n"
      << "- **Mode** (C1, C2, C8, C11, C12): per metrics row, from " << mode_src
      << ". 1 = frontal accretion, 2 = underthrusting, 0 = undetermined (rows with 0 are left out). "
-     << "The rule (engine/wedge.h, README): uplift above R/4 over the measure interval counts; mode 1 when "
+     << "The rule (engine/wedge.h, docs/OUTPUTS.md): uplift above R/4 over the measure interval counts; mode 1 when "
         "its centre lies ahead of the toe or less than h0 behind it, mode 2 when it lies further behind and "
         "reaches within h0 of the backstop, 0 when the uplifted area is under h0 x (the interval's convergence) "
         "/ 4. "

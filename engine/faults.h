@@ -3,7 +3,7 @@
 // lines, Figs 5, 7, 9, 14, 18, 19) and the uplift. Pure functions of the fields they are
 // given: any thread.
 //
-// Method (README, "Faults"):
+// Method (docs/OUTPUTS.md, "Faults: how they are found"):
 //  1. An element is on a fault when its recent neighbour shift exceeds the threshold
 //     max(min_shift_m, shift_fraction x interval convergence), and it is neither in the
 //     layer rolling on the free surface (its top within surface_depth diameters of the
