@@ -19,6 +19,7 @@ add_executable(decm_tests
   test_team.cpp
   test_quasi_static.cpp
   test_corner.cpp
+  test_golden.cpp
 )
 target_include_directories(decm_tests PRIVATE ${CMAKE_SOURCE_DIR})
 target_link_libraries(decm_tests PRIVATE decm_engine Catch2::Catch2 PkgConfig::TOMLPP PkgConfig::XXHASH)
