@@ -10,6 +10,7 @@ add_executable(decm_tests
   test_fields.cpp
   test_faults.cpp
   test_preset.cpp
+  test_readers.cpp
   test_world.cpp
   test_thread_tuner.cpp
   test_validation.cpp
@@ -21,7 +22,7 @@ add_executable(decm_tests
   test_golden.cpp
 )
 target_include_directories(decm_tests PRIVATE ${CMAKE_SOURCE_DIR})
-target_link_libraries(decm_tests PRIVATE decm_engine Catch2::Catch2)
+target_link_libraries(decm_tests PRIVATE decm_engine Catch2::Catch2 PkgConfig::TOMLPP PkgConfig::XXHASH)
 catch_discover_tests(decm_tests)
 
 # Command-line tests run the real executable (bad input, exit codes, resume).

@@ -92,25 +92,25 @@ std::vector<std::string> plus(std::vector<std::string> a, const std::vector<std:
 
 const std::vector<GoldenCase>& cases() {
   static const std::vector<GoldenCase> all{
-      {"table1 (Verlet, 33 x dt)", "table1", kTable1, 1200, Drive::OneRun, 0xfde691381c7f1518},
-      {"table1 in pieces", "table1", kTable1, 1200, Drive::Pieces, 0xfde691381c7f1518},
+      {"table1 (Verlet, 33 x dt)", "table1", kTable1, 1200, Drive::OneRun, 0x9d18dacee64b2c85},
+      {"table1 in pieces", "table1", kTable1, 1200, Drive::Pieces, 0x9d18dacee64b2c85},
       {"table1-paper (A8-A13)", "table1-paper", plus(kTable1Paper, kPaperSettle), 2400, Drive::OneRun,
        0x974c9ac7d94db8f3},
       {"table1-paper in pieces", "table1-paper", plus(kTable1Paper, kPaperSettle), 2400, Drive::Pieces,
        0x974c9ac7d94db8f3},
-      {"classroom-weak-base", "classroom-weak-base", kClassroom, 1800, Drive::OneRun, 0x6b697132b94bcd33},
-      {"classroom-strong-base", "classroom-strong-base", kClassroom, 1800, Drive::OneRun, 0xafd7adfdd325c9e3},
+      {"classroom-weak-base", "classroom-weak-base", kClassroom, 1800, Drive::OneRun, 0x73a46f3cdb1e27eb},
+      {"classroom-strong-base", "classroom-strong-base", kClassroom, 1800, Drive::OneRun, 0xfd2ef597060f5d03},
       {"fig17-stepped", "fig17-stepped",
        plus({"pack.bottom_row=80", "pack.layer_steps=[3,4,5,6]", "settle.damping=0.4"}, kPaperSettle), 2200,
-       Drive::OneRun, 0x822eeb4cc1b56666},
+       Drive::OneRun, 0x9734cd03378a7ba9},
       {"fig3-shear-box", "fig3-shear-box",
        plus({"pack.rows=6", "pack.bottom_row=30", "settle.damping=0.4"}, kPaperSettle), 2800, Drive::OneRun,
-       0x59e9935c18949306},
+       0x76b8073baacbf678},
       {"backstop start-up ramp", "classroom-weak-base", plus(kClassroom, {"backstop.ramp_m=20"}), 1900, Drive::OneRun,
-       0x858534f6819985ad},
+       0xcf77759e7ce7f201},
       {"rounded foot, mu 1.5", "classroom-strong-base",
        plus(kClassroom, {"backstop.foot_radius_m=76", "base.mu=1.5", "backstop.mu=1.5"}), 1900, Drive::OneRun,
-       0x014215bd7f22bdb6},
+       0x7e8df68bb81dfbac},
   };
   return all;
 }

@@ -69,6 +69,9 @@ TEST_CASE("overrides (--set) reach any key and are checked like the file", "[pre
   CHECK(c.pack.rows == 5);
   CHECK_THAT(error_of(t1, {"base.mu=-1"}), Catch::Contains("--set base.mu=-1") && Catch::Contains("'base.mu'"));
   CHECK_THAT(error_of(t1, {"base.mew=1"}), Catch::Contains("unknown key"));
+  // a bare word becomes a string, which TOML wants in UTF-8 (it would not read back)
+  CHECK_THAT(error_of(t1, {"description=\xff\xfe a\""}), Catch::Contains("'description'") && Catch::Contains("UTF-8"));
+  CHECK(error_of(t1, {"description=caf\xc3\xa9"}).empty());
   CHECK_THAT(error_of(t1, {"nonsense"}), Catch::Contains("key=value"));
 }
 
