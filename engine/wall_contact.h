@@ -4,6 +4,8 @@
 // any thread.
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <cstdint>
 #include <limits>
 
 #include "engine/contact_law.h"
@@ -14,17 +16,25 @@ namespace decm {
 // A rigid straight wall, axis-aligned, possibly finite (the shear box's split right
 // wall). `side` says where the elements are: +1 on the side of larger coordinate (the
 // base has elements above it, the left wall to its right), -1 the other (backstop).
+// Snapshots and the state hash take it as raw bytes, so its padding is spelt out as
+// members that are always zero: a copy made member by member (the shear box's upper
+// wall from the lower) would otherwise leave those bytes as whatever the heap held.
 struct Wall {
   WallDraw::Kind kind = WallDraw::Fixed;
   bool vertical = false;  // plane x = pos (true) or y = pos (false)
-  double pos = 0;         // current plane coordinate [m]
-  double pos0 = 0;        // at the start of compression [m]
-  double speed = 0;       // velocity along the plane's normal axis once compressing [m/s]
-  int side = +1;
+  std::uint8_t zero_after_vertical[3] = {};
+  double pos = 0;    // current plane coordinate [m]
+  double pos0 = 0;   // at the start of compression [m]
+  double speed = 0;  // velocity along the plane's normal axis once compressing [m/s]
+  std::int32_t side = +1;
+  std::int32_t zero_after_side = 0;
   double lo = -std::numeric_limits<double>::infinity();  // extent along the wall [m]
   double hi = std::numeric_limits<double>::infinity();
   ContactLaw law{};
 };
+// the layout snapshots hold (format 2)
+static_assert(sizeof(Wall) == 104 && offsetof(Wall, pos) == 8 && offsetof(Wall, side) == 32 &&
+              offsetof(Wall, lo) == 40 && offsetof(Wall, law) == 56);
 
 // The backstop's rounded foot (backstop.foot_radius_m), where it is now: a quarter circle
 // of `radius` centred at (x, radius), joining the base (y = 0, left of x) to the

@@ -105,7 +105,7 @@ const std::vector<GoldenCase>& cases() {
        Drive::OneRun, 0x9734cd03378a7ba9},
       {"fig3-shear-box", "fig3-shear-box",
        plus({"pack.rows=6", "pack.bottom_row=30", "settle.damping=0.4"}, kPaperSettle), 2800, Drive::OneRun,
-       0x76b8073baacbf678},
+       0x59e9935c18949306},
       {"backstop start-up ramp", "classroom-weak-base", plus(kClassroom, {"backstop.ramp_m=20"}), 1900, Drive::OneRun,
        0xcf77759e7ce7f201},
       {"rounded foot, mu 1.5", "classroom-strong-base",
