@@ -22,7 +22,7 @@
 // the end from the last row of metrics.csv (h0_m, h1_m, x_w_m, x_t_m, mode, faults,
 // pro_thrusts, retro_thrusts, normal_faults, basal/internal/wall_friction_J,
 // mub_crit_eq12, mub_crit_eq19; empty where metrics.csv has none), and mode2_fraction,
-// the fraction of the metrics rows in mode 2.
+// the fraction of the metrics rows with a mode that are in mode 2.
 #include <omp.h>
 #include <toml++/toml.h>
 
@@ -68,8 +68,9 @@ std::string value_text(const toml::node& n) {
 
 // The wedge results of a run, copied as written from the last row of its metrics.csv
 // (the state at the end, as summary.json has it, plus the fault counts, which only
-// metrics.csv has), in the order of kWedgeColumns, then the fraction of all its rows in
-// mode 2 (underthrusting). A critical friction the theory leaves undefined is an empty
+// metrics.csv has), in the order of kWedgeColumns, then the fraction of its rows with a
+// mode (1 or 2; 0 is a wedge too small to tell) in mode 2 (underthrusting), as
+// `decm accuracy` and `decm validate` count it. A critical friction the theory leaves undefined is an empty
 // field there and here; a run with no metrics.csv (it failed to start) or an older one
 // without a column has those fields empty.
 constexpr const char* kWedgeColumns[] = {"h0_m",
@@ -92,7 +93,7 @@ std::string wedge_fields(const std::string& metrics_csv) {
   std::ifstream in(metrics_csv);
   std::string line;
   std::vector<std::string> header, last;
-  std::size_t rows = 0, mode2 = 0, mode_col = SIZE_MAX;
+  std::size_t rows = 0, mode2 = 0, mode_col = SIZE_MAX;  // rows: those with a mode
   if (std::getline(in, line)) {
     header = split_csv_line(line);
     mode_col = static_cast<std::size_t>(std::find(header.begin(), header.end(), "mode") - header.begin());
@@ -100,8 +101,10 @@ std::string wedge_fields(const std::string& metrics_csv) {
   while (std::getline(in, line)) {
     std::vector<std::string> cells = split_csv_line(line);
     if (cells.size() != header.size()) continue;  // a line cut short by a crash
-    ++rows;
-    if (mode_col < cells.size() && cells[mode_col] == "2") ++mode2;
+    if (mode_col < cells.size() && (cells[mode_col] == "1" || cells[mode_col] == "2")) {
+      ++rows;
+      mode2 += cells[mode_col] == "2";
+    }
     last = std::move(cells);
   }
   std::string out;

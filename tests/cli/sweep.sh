@@ -20,11 +20,12 @@ grep -A3 "^\[left\]" "$WORK/out/base.mu=1_material.mu=0.8/config.toml" | grep -q
 [ "$(grep -c ',stopped,1000,' "$WORK/out/sweep.csv")" -eq 4 ] || fail "every run should stop at 1000 steps"
 # the wedge columns: the values of each run's last metrics.csv row (h0 is the pack's
 # height, 4 rows of R = 38 m: 2R + 3 R sqrt(3) = 273.5 m), mode2_fraction a fraction
+# or empty when no row has a mode (these runs stop before the wedge is large enough)
 awk -F, 'NR == 1 { for (c = 1; c <= NF; ++c) col[$c] = c; n = NF; next }
   { if (NF != n) { print "row " NR ": " NF " fields, header " n; bad = 1 }
     h0 = $col["h0_m"]; f = $col["mode2_fraction"]; m = $col["mode"]
     if (h0 !~ /^[0-9.]+$/ || h0 < 273 || h0 > 274) { print "h0_m " h0; bad = 1 }
-    if (f !~ /^[0-9.]+$/ || f < 0 || f > 1) { print "mode2_fraction " f; bad = 1 }
+    if (f != "" && (f !~ /^[0-9.]+$/ || f < 0 || f > 1)) { print "mode2_fraction " f; bad = 1 }
     if (m !~ /^[012]$/) { print "mode " m; bad = 1 }
     if ($col["basal_friction_J"] !~ /^[0-9.]+e[+-][0-9]+$/ || $col["basal_friction_J"] <= 0) { print "basal work"; bad = 1 }
     if ($col["faults"] !~ /^[0-9]+$/) { print "faults " $col["faults"]; bad = 1 } }
@@ -38,8 +39,9 @@ for c in h0_m h1_m x_w_m mode normal_faults internal_friction_J mub_crit_eq12 mu
     "$WORK/out/sweep.csv")
   [ "$got" = "$want" ] || fail "$c: sweep.csv '$got', metrics.csv '$want'"
 done
-want=$(awk -F, 'NR == 1 { for (k = 1; k <= NF; ++k) if ($k == "mode") i = k; next } { n++; t += ($i == 2) }
-  END { printf "%.4f", t / n }' "$WORK/out/$run/metrics.csv")
+# of the rows with a mode (1 or 2), those in mode 2
+want=$(awk -F, 'NR == 1 { for (k = 1; k <= NF; ++k) if ($k == "mode") i = k; next } $i == 1 || $i == 2 { n++; t += ($i == 2) }
+  END { if (n > 0) printf "%.4f", t / n }' "$WORK/out/$run/metrics.csv")
 got=$(awk -F, -v r=$run 'NR == 1 { for (k = 1; k <= NF; ++k) if ($k == "mode2_fraction") i = k; next } $1 == r { print $i }' \
   "$WORK/out/sweep.csv")
 [ "$got" = "$want" ] || fail "mode2_fraction: sweep.csv '$got', from metrics.csv '$want'"
