@@ -16,6 +16,8 @@
 //   [vary]
 //   "base.mu,left.mu,backstop.mu" = [0.2, 0.5, 1.0]   # keys joined by commas share a value
 //   "material.mu" = [0.5, 0.8]                        # several entries: every combination
+//   preset = ["mue0.5-mub0.2", "mue0.5-mub1.5"]       # or whole presets (names or paths),
+//                                                     # each in place of the base preset
 //
 // DIR/sweep.csv, one row per run: run, the varied values, then from summary.json status,
 // steps, convergence_m, max_height_m, ans_m, surface_slope_deg, wall_s, then the wedge at
@@ -49,6 +51,7 @@ namespace fs = std::filesystem;
 
 struct SweepRun {
   std::string name;                    // directory name, e.g. "base.mu=0.2_material.mu=0.5"
+  std::string preset;                  // the base preset, or the varied one
   std::vector<std::string> overrides;  // key=value
   std::vector<std::string> values;     // one per varied entry, for the table
 };
@@ -140,10 +143,19 @@ int cmd_sweep(int argc, char** argv) {
         throw ConfigError(file, static_cast<int>(v.source().begin.line), key,
                           "unknown key (preset, jobs, threads, steps, set, vary)");
     }
+    // a preset named in the sweep file: relative to the file, else found as the command line finds it
+    const auto find_preset = [&](const std::string& name) {
+      const std::string here = (fs::path(file).parent_path() / name).string();
+      return fs::exists(here) ? here : resolve_preset(name);
+    };
+    const bool vary_preset = t["vary"]["preset"].is_array();
     const auto preset_name = t["preset"].value<std::string>();
-    if (!preset_name) throw ConfigError(file, 0, "preset", "the sweep needs a base preset");
-    std::string preset = (fs::path(file).parent_path() / *preset_name).string();
-    if (!fs::exists(preset)) preset = resolve_preset(*preset_name);
+    if (!preset_name && !vary_preset)
+      throw ConfigError(file, 0, "preset", "the sweep needs a base preset (preset = \"NAME\") or [vary] preset = [...]");
+    if (preset_name && vary_preset)
+      throw ConfigError(file, static_cast<int>(t["preset"].node()->source().begin.line), "preset",
+                        "give a base preset or [vary] preset = [...], not both");
+    const std::string preset = preset_name ? find_preset(*preset_name) : std::string();
     const int jobs = static_cast<int>(t["jobs"].value_or<std::int64_t>(omp_get_num_procs()));
     const int threads = static_cast<int>(t["threads"].value_or<std::int64_t>(1));
     const long long steps = t["steps"].value_or<std::int64_t>(-1);
@@ -152,8 +164,8 @@ int cmd_sweep(int argc, char** argv) {
     if (const auto* arr = t["set"].as_array())
       for (const auto& e : *arr) fixed.push_back(e.value<std::string>().value_or(""));
 
-    // every combination of the [vary] entries, in file order
-    std::vector<SweepRun> runs{SweepRun{}};
+    // every combination of the [vary] entries, in the order of their keys (toml++ keeps a table sorted)
+    std::vector<SweepRun> runs{SweepRun{"", preset, {}, {}}};
     std::vector<std::string> columns;
     if (const auto* vary = t["vary"].as_table()) {
       for (const auto& [k, v] : *vary) {
@@ -169,8 +181,16 @@ int cmd_sweep(int argc, char** argv) {
         for (const auto& r : runs)
           for (const auto& val : *values) {
             SweepRun n = r;
-            const std::string txt = value_text(val);
-            for (const auto& key : keys) n.overrides.push_back(key + "=" + txt);
+            std::string txt = value_text(val);
+            if (keys.front() == "preset") {
+              if (keys.size() != 1 || !val.is_string())
+                throw ConfigError(file, static_cast<int>(val.source().begin.line), std::string(k.str()),
+                                  "preset takes names of presets, alone: preset = [\"table1\", ...]");
+              n.preset = find_preset(txt);
+              txt = fs::path(txt).stem().string();  // the preset's name, for the table and the directory
+            } else {
+              for (const auto& key : keys) n.overrides.push_back(key + "=" + txt);
+            }
             n.values.push_back(txt);
             n.name += (n.name.empty() ? "" : "_") + keys.front() + "=" + txt;
             next.push_back(std::move(n));
@@ -181,11 +201,11 @@ int cmd_sweep(int argc, char** argv) {
     for (auto& r : runs) {
       if (r.name.empty()) r.name = "run";
       r.overrides.insert(r.overrides.begin(), fixed.begin(), fixed.end());
-      load_preset(preset, r.overrides);  // every run's configuration is checked before any starts
+      load_preset(r.preset, r.overrides);  // every run's configuration is checked before any starts
     }
 
     std::vector<BatchRun> batch;
-    for (const auto& r : runs) batch.push_back(BatchRun{r.name, preset, r.overrides, steps});
+    for (const auto& r : runs) batch.push_back(BatchRun{r.name, r.preset, r.overrides, steps});
     const auto t0 = std::chrono::steady_clock::now();
     const int status = run_batch(batch, out, jobs, threads, "sweep");
 

@@ -83,4 +83,23 @@ sed -i "s/^jobs = 2\$/jobs = 2\nsteps = $n/" "$WORK/long.toml"
 printf 'preset = "table1"\nvary = 3\nbogus = 1\n' > "$WORK/bad.toml"
 out=$("$DECM" sweep "$WORK/bad.toml" --out "$WORK/bad" 2>&1); code=$?
 [ $code -eq 2 ] && echo "$out" | grep -q "'bogus'" || fail "bad sweep: $code $out"
+# [vary] preset: whole presets in place of the base one, each named by its file's stem
+# (the [vary] entries come in the order of their keys)
+cat > "$WORK/p.toml" <<TOML
+jobs = 2
+steps = 300
+set = ["pack.rows=4", "pack.bottom_row=40"]
+[vary]
+preset = ["classroom-weak-base", "classroom-strong-base"]
+"material.mu" = [0.5]
+TOML
+"$DECM" sweep "$WORK/p.toml" --out "$WORK/pout" 2>/dev/null || fail "sweep over presets"
+head -1 "$WORK/pout/sweep.csv" | grep -q "^run,material.mu,preset,status" || fail "preset sweep header: $(head -1 "$WORK/pout/sweep.csv")"
+grep -A3 "^\[base\]" "$WORK/pout/material.mu=0.5_preset=classroom-strong-base/config.toml" | grep -q "mu = 1.0" \
+  || fail "the strong-base member does not run its own preset"
+grep -A3 "^\[base\]" "$WORK/pout/material.mu=0.5_preset=classroom-weak-base/config.toml" | grep -q "mu = 0.2" \
+  || fail "the weak-base member does not run its own preset"
+printf 'preset = "table1"\n[vary]\npreset = ["table1"]\n' > "$WORK/both.toml"
+"$DECM" sweep "$WORK/both.toml" --out "$WORK/bout" 2> "$WORK/both.err"; rc=$?
+[ $rc -eq 2 ] && grep -q "not both" "$WORK/both.err" || fail "a base preset and [vary] preset: exit $rc, $(cat "$WORK/both.err")"
 echo "sweep: all passed"
