@@ -6,7 +6,7 @@
 //
 // The packs are reduced (pack.rows, pack.bottom_row, fewer discs in fig17's layer
 // steps) so that the whole test takes seconds; each case keeps its preset's integrator,
-// walls and kind of backstop motion. A case that fails prints the hash it got.
+// walls and kind of backstop motion (fig17 at table1's step, which its hash was taken at). A case that fails prints the hash it got.
 #include <omp.h>
 
 #include <catch2/catch.hpp>
@@ -101,7 +101,8 @@ const std::vector<GoldenCase>& cases() {
       {"classroom-weak-base", "classroom-weak-base", kClassroom, 1800, Drive::OneRun, 0x73a46f3cdb1e27eb},
       {"classroom-strong-base", "classroom-strong-base", kClassroom, 1800, Drive::OneRun, 0xfd2ef597060f5d03},
       {"fig17-stepped", "fig17-stepped",
-       plus({"pack.bottom_row=80", "pack.layer_steps=[3,4,5,6]", "settle.damping=0.4"}, kPaperSettle), 2200,
+       plus({"pack.bottom_row=80", "pack.layer_steps=[3,4,5,6]", "settle.damping=0.4", "backstop.step_m=0.1188"},
+            kPaperSettle), 2200,
        Drive::OneRun, 0x9734cd03378a7ba9},
       {"fig3-shear-box", "fig3-shear-box",
        plus({"pack.rows=6", "pack.bottom_row=30", "settle.damping=0.4"}, kPaperSettle), 2800, Drive::OneRun,
