@@ -16,13 +16,15 @@
 //   [vary]
 //   "base.mu,left.mu,backstop.mu" = [0.2, 0.5, 1.0]   # keys joined by commas share a value
 //   "material.mu" = [0.5, 0.8]                        # several entries: every combination
+//   preset = ["mue0.5-mub0.2", "mue0.5-mub1.5"]       # or whole presets (names or paths),
+//                                                     # each in place of the base preset
 //
 // DIR/sweep.csv, one row per run: run, the varied values, then from summary.json status,
 // steps, convergence_m, max_height_m, ans_m, surface_slope_deg, wall_s, then the wedge at
 // the end from the last row of metrics.csv (h0_m, h1_m, x_w_m, x_t_m, mode, faults,
 // pro_thrusts, retro_thrusts, normal_faults, basal/internal/wall_friction_J,
 // mub_crit_eq12, mub_crit_eq19; empty where metrics.csv has none), and mode2_fraction,
-// the fraction of the metrics rows in mode 2.
+// the fraction of the metrics rows with a mode that are in mode 2.
 #include <omp.h>
 #include <toml++/toml.h>
 
@@ -49,6 +51,7 @@ namespace fs = std::filesystem;
 
 struct SweepRun {
   std::string name;                    // directory name, e.g. "base.mu=0.2_material.mu=0.5"
+  std::string preset;                  // the base preset, or the varied one
   std::vector<std::string> overrides;  // key=value
   std::vector<std::string> values;     // one per varied entry, for the table
 };
@@ -68,8 +71,9 @@ std::string value_text(const toml::node& n) {
 
 // The wedge results of a run, copied as written from the last row of its metrics.csv
 // (the state at the end, as summary.json has it, plus the fault counts, which only
-// metrics.csv has), in the order of kWedgeColumns, then the fraction of all its rows in
-// mode 2 (underthrusting). A critical friction the theory leaves undefined is an empty
+// metrics.csv has), in the order of kWedgeColumns, then the fraction of its rows with a
+// mode (1 or 2; 0 is a wedge too small to tell) in mode 2 (underthrusting), as
+// `decm accuracy` and `decm validate` count it. A critical friction the theory leaves undefined is an empty
 // field there and here; a run with no metrics.csv (it failed to start) or an older one
 // without a column has those fields empty.
 constexpr const char* kWedgeColumns[] = {"h0_m",
@@ -92,7 +96,7 @@ std::string wedge_fields(const std::string& metrics_csv) {
   std::ifstream in(metrics_csv);
   std::string line;
   std::vector<std::string> header, last;
-  std::size_t rows = 0, mode2 = 0, mode_col = SIZE_MAX;
+  std::size_t rows = 0, mode2 = 0, mode_col = SIZE_MAX;  // rows: those with a mode
   if (std::getline(in, line)) {
     header = split_csv_line(line);
     mode_col = static_cast<std::size_t>(std::find(header.begin(), header.end(), "mode") - header.begin());
@@ -100,8 +104,10 @@ std::string wedge_fields(const std::string& metrics_csv) {
   while (std::getline(in, line)) {
     std::vector<std::string> cells = split_csv_line(line);
     if (cells.size() != header.size()) continue;  // a line cut short by a crash
-    ++rows;
-    if (mode_col < cells.size() && cells[mode_col] == "2") ++mode2;
+    if (mode_col < cells.size() && (cells[mode_col] == "1" || cells[mode_col] == "2")) {
+      ++rows;
+      mode2 += cells[mode_col] == "2";
+    }
     last = std::move(cells);
   }
   std::string out;
@@ -137,10 +143,19 @@ int cmd_sweep(int argc, char** argv) {
         throw ConfigError(file, static_cast<int>(v.source().begin.line), key,
                           "unknown key (preset, jobs, threads, steps, set, vary)");
     }
+    // a preset named in the sweep file: relative to the file, else found as the command line finds it
+    const auto find_preset = [&](const std::string& name) {
+      const std::string here = (fs::path(file).parent_path() / name).string();
+      return fs::exists(here) ? here : resolve_preset(name);
+    };
+    const bool vary_preset = t["vary"]["preset"].is_array();
     const auto preset_name = t["preset"].value<std::string>();
-    if (!preset_name) throw ConfigError(file, 0, "preset", "the sweep needs a base preset");
-    std::string preset = (fs::path(file).parent_path() / *preset_name).string();
-    if (!fs::exists(preset)) preset = resolve_preset(*preset_name);
+    if (!preset_name && !vary_preset)
+      throw ConfigError(file, 0, "preset", "the sweep needs a base preset (preset = \"NAME\") or [vary] preset = [...]");
+    if (preset_name && vary_preset)
+      throw ConfigError(file, static_cast<int>(t["preset"].node()->source().begin.line), "preset",
+                        "give a base preset or [vary] preset = [...], not both");
+    const std::string preset = preset_name ? find_preset(*preset_name) : std::string();
     const int jobs = static_cast<int>(t["jobs"].value_or<std::int64_t>(omp_get_num_procs()));
     const int threads = static_cast<int>(t["threads"].value_or<std::int64_t>(1));
     const long long steps = t["steps"].value_or<std::int64_t>(-1);
@@ -149,8 +164,8 @@ int cmd_sweep(int argc, char** argv) {
     if (const auto* arr = t["set"].as_array())
       for (const auto& e : *arr) fixed.push_back(e.value<std::string>().value_or(""));
 
-    // every combination of the [vary] entries, in file order
-    std::vector<SweepRun> runs{SweepRun{}};
+    // every combination of the [vary] entries, in the order of their keys (toml++ keeps a table sorted)
+    std::vector<SweepRun> runs{SweepRun{"", preset, {}, {}}};
     std::vector<std::string> columns;
     if (const auto* vary = t["vary"].as_table()) {
       for (const auto& [k, v] : *vary) {
@@ -166,8 +181,16 @@ int cmd_sweep(int argc, char** argv) {
         for (const auto& r : runs)
           for (const auto& val : *values) {
             SweepRun n = r;
-            const std::string txt = value_text(val);
-            for (const auto& key : keys) n.overrides.push_back(key + "=" + txt);
+            std::string txt = value_text(val);
+            if (keys.front() == "preset") {
+              if (keys.size() != 1 || !val.is_string())
+                throw ConfigError(file, static_cast<int>(val.source().begin.line), std::string(k.str()),
+                                  "preset takes names of presets, alone: preset = [\"table1\", ...]");
+              n.preset = find_preset(txt);
+              txt = fs::path(txt).stem().string();  // the preset's name, for the table and the directory
+            } else {
+              for (const auto& key : keys) n.overrides.push_back(key + "=" + txt);
+            }
             n.values.push_back(txt);
             n.name += (n.name.empty() ? "" : "_") + keys.front() + "=" + txt;
             next.push_back(std::move(n));
@@ -178,11 +201,11 @@ int cmd_sweep(int argc, char** argv) {
     for (auto& r : runs) {
       if (r.name.empty()) r.name = "run";
       r.overrides.insert(r.overrides.begin(), fixed.begin(), fixed.end());
-      load_preset(preset, r.overrides);  // every run's configuration is checked before any starts
+      load_preset(r.preset, r.overrides);  // every run's configuration is checked before any starts
     }
 
     std::vector<BatchRun> batch;
-    for (const auto& r : runs) batch.push_back(BatchRun{r.name, preset, r.overrides, steps});
+    for (const auto& r : runs) batch.push_back(BatchRun{r.name, r.preset, r.overrides, steps});
     const auto t0 = std::chrono::steady_clock::now();
     const int status = run_batch(batch, out, jobs, threads, "sweep");
 
