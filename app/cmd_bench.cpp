@@ -315,7 +315,7 @@ std::string scratch_snapshot(const std::string& tag) {
 // decm bench --kernel: the pair kernel alone, per path, on one thread and on `most`
 // threads, in shared arrays and in per-thread copies (World::time_pair_kernel).
 void time_kernel_paths(World& w, const std::string& preset, int passes, int most, bool json) {
-  const std::size_t pairs = w.state().pairs.size();
+  const std::size_t pairs = w.state().contacts.pairs.size();
   if (!json)
     std::printf("\npair kernel alone: %d passes over %zu pairs, ns per pair (each thread its own range)\n", passes,
                 pairs);
@@ -656,7 +656,7 @@ int cmd_bench(int argc, char** argv) {
       const World& w = *keep_for_lammps;
       const Config& c = c0;
       const World fresh(c);
-      const long long damped = w.state().settle_free_since >= 0 ? w.state().settle_free_since : w.settle_steps();
+      const long long damped = w.state().settle.free_since >= 0 ? w.state().settle.free_since : w.settle_steps();
       const long long free_steps = w.settle_steps() - damped;
       const Metrics m0 = w.metrics();
       write_lammps_input(fresh, a.get("lammps"), damped, free_steps, steps);

@@ -43,7 +43,7 @@ void write_data(const World& w, const fs::path& file, bool velocities) {
     const auto& s = w.state();
     d << "\nVelocities\n\n";
     for (std::size_t k = 0; k < w.size(); ++k)
-      d << k + 1 << " " << s.vx[k] << " " << s.vy[k] << " 0 0 0 " << s.w[k] << "\n";
+      d << k + 1 << " " << s.particles.vx[k] << " " << s.particles.vy[k] << " 0 0 0 " << s.particles.w[k] << "\n";
   }
 }
 
@@ -247,8 +247,8 @@ ShortCompression compare_short_compression(const World& settled, const std::stri
     World b = World::load(snap, c);
     if (forget_history) {
       auto& s = b.state();
-      std::fill(s.pairs.shear.begin(), s.pairs.shear.end(), 0.0);
-      std::fill(s.wall_shear.begin(), s.wall_shear.end(), 0.0);
+      std::fill(s.contacts.pairs.shear.begin(), s.contacts.pairs.shear.end(), 0.0);
+      std::fill(s.walls.shear.begin(), s.walls.shear.end(), 0.0);
     }
     for (long long k = 0; k <= out.steps; k += out.every) {
       if (k > 0) b.run(out.every);

@@ -7,6 +7,10 @@ add_library(decm_engine STATIC
   wall_forces.cpp
   integrate.cpp
   checks.cpp
+  particles.cpp
+  contact_table.cpp
+  walls.cpp
+  run_clock.cpp
   parallel/partition.cpp
   world.cpp
   world_build.cpp

@@ -5,7 +5,8 @@
 //
 // Layout (little-endian): "DECMSNP1", u32 version, u64 payload bytes, u64 xxh3 of the
 // payload, payload. The payload is the config text, then every scalar and array of
-// World::Impl in the order of serialise() below.
+// World::Impl (its parts: particles, contacts, walls ...) in the order of serialise()
+// below.
 #include "engine/snapshot.h"
 
 #include <fcntl.h>
@@ -128,89 +129,90 @@ void check_pairs(const NeighbourList& l, std::size_t n, const std::vector<std::i
 template <class IO, class S>
 void serialise(IO& io, S& s) {
   // reading: s is the World the config builds, so its element count is the one to hold
-  const std::size_t n_config = s.n;
-  io.val(s.n);
+  const std::size_t n_config = s.particles.n;
+  io.val(s.particles.n);
   if constexpr (std::is_same_v<IO, In>)
-    if (s.n != n_config) invalid(std::to_string(s.n) + " elements, the config makes " + std::to_string(n_config));
-  io.vec(s.x);
-  io.vec(s.y);
-  io.vec(s.th);
-  io.vec(s.vx);
-  io.vec(s.vy);
-  io.vec(s.w);
-  io.vec(s.dx);
-  io.vec(s.dy);
-  io.vec(s.dth);
-  io.vec(s.fx);
-  io.vec(s.fy);
-  io.vec(s.tq);
-  io.vec(s.r);
-  io.vec(s.inv_m);
-  io.vec(s.inv_i);
-  io.vec(s.mass);
-  io.vec(s.x0);
-  io.vec(s.y0);
-  io.vec(s.layer);
-  io.vec(s.initial_pairs);
-  std::uint64_t nw = s.walls.size();
+    if (s.particles.n != n_config)
+      invalid(std::to_string(s.particles.n) + " elements, the config makes " + std::to_string(n_config));
+  io.vec(s.particles.x);
+  io.vec(s.particles.y);
+  io.vec(s.particles.th);
+  io.vec(s.particles.vx);
+  io.vec(s.particles.vy);
+  io.vec(s.particles.w);
+  io.vec(s.particles.dx);
+  io.vec(s.particles.dy);
+  io.vec(s.particles.dth);
+  io.vec(s.particles.fx);
+  io.vec(s.particles.fy);
+  io.vec(s.particles.tq);
+  io.vec(s.particles.r);
+  io.vec(s.particles.inv_m);
+  io.vec(s.particles.inv_i);
+  io.vec(s.particles.mass);
+  io.vec(s.origins.x0);
+  io.vec(s.origins.y0);
+  io.vec(s.origins.layer);
+  io.vec(s.measures.initial_pairs);
+  std::uint64_t nw = s.walls.list.size();
   io.val(nw);
   if constexpr (std::is_same_v<IO, In>) {
-    if (nw != s.walls.size())
-      invalid(std::to_string(nw) + " walls, the config makes " + std::to_string(s.walls.size()));
+    if (nw != s.walls.list.size())
+      invalid(std::to_string(nw) + " walls, the config makes " + std::to_string(s.walls.list.size()));
     io.need_items(nw, sizeof(Wall));
   }
-  s.walls.resize(nw);
+  s.walls.list.resize(nw);
   for (std::size_t q = 0; q < nw; ++q) {
-    io.val(s.walls[q]);
+    io.val(s.walls.list[q]);
   }
-  io.vec(s.wall_shear);
-  io.vec(s.elem_work_J);
-  io.vec(s.wall_friction_J);
-  io.vec(s.elem_damping_J);
-  io.vec(s.pairs.i);
-  io.vec(s.pairs.j);
-  io.vec(s.pairs.shear);
+  io.vec(s.walls.shear);
+  io.vec(s.energy.work_J);
+  io.vec(s.energy.wall_friction_J);
+  io.vec(s.energy.damping_J);
+  io.vec(s.contacts.pairs.i);
+  io.vec(s.contacts.pairs.j);
+  io.vec(s.contacts.pairs.shear);
   // The force slots in the layout of format 2 (numbered along the incidence), whatever
   // the layout in memory (NeighbourList: columns): files of either stay readable, and the
   // state hash does not depend on how the slots are laid out.
   std::vector<std::int32_t> slot_i, slot_j;
   std::vector<double> sfx, sfy, st;
-  if constexpr (std::is_same_v<IO, Out>) s.pairs.slots_to_csr(slot_i, slot_j, sfx, sfy, st);
+  if constexpr (std::is_same_v<IO, Out>) s.contacts.pairs.slots_to_csr(slot_i, slot_j, sfx, sfy, st);
   io.vec(slot_i);
   io.vec(slot_j);
   io.vec(sfx);
   io.vec(sfy);
   io.vec(st);
-  io.vec(s.pairs.friction_J);
-  io.vec(s.pairs.damping_J);
-  io.vec(s.pairs.inc_start);
-  io.vec(s.pairs.inc);
+  io.vec(s.contacts.pairs.friction_J);
+  io.vec(s.contacts.pairs.damping_J);
+  io.vec(s.contacts.pairs.inc_start);
+  io.vec(s.contacts.pairs.inc);
   if constexpr (std::is_same_v<IO, In>) {
-    check_pairs(s.pairs, s.n, slot_i, slot_j, sfx, sfy, st);
-    s.pairs.slots_from_csr(slot_i, slot_j, sfx, sfy, st);
+    check_pairs(s.contacts.pairs, s.particles.n, slot_i, slot_j, sfx, sfy, st);
+    s.contacts.pairs.slots_from_csr(slot_i, slot_j, sfx, sfy, st);
   }
-  io.vec(s.pairs.x_ref);
-  io.vec(s.pairs.y_ref);
-  io.val(s.pairs.skin);
-  io.val(s.pairs.builds);
-  io.vec(s.wall_mask);
-  io.vec(s.wall_pos_ref);
+  io.vec(s.contacts.pairs.x_ref);
+  io.vec(s.contacts.pairs.y_ref);
+  io.val(s.contacts.pairs.skin);
+  io.val(s.contacts.pairs.builds);
+  io.vec(s.walls.mask);
+  io.vec(s.walls.pos_ref);
   io.val(s.rng.s);
-  io.val(s.phase);
-  io.val(s.time);
-  io.val(s.step);
-  io.val(s.settle_steps);
-  io.val(s.settle_free_since);
-  io.val(s.friction_J);
-  io.val(s.damping_J);
-  io.val(s.energy0_J);
-  io.val(s.last_max_force_ratio);
-  io.val(s.max_disp_since_build);
+  io.val(s.clock.phase);
+  io.val(s.clock.time);
+  io.val(s.clock.step);
+  io.val(s.settle.steps);
+  io.val(s.settle.free_since);
+  io.val(s.energy.folded_friction_J);
+  io.val(s.energy.folded_damping_J);
+  io.val(s.energy.energy0_J);
+  io.val(s.settle.last_max_force_ratio);
+  io.val(s.contacts.max_disp2_since_build);
   // the measure references: part of what a resumed run must reproduce (metrics.csv)
-  std::uint64_t nref = s.measure.references().size();
+  std::uint64_t nref = s.measures.tracker.references().size();
   io.val(nref);
   if constexpr (std::is_same_v<IO, In>) io.need_items(nref, 4 * 8);  // step, convergence and two counts each
-  auto& refs = s.measure.references();
+  auto& refs = s.measures.tracker.references();
   refs.resize(nref);
   for (auto& rf : refs) {
     io.val(rf.step);
@@ -224,33 +226,35 @@ void serialise(IO& io, S& s) {
 // `walls`): every per-element array of n, every per-wall one of the walls' count, the
 // walls those the config places, indices and the phase in range.
 void check_state(const World::Impl& s, const std::vector<Wall>& walls) {
-  const std::size_t n = s.n, nw = walls.size();
-  for (const auto* v : {&s.x,           &s.y,          &s.th, &s.vx,          &s.vy,
-                        &s.w,           &s.dx,         &s.dy, &s.dth,         &s.fx,
-                        &s.fy,          &s.tq,         &s.r,  &s.inv_m,       &s.inv_i,
-                        &s.mass,        &s.x0,         &s.y0, &s.elem_work_J, &s.elem_damping_J,
-                        &s.pairs.x_ref, &s.pairs.y_ref})
+  const std::size_t n = s.particles.n, nw = walls.size();
+  for (const auto* v :
+       {&s.particles.x,          &s.particles.y,         &s.particles.th, &s.particles.vx,    &s.particles.vy,
+        &s.particles.w,          &s.particles.dx,        &s.particles.dy, &s.particles.dth,   &s.particles.fx,
+        &s.particles.fy,         &s.particles.tq,        &s.particles.r,  &s.particles.inv_m, &s.particles.inv_i,
+        &s.particles.mass,       &s.origins.x0,          &s.origins.y0,   &s.energy.work_J,   &s.energy.damping_J,
+        &s.contacts.pairs.x_ref, &s.contacts.pairs.y_ref})
     if (v->size() != n) invalid("an element array holds " + std::to_string(v->size()) + " of " + std::to_string(n));
-  if (s.layer.size() != n || s.wall_mask.size() != n) invalid("an element array's length differs from the elements'");
-  if (s.wall_shear.size() != nw * n || s.wall_friction_J.size() != nw * n || s.wall_pos_ref.size() != nw)
+  if (s.origins.layer.size() != n || s.walls.mask.size() != n)
+    invalid("an element array's length differs from the elements'");
+  if (s.walls.shear.size() != nw * n || s.energy.wall_friction_J.size() != nw * n || s.walls.pos_ref.size() != nw)
     invalid("a wall array's length differs from the walls'");
-  for (const std::uint8_t mask : s.wall_mask)
+  for (const std::uint8_t mask : s.walls.mask)
     if (nw < 8 && (mask >> nw) != 0) invalid("an element's wall candidates name a wall there is not");
   for (std::size_t q = 0; q < nw; ++q) {
     // the flag's byte as it is: a bool that holds neither 0 nor 1 may not even be read
     unsigned char vertical = 0;
-    std::memcpy(&vertical, &s.walls[q].vertical, 1);
-    if (s.walls[q].kind != walls[q].kind || vertical != static_cast<unsigned char>(walls[q].vertical) ||
-        s.walls[q].side != walls[q].side)
+    std::memcpy(&vertical, &s.walls.list[q].vertical, 1);
+    if (s.walls.list[q].kind != walls[q].kind || vertical != static_cast<unsigned char>(walls[q].vertical) ||
+        s.walls.list[q].side != walls[q].side)
       invalid("wall " + std::to_string(q) + " is not the one the config places");
   }
-  for (const NeighbourPair& p : s.initial_pairs)
+  for (const NeighbourPair& p : s.measures.initial_pairs)
     if (p.i < 0 || p.j < 0 || static_cast<std::size_t>(p.i) >= n || static_cast<std::size_t>(p.j) >= n)
       invalid("an initial neighbour pair's elements are out of range");
-  for (const auto& rf : s.measure.references())
+  for (const auto& rf : s.measures.tracker.references())
     if (rf.x.size() != n || rf.y.size() != n) invalid("a measure reference's length differs from the elements'");
-  if (s.phase != Phase::Settling && s.phase != Phase::Compressing && s.phase != Phase::Done)
-    invalid("unknown phase " + std::to_string(static_cast<int>(s.phase)));
+  if (s.clock.phase != Phase::Settling && s.clock.phase != Phase::Compressing && s.clock.phase != Phase::Done)
+    invalid("unknown phase " + std::to_string(static_cast<int>(s.clock.phase)));
 }
 
 // The configuration as it bears on the state: the TOML without its comment line (which
@@ -333,14 +337,14 @@ World World::load(const std::string& path, const Config& c) {
                              "preset and --set options (see config.toml in the run directory)");
   // Build the World from the config (walls, laws, dt ...), then put the saved state in.
   World wd(c);
-  const std::vector<Wall> walls = wd.impl_->walls;
+  const std::vector<Wall> walls = wd.impl_->walls.list;
   try {
     serialise(in, *wd.impl_);
     check_state(*wd.impl_, walls);
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(path + ": " + e.what());
   }
-  wd.impl_->refresh_wall_candidates();
+  wd.impl_->walls.refresh_candidates();
   if (in.p != in.end) throw std::runtime_error(path + ": snapshot has trailing data");
   return wd;
 }

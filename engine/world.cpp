@@ -20,6 +20,7 @@
 #include <limits>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include "engine/checks.h"
 #include "engine/integrate.h"
@@ -53,14 +54,14 @@ class PhaseTimer {
 
 // One step. World::step and World::run both come here, one step at a time.
 Phase World::Impl::step_once() {
-  if (phase == Phase::Done) return phase;
-  if (phase == Phase::Compressing) check_backstop_speed(*this);
-  const bool settling = phase == Phase::Settling;
+  if (clock.phase == Phase::Done) return clock.phase;
+  if (clock.phase == Phase::Compressing) check_backstop_speed(*this);
+  const bool settling = clock.phase == Phase::Settling;
   {
     const PhaseTimer timer(profile.integrate_s);
     if (verlet) {
       drift();  // velocity Verlet: v += dt/2 F/m, x += v dt
-      if (!settling) time += dt;
+      if (!settling) clock.time += clock.dt;
     }
     move_walls(settling);  // where they are at this step's force evaluation
   }
@@ -69,12 +70,12 @@ Phase World::Impl::step_once() {
     if (needs_rebuild()) rebuild();
   }
   // settling's criterion is taken on the net forces of every check_every-th step
-  const bool check = settling && settle_steps % std::max<std::int64_t>(1, cfg.settle.check_every) == 0;
+  const bool check = settling && settle.steps % std::max<std::int64_t>(1, cfg.settle.check_every) == 0;
   forces_and_update(check);  // pair forces, wall forces, the sum and the update; timed inside
-  if (!verlet && !settling) time += dt;
+  if (!verlet && !settling) clock.time += clock.dt;
   ++profile.steps;
   settle_or_advance(check);
-  return phase;
+  return clock.phase;
 }
 
 void World::Impl::drift() {
@@ -82,33 +83,31 @@ void World::Impl::drift() {
   const IntegratePath path = integrate_path();
   tally.resize(std::max<std::size_t>(tally.size(), static_cast<std::size_t>(sched.threads())));
   int team = 1;
-  sched.run_even(static_cast<std::int64_t>(n), [&](int t, int nt, Range e) {
+  double& maxd2 = contacts.max_disp2_since_build;
+  sched.run_even(static_cast<std::int64_t>(particles.n), [&](int t, int nt, Range e) {
     if (t == 0) team = nt;
-    double m = max_disp_since_build;
+    double m = maxd2;
     integrate_drift(path, a, e.begin, e.end, &m);
     tally[static_cast<std::size_t>(t)].maxd2 = m;
   });
   // the largest of the maxima: the same number in any order (squares, never -0)
-  for (int t = 0; t < team; ++t)
-    max_disp_since_build = std::max(max_disp_since_build, tally[static_cast<std::size_t>(t)].maxd2);
-  packed_fresh = a.records != nullptr;
+  for (int t = 0; t < team; ++t) maxd2 = std::max(maxd2, tally[static_cast<std::size_t>(t)].maxd2);
+  contacts.packed_fresh = a.records != nullptr;
 }
 
 void World::Impl::move_walls(bool settling) {
-  const double tau = backstop_time();
-  wall_rate = time < ramp_s ? 0.5 * (1.0 - std::cos(std::numbers::pi * time / ramp_s)) : 1.0;
-  for (auto& wa : walls) wa.pos = wa.pos0 + (settling ? 0.0 : wa.speed * tau);
+  walls.rate = clock.wall_rate();
+  walls.move(clock.backstop_time(), settling);
 }
 
 bool World::Impl::needs_rebuild() const {
   // an element or a wall has moved more than half the skin since the last build
-  if (max_disp_since_build > 0.25 * skin * skin) return true;
-  for (std::size_t q = 0; q < walls.size(); ++q)
-    if (std::abs(walls[q].pos - wall_pos_ref[q]) > 0.5 * skin) return true;
-  return false;
+  return contacts.moved_half_skin() || walls.moved_half_skin(contacts.skin);
 }
 
-PairKernelArgs World::Impl::pair_kernel_args() {
+namespace {
+PairKernelArgs pair_kernel_args_of(const Particles& e, ContactTable& c, double dt, double limit) {
+  NeighbourList& pairs = c.pairs;
   PairKernelArgs a{};
   a.i = pairs.i.data();
   a.j = pairs.j.data();
@@ -120,21 +119,67 @@ PairKernelArgs World::Impl::pair_kernel_args() {
   a.st = pairs.st.data();
   a.friction_J = pairs.friction_J.data();
   a.damping_J = pairs.damping_J.data();
-  a.x = x.data();
-  a.y = y.data();
-  a.vx = vx.data();
-  a.vy = vy.data();
-  a.w = w.data();
-  a.dx = dx.data();
-  a.dy = dy.data();
-  a.dth = dth.data();
-  a.r = r.data();
+  a.x = e.x.data();
+  a.y = e.y.data();
+  a.vx = e.vx.data();
+  a.vy = e.vy.data();
+  a.w = e.w.data();
+  a.dx = e.dx.data();
+  a.dy = e.dy.data();
+  a.dth = e.dth.data();
+  a.r = e.r.data();
   a.packed = nullptr;
-  a.law = pair_law;
-  a.ks_inv = pair_law.ks > 0 ? 1.0 / pair_law.ks : 0.0;
+  a.law = c.law;
+  a.ks_inv = c.law.ks > 0 ? 1.0 / c.law.ks : 0.0;
   a.dt = dt;
-  a.limit = max_overlap_limit;
+  a.limit = limit;
   return a;
+}
+
+// The element phase's arguments: each element's slots and wall forces summed, its
+// update written back into the particles (and the records, when the kernel reads them).
+IntegrateArgs integrate_args_of(Particles& e, ContactTable& c, Walls& wl) {
+  const NeighbourList& pairs = c.pairs;
+  IntegrateArgs a{};
+  a.sfx = pairs.sfx.data();
+  a.sfy = pairs.sfy.data();
+  a.st = pairs.st.data();
+  a.slot_cols = pairs.slot_cols;
+  a.rows = static_cast<std::int64_t>(e.n);
+  a.wall_mask = wl.mask.data();
+  a.wfx = wl.fx.data();
+  a.wfy = wl.fy.data();
+  a.wtq = wl.tq.data();
+  a.mass = e.mass.data();
+  a.inv_m = e.inv_m.data();
+  a.inv_i = e.inv_i.data();
+  a.r = e.r.data();
+  a.x_ref = pairs.x_ref.data();
+  a.y_ref = pairs.y_ref.data();
+  a.x = e.x.data();
+  a.y = e.y.data();
+  a.th = e.th.data();
+  a.vx = e.vx.data();
+  a.vy = e.vy.data();
+  a.w = e.w.data();
+  a.dx = e.dx.data();
+  a.dy = e.dy.data();
+  a.dth = e.dth.data();
+  a.fx = e.fx.data();
+  a.fy = e.fy.data();
+  a.tq = e.tq.data();
+  // the records the next pair phase reads, when the kernel path reads them: the paper's
+  // update and the drift write them (Verlet's kick does not, and its drift follows)
+  if (pair_kernel_reads_packed()) {
+    c.packed.resize(static_cast<std::size_t>(kPackedStride) * e.n);
+    a.records = c.packed.data();
+  }
+  return a;
+}
+}  // namespace
+
+PairKernelArgs World::Impl::pair_kernel_args() {
+  return pair_kernel_args_of(particles, contacts, clock.dt, limits.max_overlap);
 }
 
 IntegratePath World::Impl::integrate_path() const {
@@ -143,83 +188,36 @@ IntegratePath World::Impl::integrate_path() const {
 }
 
 IntegrateArgs World::Impl::integrate_args(bool check_settled) {
-  IntegrateArgs a{};
-  a.sfx = pairs.sfx.data();
-  a.sfy = pairs.sfy.data();
-  a.st = pairs.st.data();
-  a.slot_cols = pairs.slot_cols;
-  a.rows = static_cast<std::int64_t>(n);
-  a.wall_mask = wall_mask.data();
-  a.wfx = wall_fx.data();
-  a.wfy = wall_fy.data();
-  a.wtq = wall_tq.data();
-  a.mass = mass.data();
-  a.inv_m = inv_m.data();
-  a.inv_i = inv_i.data();
-  a.r = r.data();
-  a.x_ref = pairs.x_ref.data();
-  a.y_ref = pairs.y_ref.data();
-  a.x = x.data();
-  a.y = y.data();
-  a.th = th.data();
-  a.vx = vx.data();
-  a.vy = vy.data();
-  a.w = w.data();
-  a.dx = dx.data();
-  a.dy = dy.data();
-  a.dth = dth.data();
-  a.fx = fx.data();
-  a.fy = fy.data();
-  a.tq = tq.data();
-  // the records the next pair phase reads, when the kernel path reads them: the paper's
-  // update and the drift write them (Verlet's kick does not, and its drift follows)
-  if (pair_kernel_reads_packed()) {
-    packed.resize(static_cast<std::size_t>(kPackedStride) * n);
-    a.records = packed.data();
-  }
+  IntegrateArgs a = integrate_args_of(particles, contacts, walls);
   a.g = cfg.time.gravity_m_s2;
-  a.dt = dt;
-  a.v2_limit = speed_limit * speed_limit;
+  a.dt = clock.dt;
+  a.v2_limit = limits.speed_m_s * limits.speed_m_s;
   a.verlet = verlet;
-  a.top_stress_Pa = top_stress;
-  a.top_y_m = top_y;
-  a.work_J = elem_work_J.data();
-  a.drag_per_s = phase == Phase::Settling && settle_free_since < 0 ? settle_gamma : 0.0;
-  a.force_ratio = check_settled ? scratch.data() : nullptr;
+  a.top_stress_Pa = walls.top_stress_Pa;
+  a.top_y_m = walls.top_y_m;
+  a.work_J = energy.work_J.data();
+  a.drag_per_s = settle.drag_per_s(clock.phase == Phase::Settling);
+  a.force_ratio = check_settled ? settle.force_ratio.data() : nullptr;
   return a;
 }
 
 void World::Impl::forces_and_update(bool check_settled) {
   // this step's arguments of the three phases
   PairKernelArgs pk = pair_kernel_args();
+  std::vector<double, CacheLineAllocator<double>>& packed = contacts.packed;
   const bool pack = pair_kernel_reads_packed();
-  if (pack) packed.resize(static_cast<std::size_t>(kPackedStride) * n);
+  if (pack) packed.resize(static_cast<std::size_t>(kPackedStride) * particles.n);
   pk.packed = pack ? packed.data() : nullptr;
-  const bool repack = pack && !packed_fresh;  // the records unless the last update or the drift wrote them
+  const bool repack = pack && !contacts.packed_fresh;  // the records unless the last update or the drift wrote them
   IntegrateArgs ia = integrate_args(check_settled);
   if (verlet) ia.records = nullptr;  // Verlet's kick leaves them stale
   const IntegratePath path = integrate_path();
-  WallForceArgs wa{};
-  wa.candidates = wall_cand.data();
-  wa.mask = wall_mask.data();
-  wa.walls = walls.data();
-  wa.n_walls = walls.size();
-  wa.foot = foot();  // (after this step's walls were placed)
-  wa.n = static_cast<std::int64_t>(n);
-  wa.x = x.data(), wa.y = y.data(), wa.vx = vx.data(), wa.vy = vy.data(), wa.w = w.data();
-  wa.dx = dx.data(), wa.dy = dy.data(), wa.dth = dth.data(), wa.r = r.data();
-  wa.shear = wall_shear.data();
-  wa.friction_J = wall_friction_J.data();
-  wa.damping_J = elem_damping_J.data();
-  wa.work_J = elem_work_J.data();
-  wa.fx = wall_fx.data(), wa.fy = wall_fy.data(), wa.tq = wall_tq.data();
-  wa.rate = wall_rate;
-  wa.settling = phase == Phase::Settling;
-  wa.dt = dt;
-  wa.ks_inv = cfg.material.ks_N_m > 0 ? 1.0 / cfg.material.ks_N_m : 0.0;
+  const WallForceArgs wa = walls.force_args(particles, energy, cfg, clock.dt, clock.phase == Phase::Settling);
+  const NeighbourList& pairs = contacts.pairs;
+  double& max_disp2 = contacts.max_disp2_since_build;
 
-  sched.split(pairs.i.data(), static_cast<std::int64_t>(pairs.size()), static_cast<std::int64_t>(n), wall_cand.data(),
-              static_cast<std::int64_t>(wall_cand.size()));
+  sched.split(pairs.i.data(), static_cast<std::int64_t>(pairs.size()), static_cast<std::int64_t>(particles.n),
+              walls.candidates.data(), static_cast<std::int64_t>(walls.candidates.size()));
   const Partition& part = sched.partition();
   const int team = part.threads();
   tally.assign(static_cast<std::size_t>(team), ThreadTally{});
@@ -246,7 +244,7 @@ void World::Impl::forces_and_update(bool check_settled) {
     // a contact too deep stops the run: no element moves once one is seen
     double deepest = -kInf;
     for (const ThreadTally& other : tally) deepest = std::max(deepest, other.excess);
-    mine.maxd2 = max_disp_since_build;
+    mine.maxd2 = max_disp2;
     if (deepest <= 0) integrate_update(path, ia, elements.begin, elements.end, &mine.maxd2, &mine.runaway);
     const auto t4 = Clock::now();
     mine.busy_s = seconds_between(t0, t2) + seconds_between(t3, t4);
@@ -262,7 +260,7 @@ void World::Impl::forces_and_update(bool check_settled) {
   for (int t = 0; t < team; ++t) {
     const ThreadTally& mine = tally[static_cast<std::size_t>(t)];
     excess = std::max(excess, mine.excess);
-    max_disp_since_build = std::max(max_disp_since_build, mine.maxd2);
+    max_disp2 = std::max(max_disp2, mine.maxd2);
     max_ratio = std::max(max_ratio, mine.max_ratio);
     runaway |= mine.runaway;
     busy_s[static_cast<std::size_t>(t)] = mine.busy_s;
@@ -276,33 +274,33 @@ void World::Impl::forces_and_update(bool check_settled) {
   // through the wall)
   if (!(excess <= 0)) throw_pair_too_deep(*this);
   if (runaway) throw_runaway(*this);
-  if (!(max_ratio <= wall_overlap_limit)) throw_wall_too_deep(*this);
+  if (!(max_ratio <= limits.wall_overlap)) throw_wall_too_deep(*this);
   if (check_settled) {
     double m = 0;
-    for (std::size_t k = 0; k < n; ++k) m = std::max(m, scratch[k]);
-    last_max_force_ratio = m;
+    for (std::size_t k = 0; k < particles.n; ++k) m = std::max(m, settle.force_ratio[k]);
+    settle.last_max_force_ratio = m;
   }
-  packed_fresh = ia.records != nullptr;  // every element's record written by its update
+  contacts.packed_fresh = ia.records != nullptr;  // every element's record written by its update
 }
 
 void World::Impl::settle_or_advance(bool checked) {
-  if (phase == Phase::Settling) {
-    ++settle_steps;
+  if (clock.phase == Phase::Settling) {
+    ++settle.steps;
     // Two stages: with the extra damping until the paper's criterion holds, then without
     // it until the criterion holds again (the drag alone would hold part of the weight:
     // a pack creeping down against it is not at rest).
     const std::int64_t min_free = 5 * std::max<std::int64_t>(1, cfg.settle.check_every);
-    if (checked && last_max_force_ratio < cfg.settle.force_ratio) {
-      if (settle_free_since < 0 && settle_gamma > 0)
-        settle_free_since = settle_steps;
-      else if (settle_steps - std::max<std::int64_t>(settle_free_since, 0) >= min_free || settle_gamma == 0)
+    if (checked && settle.last_max_force_ratio < cfg.settle.force_ratio) {
+      if (settle.free_since < 0 && settle.gamma_per_s > 0)
+        settle.free_since = settle.steps;
+      else if (settle.steps - std::max<std::int64_t>(settle.free_since, 0) >= min_free || settle.gamma_per_s == 0)
         begin_compression();
-    } else if (settle_steps >= cfg.settle.max_steps) {
+    } else if (settle.steps >= cfg.settle.max_steps) {
       throw_not_settled(*this);
     }
   } else {
-    ++step;
-    if (step >= total_steps) phase = Phase::Done;
+    ++clock.step;
+    if (clock.step >= clock.total_steps) clock.phase = Phase::Done;
   }
 }
 
@@ -316,10 +314,10 @@ World::World(World&&) noexcept = default;
 World& World::operator=(World&&) noexcept = default;
 
 const Config& World::config() const { return impl_->cfg; }
-Phase World::phase() const { return impl_->phase; }
-std::size_t World::size() const { return impl_->n; }
-double World::dt_s() const { return impl_->dt; }
-double World::speed_m_s() const { return impl_->speed; }
+Phase World::phase() const { return impl_->clock.phase; }
+std::size_t World::size() const { return impl_->particles.n; }
+double World::dt_s() const { return impl_->clock.dt; }
+double World::speed_m_s() const { return impl_->clock.speed; }
 double World::length0_m() const { return impl_->length0; }
 double World::height0_m() const { return impl_->height0; }
 double World::element_mass_kg() const {
@@ -327,19 +325,19 @@ double World::element_mass_kg() const {
   return impl_->cfg.pack.density_kg_m2 * std::numbers::pi * R * R;
 }
 double World::stability_limit_s() const { return decm::stability_limit_s(impl_->cfg); }
-std::int64_t World::step_count() const { return impl_->step; }
-std::int64_t World::settle_steps() const { return impl_->settle_steps; }
-std::int64_t World::total_steps() const { return impl_->total_steps; }
-double World::convergence_m() const { return impl_->convergence(); }
+std::int64_t World::step_count() const { return impl_->clock.step; }
+std::int64_t World::settle_steps() const { return impl_->settle.steps; }
+std::int64_t World::total_steps() const { return impl_->clock.total_steps; }
+double World::convergence_m() const { return impl_->clock.convergence(); }
 const StepProfile& World::profile() const { return impl_->profile; }
-const std::vector<double>& World::x() const { return impl_->x; }
-const std::vector<double>& World::y() const { return impl_->y; }
-const std::vector<double>& World::radius() const { return impl_->r; }
+const std::vector<double>& World::x() const { return impl_->particles.x; }
+const std::vector<double>& World::y() const { return impl_->particles.y; }
+const std::vector<double>& World::radius() const { return impl_->particles.r; }
 
 Phase World::step() {
-  impl_->packed_fresh = false;
+  impl_->contacts.packed_fresh = false;
   impl_->sched.host([&] { impl_->step_once(); });
-  return impl_->phase;
+  return impl_->clock.phase;
 }
 
 std::int64_t World::run(std::int64_t steps) { return run_steps(steps, false); }
@@ -347,11 +345,11 @@ std::int64_t World::settle(std::int64_t steps) { return run_steps(steps, true); 
 
 std::int64_t World::run_steps(std::int64_t steps, bool settling_only) {
   Impl& w = *impl_;
-  w.packed_fresh = false;
+  w.contacts.packed_fresh = false;
   std::int64_t done = 0;
   // the steps on one team (engine/parallel/scheduler.h), not a region each
   w.sched.host([&] {
-    while (done < steps && w.phase != Phase::Done && (!settling_only || w.phase == Phase::Settling)) {
+    while (done < steps && w.clock.phase != Phase::Done && (!settling_only || w.clock.phase == Phase::Settling)) {
       w.step_once();
       ++done;
     }
@@ -363,7 +361,8 @@ Metrics World::metrics() const { return impl_->metrics(); }
 
 void World::keep_measure_reference() {
   Impl& s = *impl_;
-  if (s.phase != Phase::Settling) s.measure.keep(s.step, s.convergence(), s.x, s.y, s.measure_interval());
+  if (s.clock.phase != Phase::Settling)
+    s.measures.tracker.keep(s.clock.step, s.clock.convergence(), s.particles.x, s.particles.y, s.measure_interval());
 }
 const MeasureTracker::Reference* World::measure_reference() const { return impl_->measure_reference(); }
 double World::measure_interval_m() const { return impl_->measure_interval(); }

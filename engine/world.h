@@ -14,6 +14,8 @@
 
 #include "engine/config.h"
 #include "engine/frame.h"
+#include "engine/run_clock.h"
+#include "engine/step_profile.h"
 #include "engine/wedge.h"
 
 namespace decm {
@@ -23,8 +25,6 @@ namespace decm {
 struct Unstable : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
-
-enum class Phase : std::int32_t { Settling = 0, Compressing = 1, Done = 2 };
 
 // Diagnostics at one instant (a metrics.csv row). Computed on request, never per step.
 struct Metrics {
@@ -73,17 +73,6 @@ struct Metrics {
   // shear box only: stresses on the mid plane (the right wall's cut), as in Fig. 3
   double shear_strain = 0;  // upper wall displacement / box length
   double mid_shear_stress_Pa = 0, mid_normal_stress_Pa = 0, bulk_friction = 0;
-};
-
-// Time spent in each phase of step() [s], accumulated since construction or reset:
-// neighbour list (the rebuild test and rebuilds), pair contacts, wall contacts (as
-// thread 0 saw them: each thread evaluates its share of the pairs, then its share of the
-// wall contacts; the wait for the other threads counts with the pairs), integration
-// (velocity Verlet's drift, the sum of each element's forces and the update).
-// Diagnostics are not part of a step.
-struct StepProfile {
-  double neighbour_s = 0, pairs_s = 0, walls_s = 0, integrate_s = 0;
-  std::int64_t steps = 0, rebuilds = 0;
 };
 
 class World {

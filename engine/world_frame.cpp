@@ -23,15 +23,15 @@ std::shared_ptr<Frame> World::make_frame() const {
   f->title = s.cfg.name;
   f->mu_e = s.cfg.material.mu;
   f->mu_b = s.cfg.base.mu;
-  f->step = s.step;
-  f->time_s = s.time;
-  f->convergence_m = s.convergence();
+  f->step = s.clock.step;
+  f->time_s = s.clock.time;
+  f->convergence_m = s.clock.convergence();
   f->length0_m = s.length0;
   f->height0_m = s.height0;
-  f->settling = s.phase == Phase::Settling;
+  f->settling = s.clock.phase == Phase::Settling;
   f->backstop_x_m = s.length0;
   const double top = s.height0 * 1.5 + 4.0 * s.cfg.pack.radius_m;
-  for (const auto& wa : s.walls) {
+  for (const auto& wa : s.walls.list) {
     WallDraw d;
     d.kind = wa.kind;
     if (wa.vertical) {
@@ -46,7 +46,7 @@ std::shared_ptr<Frame> World::make_frame() const {
     }
     f->walls.push_back(d);
   }
-  if (const Foot ft = s.foot(); ft.radius > 0) {
+  if (const Foot ft = s.walls.foot(); ft.radius > 0) {
     // the rounded foot as a polyline; the backstop's plane starts above it
     for (auto& d : f->walls)
       if (d.kind == WallDraw::Backstop) d.y0 = static_cast<float>(ft.radius);
@@ -63,15 +63,15 @@ std::shared_ptr<Frame> World::make_frame() const {
       f->walls.push_back(d);
     }
   }
-  if (s.top_stress > 0) {
+  if (s.walls.top_stress_Pa > 0) {
     WallDraw d;
     d.kind = WallDraw::TopPlate;
     d.x0 = 0;
     d.x1 = static_cast<float>(s.length0);
-    d.y0 = d.y1 = static_cast<float>(s.top_y);
+    d.y0 = d.y1 = static_cast<float>(s.walls.top_y_m);
     f->walls.push_back(d);
   }
-  const std::size_t n = s.n;
+  const std::size_t n = s.particles.n;
   f->x.resize(n);
   f->y.resize(n);
   f->r.resize(n);
@@ -80,42 +80,45 @@ std::shared_ptr<Frame> World::make_frame() const {
   f->y0.resize(n);
   f->speed.resize(n);
   f->force.resize(n);
-  f->layer = s.layer;
+  f->layer = s.origins.layer;
   // On the World's threads (a frame is made at every stage of a run). The force on an
   // element is summed over its pairs in pair order (its incidence range lists them so),
   // as the serial loop over the pairs did: the same bits for any thread count.
-  const std::size_t np = s.pairs.size();
+  const std::size_t np = s.contacts.pairs.size();
   thread_local std::vector<float> pair_force;  // |force| of each pair [N]
   pair_force.resize(np);
   float* pf = pair_force.data();
   const auto snp = static_cast<std::int64_t>(np), sn = static_cast<std::int64_t>(n);
   // (no incidence before the first neighbour-list build: then there are no pairs either)
-  const bool have_incidence = s.pairs.inc_start.size() == n + 1 && s.pairs.inc.size() == 2 * np;
-  const Foot foot = s.foot();
+  const bool have_incidence = s.contacts.pairs.inc_start.size() == n + 1 && s.contacts.pairs.inc.size() == 2 * np;
+  const Foot foot = s.walls.foot();
   s.sched.run([&](int t, int nt) {
     for (std::int64_t p = snp * t / nt; p < snp * (t + 1) / nt; ++p)
-      pf[p] = static_cast<float>(
-          std::hypot(s.pairs.fx(static_cast<std::size_t>(p)), s.pairs.fy(static_cast<std::size_t>(p))));
+      pf[p] = static_cast<float>(std::hypot(s.contacts.pairs.fx(static_cast<std::size_t>(p)),
+                                            s.contacts.pairs.fy(static_cast<std::size_t>(p))));
     s.sched.barrier();  // every pair's force before any element sums them
     for (std::int64_t sk = sn * t / nt; sk < sn * (t + 1) / nt; ++sk) {
       const auto k = static_cast<std::size_t>(sk);
-      f->x[k] = static_cast<float>(s.x[k]);
-      f->y[k] = static_cast<float>(s.y[k]);
-      f->r[k] = static_cast<float>(s.r[k]);
-      f->theta[k] = static_cast<float>(s.th[k]);
-      f->x0[k] = static_cast<float>(s.x0[k]);
-      f->y0[k] = static_cast<float>(s.y0[k]);
-      f->speed[k] = static_cast<float>(std::hypot(s.vx[k], s.vy[k]));
+      f->x[k] = static_cast<float>(s.particles.x[k]);
+      f->y[k] = static_cast<float>(s.particles.y[k]);
+      f->r[k] = static_cast<float>(s.particles.r[k]);
+      f->theta[k] = static_cast<float>(s.particles.th[k]);
+      f->x0[k] = static_cast<float>(s.origins.x0[k]);
+      f->y0[k] = static_cast<float>(s.origins.y0[k]);
+      f->speed[k] = static_cast<float>(std::hypot(s.particles.vx[k], s.particles.vy[k]));
       float sum = 0.0f;
       if (have_incidence)
-        for (auto e = s.pairs.inc_start[k]; e < s.pairs.inc_start[k + 1]; ++e)
-          sum += pf[s.pairs.inc[static_cast<std::size_t>(e)] >> 1];
+        for (auto e = s.contacts.pairs.inc_start[k]; e < s.contacts.pairs.inc_start[k + 1]; ++e)
+          sum += pf[s.contacts.pairs.inc[static_cast<std::size_t>(e)] >> 1];
       // and each wall's contact (its spring's force): in a jammed corner the two walls'
       // forces cancel, and their sum says how hard the element is squeezed
-      if (k < s.wall_mask.size() && s.wall_mask[k] != 0)
-        for (std::size_t q = 0; q < s.walls.size(); ++q)
-          if (const WallGeometry g = wall_contact(s.walls[q], foot, s.x[k], s.y[k], s.r[k]); g.touching)
-            sum += static_cast<float>(std::hypot(s.walls[q].law.kn * (s.r[k] - g.dist), s.wall_shear[q * n + k]));
+      if (k < s.walls.mask.size() && s.walls.mask[k] != 0)
+        for (std::size_t q = 0; q < s.walls.list.size(); ++q)
+          if (const WallGeometry g =
+                  wall_contact(s.walls.list[q], foot, s.particles.x[k], s.particles.y[k], s.particles.r[k]);
+              g.touching)
+            sum += static_cast<float>(
+                std::hypot(s.walls.list[q].law.kn * (s.particles.r[k] - g.dist), s.walls.shear[q * n + k]));
       f->force[k] = sum;
     }
   });
@@ -125,24 +128,25 @@ std::shared_ptr<Frame> World::make_frame() const {
 std::vector<World::ContactInfo> World::contacts_of(std::size_t e) const {
   const Impl& s = *impl_;
   std::vector<ContactInfo> out;
-  if (e >= s.n) return out;
-  for (auto q = s.pairs.inc_start[e]; q < s.pairs.inc_start[e + 1]; ++q) {
-    const auto p = static_cast<std::size_t>(s.pairs.inc[static_cast<std::size_t>(q)] >> 1);
-    const bool is_j = s.pairs.inc[static_cast<std::size_t>(q)] & 1;
-    const auto other = is_j ? s.pairs.i[p] : s.pairs.j[p];
-    const double fxp = s.pairs.fx(p), fyp = s.pairs.fy(p);
+  if (e >= s.particles.n) return out;
+  for (auto q = s.contacts.pairs.inc_start[e]; q < s.contacts.pairs.inc_start[e + 1]; ++q) {
+    const auto p = static_cast<std::size_t>(s.contacts.pairs.inc[static_cast<std::size_t>(q)] >> 1);
+    const bool is_j = s.contacts.pairs.inc[static_cast<std::size_t>(q)] & 1;
+    const auto other = is_j ? s.contacts.pairs.i[p] : s.contacts.pairs.j[p];
+    const double fxp = s.contacts.pairs.fx(p), fyp = s.contacts.pairs.fy(p);
     if (fxp == 0.0 && fyp == 0.0) continue;
-    const auto a = static_cast<std::size_t>(s.pairs.i[p]), b = static_cast<std::size_t>(s.pairs.j[p]);
-    const double ex = s.x[b] - s.x[a], ey = s.y[b] - s.y[a], d = std::hypot(ex, ey);
+    const auto a = static_cast<std::size_t>(s.contacts.pairs.i[p]), b = static_cast<std::size_t>(s.contacts.pairs.j[p]);
+    const double ex = s.particles.x[b] - s.particles.x[a], ey = s.particles.y[b] - s.particles.y[a],
+                 d = std::hypot(ex, ey);
     const double nx = ex / d, ny = ey / d;
     out.push_back({other, -(fxp * nx + fyp * ny), -fxp * ny + fyp * nx});
   }
-  const Foot ft = s.foot();
-  for (std::size_t q = 0; q < s.walls.size(); ++q) {
-    const WallGeometry g = wall_contact(s.walls[q], ft, s.x[e], s.y[e], s.r[e]);
+  const Foot ft = s.walls.foot();
+  for (std::size_t q = 0; q < s.walls.list.size(); ++q) {
+    const WallGeometry g = wall_contact(s.walls.list[q], ft, s.particles.x[e], s.particles.y[e], s.particles.r[e]);
     if (g.touching)
-      out.push_back(
-          {-1 - static_cast<std::int32_t>(q), s.walls[q].law.kn * (s.r[e] - g.dist), s.wall_shear[q * s.n + e]});
+      out.push_back({-1 - static_cast<std::int32_t>(q), s.walls.list[q].law.kn * (s.particles.r[e] - g.dist),
+                     s.walls.shear[q * s.particles.n + e]});
   }
   return out;
 }
@@ -150,7 +154,7 @@ std::vector<World::ContactInfo> World::contacts_of(std::size_t e) const {
 std::vector<double> World::time_pair_kernel(int threads, int reps, bool private_copies) {
   Impl& m = *impl_;
   threads = std::max(1, threads);
-  const auto P = static_cast<std::int64_t>(m.pairs.size());
+  const auto P = static_cast<std::int64_t>(m.contacts.pairs.size());
   const PairKernelArgs base = m.pair_kernel_args();
   using Doubles = std::vector<double, CacheLineAllocator<double>>;
   using Ints = std::vector<std::int32_t, CacheLineAllocator<std::int32_t>>;
@@ -158,11 +162,12 @@ std::vector<double> World::time_pair_kernel(int threads, int reps, bool private_
   Doubles packed;
   const bool pack = pair_kernel_reads_packed();
   if (pack) {
-    packed.resize(static_cast<std::size_t>(kPackedStride) * m.n);
-    pack_elements(base, packed.data(), 0, static_cast<std::int64_t>(m.n));
+    packed.resize(static_cast<std::size_t>(kPackedStride) * m.particles.n);
+    pack_elements(base, packed.data(), 0, static_cast<std::int64_t>(m.particles.n));
   }
-  Doubles shear(m.pairs.shear.begin(), m.pairs.shear.end()), fric(m.pairs.size()), damp(m.pairs.size());
-  Doubles sfx(m.pairs.sfx.size()), sfy(m.pairs.sfx.size()), st(m.pairs.sfx.size());
+  Doubles shear(m.contacts.pairs.shear.begin(), m.contacts.pairs.shear.end()), fric(m.contacts.pairs.size()),
+      damp(m.contacts.pairs.size());
+  Doubles sfx(m.contacts.pairs.sfx.size()), sfy(m.contacts.pairs.sfx.size()), st(m.contacts.pairs.sfx.size());
   // the arrays the kernel writes: its shear springs, tallies and force slots
   const auto writes_into = [](PairKernelArgs& a, Doubles& sh, Doubles& fr, Doubles& dm, Doubles& fx, Doubles& fy,
                               Doubles& t) {
@@ -195,7 +200,7 @@ std::vector<double> World::time_pair_kernel(int threads, int reps, bool private_
       cdm.assign(static_cast<std::size_t>(p1 - p0), 0.0);
       for (Doubles* v : {&cfx, &cfy, &cst}) v->assign(sfx.size(), 0.0);
       cpk.assign(packed.begin(), packed.end());
-      cr.assign(m.r.begin(), m.r.end());
+      cr.assign(m.particles.r.begin(), m.particles.r.end());
       a.i = ci.data(), a.j = cj.data(), a.slot_i = csi.data(), a.slot_j = csj.data();
       writes_into(a, csh, cfr, cdm, cfx, cfy, cst);
       a.packed = pack ? cpk.data() : nullptr;

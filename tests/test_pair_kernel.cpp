@@ -270,10 +270,10 @@ TEST_CASE("a state changed between runs reaches the pairs on every path", "[pair
     w.run(200);
     // kick one element in the middle of the pack, and nudge another, between two runs
     auto& s = w.state();
-    const std::size_t k = s.n / 2;
-    s.vx[k] += 0.5;
-    s.w[k] -= 0.2;
-    s.x[k + 1] += 1e-3 * s.r[k + 1];
+    const std::size_t k = s.particles.n / 2;
+    s.particles.vx[k] += 0.5;
+    s.particles.w[k] -= 0.2;
+    s.particles.x[k + 1] += 1e-3 * s.particles.r[k + 1];
     w.run(1);
     w.run(300);
   });

@@ -126,7 +126,7 @@ TEST_CASE("a snapshot whose state does not fit its config is refused, naming wha
   };
   const World good = compressing();
   REQUIRE(good.phase() == Phase::Compressing);
-  REQUIRE(!good.state().measure.references().empty());
+  REQUIRE(!good.state().measures.tracker.references().empty());
   good.save(p);
   CHECK(World::load(p, c).state_hash() == good.state_hash());
   // a state changed through state() and saved (so with a true checksum) must be refused
@@ -137,30 +137,35 @@ TEST_CASE("a snapshot whose state does not fit its config is refused, naming wha
     CHECK_THROWS_WITH(World::load(p, c), Catch::Contains(p) && Catch::Contains(why));
   };
   using S = World::Impl;
-  refused([](S& s) { s.n -= 2; }, "elements, the config makes");
-  refused([](S& s) { s.vx.pop_back(); }, "an element array holds");
-  refused([](S& s) { s.walls.pop_back(); }, "walls, the config makes");
-  refused([](S& s) { s.wall_shear.pop_back(); }, "a wall array's length");
-  refused([](S& s) { s.wall_mask[0] |= std::uint8_t{1} << s.walls.size(); }, "a wall there is not");
+  refused([](S& s) { s.particles.n -= 2; }, "elements, the config makes");
+  refused([](S& s) { s.particles.vx.pop_back(); }, "an element array holds");
+  refused([](S& s) { s.walls.list.pop_back(); }, "walls, the config makes");
+  refused([](S& s) { s.walls.shear.pop_back(); }, "a wall array's length");
+  refused([](S& s) { s.walls.mask[0] |= std::uint8_t{1} << s.walls.list.size(); }, "a wall there is not");
   refused(
       [](S& s) {
         const unsigned char two = 2;  // neither false nor true
-        std::memcpy(&s.walls[0].vertical, &two, 1);
+        std::memcpy(&s.walls.list[0].vertical, &two, 1);
       },
       "wall 0 is not the one the config places");
-  refused([](S& s) { s.walls[1].kind = WallDraw::TopPlate; }, "wall 1 is not the one");
-  refused([](S& s) { s.pairs.j[0] = static_cast<std::int32_t>(s.n); }, "a neighbour pair's elements are out of range");
+  refused([](S& s) { s.walls.list[1].kind = WallDraw::TopPlate; }, "wall 1 is not the one");
+  refused([](S& s) { s.contacts.pairs.j[0] = static_cast<std::int32_t>(s.particles.n); },
+          "a neighbour pair's elements are out of range");
   refused(
       [](S& s) {
-        std::swap(s.pairs.i[0], s.pairs.i[1]);
-        std::swap(s.pairs.j[0], s.pairs.j[1]);
+        std::swap(s.contacts.pairs.i[0], s.contacts.pairs.i[1]);
+        std::swap(s.contacts.pairs.j[0], s.contacts.pairs.j[1]);
       },
       "not in order");
-  refused([](S& s) { s.pairs.inc[0] ^= 1; }, "incidence does not fit its pairs");
-  refused([](S& s) { s.pairs.shear.pop_back(); }, "arrays differ in length");
-  refused([](S& s) { s.initial_pairs.push_back({0, static_cast<std::int32_t>(s.n), 0.0f}); }, "initial neighbour pair");
-  refused([](S& s) { s.measure.references().back().x.pop_back(); }, "a measure reference's length");
-  refused([](S& s) { s.phase = static_cast<Phase>(7); }, "unknown phase 7");
+  refused([](S& s) { s.contacts.pairs.inc[0] ^= 1; }, "incidence does not fit its pairs");
+  refused([](S& s) { s.contacts.pairs.shear.pop_back(); }, "arrays differ in length");
+  refused(
+      [](S& s) {
+        s.measures.initial_pairs.push_back({0, static_cast<std::int32_t>(s.particles.n), 0.0f});
+      },
+      "initial neighbour pair");
+  refused([](S& s) { s.measures.tracker.references().back().x.pop_back(); }, "a measure reference's length");
+  refused([](S& s) { s.clock.phase = static_cast<Phase>(7); }, "unknown phase 7");
   std::filesystem::remove(p);
 }
 

@@ -165,9 +165,9 @@ TEST_CASE("a rebuild of the neighbour list is the same for 1 and 2 threads and a
   // pairs slide (tallies), vanish and appear between two builds
   World w = compressed_classroom_pack();
   auto& s = w.state();
-  const NeighbourList old = s.pairs;
+  const NeighbourList old = s.contacts.pairs;
   w.run(3000);
-  const std::size_t n = s.n;
+  const std::size_t n = s.particles.n;
   std::vector<NeighbourList> built;
   std::vector<std::pair<double, double>> totals;
   std::vector<std::vector<std::uint8_t>> masks;
@@ -175,10 +175,11 @@ TEST_CASE("a rebuild of the neighbour list is the same for 1 and 2 threads and a
     Scheduler sched(threads);
     built.push_back(old);
     totals.emplace_back(0.5, 0.25);
-    built.back().build(s.x, s.y, s.r, s.skin, s.pair_law.ks, &totals.back().first, &totals.back().second, sched);
+    built.back().build(s.particles.x, s.particles.y, s.particles.r, s.contacts.skin, s.contacts.law.ks,
+                       &totals.back().first, &totals.back().second, sched);
     s.sched.set_threads(threads);
     s.rebuild();
-    masks.push_back(s.wall_mask);
+    masks.push_back(s.walls.mask);
   }
   const NeighbourList &l1 = built[0], &l2 = built[1];
   CHECK(l1.i == l2.i);
@@ -196,7 +197,8 @@ TEST_CASE("a rebuild of the neighbour list is the same for 1 and 2 threads and a
   CHECK(masks[0] == masks[1]);
   CHECK(std::count(masks[0].begin(), masks[0].end(), 0) < static_cast<std::ptrdiff_t>(n));
   // the cell grid each thread binned its block into is the serial counting sort's
-  const CellGrid<double> serial(std::span<const double>(s.x), std::span<const double>(s.y), l2.grid.cell);
+  const CellGrid<double> serial(std::span<const double>(s.particles.x), std::span<const double>(s.particles.y),
+                                l2.grid.cell);
   for (const NeighbourList* l : {&l1, &l2}) {
     CHECK(l->grid.nx == serial.nx);
     CHECK(l->grid.ny == serial.ny);
@@ -210,8 +212,8 @@ TEST_CASE("a rebuild of the neighbour list is the same for 1 and 2 threads and a
   // the tallies of the old pairs that are gone added in their order
   std::vector<std::pair<std::int32_t, std::int32_t>> expect;
   for_each_close_pair(
-      std::span<const double>(s.x), std::span<const double>(s.y), l1.grid.cell,
-      [&](std::size_t a, std::size_t b) { return s.r[a] + s.r[b] + s.skin; },
+      std::span<const double>(s.particles.x), std::span<const double>(s.particles.y), l1.grid.cell,
+      [&](std::size_t a, std::size_t b) { return s.particles.r[a] + s.particles.r[b] + s.contacts.skin; },
       [&](std::size_t a, std::size_t b, double) {
         expect.emplace_back(static_cast<std::int32_t>(a), static_cast<std::int32_t>(b));
       });
@@ -227,7 +229,7 @@ TEST_CASE("a rebuild of the neighbour list is the same for 1 and 2 threads and a
   for (std::size_t o = 0; o < old.size(); ++o) {
     const auto it = now.find({old.i[o], old.j[o]});
     if (it == now.end()) {
-      friction += old.friction_J[o] + 0.5 * old.shear[o] * old.shear[o] * (1.0 / s.pair_law.ks);
+      friction += old.friction_J[o] + 0.5 * old.shear[o] * old.shear[o] * (1.0 / s.contacts.law.ks);
       damping += old.damping_J[o];
       ++gone;
     } else {
@@ -291,24 +293,24 @@ TEST_CASE("the neighbour list's skin changes no bit of the motion, only how ofte
   for (const double skin_r : {0.25, 1.25}) {
     World& w = worlds.emplace_back(c);
     auto& s = w.state();
-    s.skin = skin_r * c.pack.radius_m;
+    s.contacts.skin = skin_r * c.pack.radius_m;
     s.rebuild();
     while (w.phase() == Phase::Settling) w.step();
     w.run(2000);
   }
   omp_set_num_threads(omp_get_num_procs());
   const auto &a = worlds[0].state(), &b = worlds[1].state();
-  INFO("rebuilds " << a.pairs.builds << " and " << b.pairs.builds << ", pairs " << a.pairs.size() << " and "
-                   << b.pairs.size());
-  CHECK(a.pairs.builds > 2 * b.pairs.builds);  // the narrow skin is rebuilt far more often
-  CHECK(a.pairs.size() < b.pairs.size());      // the wide one lists more pairs
+  INFO("rebuilds " << a.contacts.pairs.builds << " and " << b.contacts.pairs.builds << ", pairs "
+                   << a.contacts.pairs.size() << " and " << b.contacts.pairs.size());
+  CHECK(a.contacts.pairs.builds > 2 * b.contacts.pairs.builds);  // the narrow skin is rebuilt far more often
+  CHECK(a.contacts.pairs.size() < b.contacts.pairs.size());      // the wide one lists more pairs
   CHECK(worlds[0].settle_steps() == worlds[1].settle_steps());
-  CHECK(a.x == b.x);
-  CHECK(a.y == b.y);
-  CHECK(a.th == b.th);
-  CHECK(a.vx == b.vx);
-  CHECK(a.vy == b.vy);
-  CHECK(a.w == b.w);
+  CHECK(a.particles.x == b.particles.x);
+  CHECK(a.particles.y == b.particles.y);
+  CHECK(a.particles.th == b.particles.th);
+  CHECK(a.particles.vx == b.particles.vx);
+  CHECK(a.particles.vy == b.particles.vy);
+  CHECK(a.particles.w == b.particles.w);
   // the energy tallies are folded at rebuilds, which come at other steps: the same to
   // rounding only
   const Metrics ma = worlds[0].metrics(), mb = worlds[1].metrics();
@@ -409,7 +411,7 @@ TEST_CASE("metrics and frames are the same bits for 1 and 2 threads; a frame's f
   w.keep_measure_reference();
   w.run(500);
   const World::Impl& s = w.state();
-  REQUIRE(s.pairs.size() >= 4096);
+  REQUIRE(s.contacts.pairs.size() >= 4096);
   omp_set_num_threads(1);
   const Metrics m1 = w.metrics();
   const auto f1 = w.make_frame();
@@ -441,26 +443,27 @@ TEST_CASE("metrics and frames are the same bits for 1 and 2 threads; a frame's f
   CHECK(f1->x == f2->x);
   // the force on an element: |force| of each of its pairs, added in pair order
   std::vector<float> force(w.size(), 0.0f);
-  for (std::size_t p = 0; p < s.pairs.size(); ++p) {
-    const auto fm = static_cast<float>(std::hypot(s.pairs.fx(p), s.pairs.fy(p)));
-    force[static_cast<std::size_t>(s.pairs.i[p])] += fm;
-    force[static_cast<std::size_t>(s.pairs.j[p])] += fm;
+  for (std::size_t p = 0; p < s.contacts.pairs.size(); ++p) {
+    const auto fm = static_cast<float>(std::hypot(s.contacts.pairs.fx(p), s.contacts.pairs.fy(p)));
+    force[static_cast<std::size_t>(s.contacts.pairs.i[p])] += fm;
+    force[static_cast<std::size_t>(s.contacts.pairs.j[p])] += fm;
   }
   // and each wall's contact: its spring's normal and shear force
   for (std::size_t k = 0; k < w.size(); ++k)
-    for (std::size_t q = 0; q < s.walls.size(); ++q) {
-      const Wall& wa = s.walls[q];
-      const double d = wa.side * ((wa.vertical ? s.x[k] : s.y[k]) - wa.pos);
-      if (s.wall_mask[k] != 0 && d < s.r[k])
-        force[k] += static_cast<float>(std::hypot(wa.law.kn * (s.r[k] - d), s.wall_shear[q * w.size() + k]));
+    for (std::size_t q = 0; q < s.walls.list.size(); ++q) {
+      const Wall& wa = s.walls.list[q];
+      const double d = wa.side * ((wa.vertical ? s.particles.x[k] : s.particles.y[k]) - wa.pos);
+      if (s.walls.mask[k] != 0 && d < s.particles.r[k])
+        force[k] += static_cast<float>(std::hypot(wa.law.kn * (s.particles.r[k] - d), s.walls.shear[q * w.size() + k]));
     }
   CHECK(f2->force == force);
   // ANS: the mean over the initial neighbour pairs of |separation now - then|, in pair order
   double sum = 0;
-  for (const auto& p : s.initial_pairs)
-    sum += std::abs(std::hypot(s.x[static_cast<std::size_t>(p.j)] - s.x[static_cast<std::size_t>(p.i)],
-                               s.y[static_cast<std::size_t>(p.j)] - s.y[static_cast<std::size_t>(p.i)]) -
-                    double(p.d0));
-  CHECK(m2.ans_m == Approx(sum / double(s.initial_pairs.size())).epsilon(1e-12));
+  for (const auto& p : s.measures.initial_pairs)
+    sum += std::abs(
+        std::hypot(s.particles.x[static_cast<std::size_t>(p.j)] - s.particles.x[static_cast<std::size_t>(p.i)],
+                   s.particles.y[static_cast<std::size_t>(p.j)] - s.particles.y[static_cast<std::size_t>(p.i)]) -
+        double(p.d0));
+  CHECK(m2.ans_m == Approx(sum / double(s.measures.initial_pairs.size())).epsilon(1e-12));
   CHECK(m2.ans_m > 0);
 }
