@@ -62,7 +62,6 @@
 #include "engine/preset.h"
 #include "engine/toml_file.h"
 #include "engine/world.h"
-#include "engine/world_impl.h"
 #include "render/headless.h"
 
 namespace decm::app {
@@ -396,14 +395,13 @@ ImpactRow impact(const Config& base, const std::string& integrator, double dt_ov
   p.r = {R, R};
   p.layer = {0, 0};
   World w(c, p);
-  auto& s = w.state();
-  s.particles.vx[0] = 1.0;
-  s.particles.vx[1] = -1.0;
+  w.set_velocity(0, 1.0, 0.0, 0.0);  // no gravity, no walls: nothing else moves them
+  w.set_velocity(1, -1.0, 0.0, 0.0);
   std::int64_t in_contact = 0;
   bool seen = false;
   for (std::int64_t k = 0; k < 10'000'000; ++k) {
     w.step();
-    const bool on = s.contacts.pairs.size() > 0 && s.contacts.pairs.fx(0) != 0.0;
+    const bool on = !w.contacts_of(0).empty();  // the pair, pressed
     in_contact += on;
     seen |= on;
     if (seen && !on) break;
@@ -412,7 +410,7 @@ ImpactRow impact(const Config& base, const std::string& integrator, double dt_ov
   const double w0 = std::sqrt(k / me), b = cd / (2 * me), wd = std::sqrt(w0 * w0 - b * b);
   const double tc = (std::numbers::pi - std::atan(2 * b * wd / (w0 * w0 - 2 * b * b))) / wd;
   const double e = -std::exp(-b * tc) * (std::cos(wd * tc) - b / wd * std::sin(wd * tc));
-  return {(s.particles.vx[1] - s.particles.vx[0]) / 2.0, e, double(in_contact) * w.dt_s(), tc, w.dt_s(), in_contact};
+  return {(w.vx()[1] - w.vx()[0]) / 2.0, e, double(in_contact) * w.dt_s(), tc, w.dt_s(), in_contact};
 }
 
 std::string g(double v) {

@@ -29,7 +29,6 @@
 #include "engine/pair_kernel.h"
 #include "engine/preset.h"
 #include "engine/world.h"
-#include "engine/world_impl.h"
 
 namespace decm::app {
 
@@ -212,7 +211,7 @@ std::vector<Result> time_threads(const Config& c, const std::string& snap, const
                                  1.0 / double(std::lcm(r.metrics_every, r.stage_every));
     r.diagnostics_s = double(r.steps) *
                       (rows_per_step * (r.metrics_call_s + r.faults_call_s) + r.frame_call_s / double(r.stage_every));
-    r.state_bytes = b.state().bytes();
+    r.state_bytes = b.state_bytes();
     r.dt_s = b.dt_s();
     r.cpu = pin.pinned() ? one_cpu : -1;
     // the engine's own rate (comparable with LAMMPS's loop time); the diagnostics are
@@ -315,7 +314,7 @@ std::string scratch_snapshot(const std::string& tag) {
 // decm bench --kernel: the pair kernel alone, per path, on one thread and on `most`
 // threads, in shared arrays and in per-thread copies (World::time_pair_kernel).
 void time_kernel_paths(World& w, const std::string& preset, int passes, int most, bool json) {
-  const std::size_t pairs = w.state().contacts.pairs.size();
+  const std::size_t pairs = w.pair_count();
   if (!json)
     std::printf("\npair kernel alone: %d passes over %zu pairs, ns per pair (each thread its own range)\n", passes,
                 pairs);
@@ -518,7 +517,7 @@ int cmd_bench(int argc, char** argv) {
       while (w->phase() == Phase::Settling && (cap < 0 || w->settle_steps() < cap))
         w->settle(cap < 0 ? 1000 : std::min<std::int64_t>(1000, cap - w->settle_steps()));
       const bool settled = w->phase() != Phase::Settling;
-      if (!settled) w->state().begin_compression();
+      if (!settled) w->begin_compression();
       const double settle_s = since(t0);
       if (w->size() >= largest) {
         largest = w->size();
@@ -656,7 +655,7 @@ int cmd_bench(int argc, char** argv) {
       const World& w = *keep_for_lammps;
       const Config& c = c0;
       const World fresh(c);
-      const long long damped = w.state().settle.free_since >= 0 ? w.state().settle.free_since : w.settle_steps();
+      const long long damped = w.damped_settle_steps();
       const long long free_steps = w.settle_steps() - damped;
       const Metrics m0 = w.metrics();
       write_lammps_input(fresh, a.get("lammps"), damped, free_steps, steps);

@@ -15,7 +15,6 @@
 #include <stdexcept>
 
 #include "engine/fields.h"
-#include "engine/world_impl.h"
 
 namespace decm::app {
 
@@ -40,10 +39,9 @@ void write_data(const World& w, const fs::path& file, bool velocities) {
   for (std::size_t k = 0; k < w.size(); ++k)
     d << k + 1 << " 1 " << 2.0 * r[k] << " 1.0 " << x[k] << " " << y[k] << " 0\n";
   if (velocities) {
-    const auto& s = w.state();
     d << "\nVelocities\n\n";
     for (std::size_t k = 0; k < w.size(); ++k)
-      d << k + 1 << " " << s.particles.vx[k] << " " << s.particles.vy[k] << " 0 0 0 " << s.particles.w[k] << "\n";
+      d << k + 1 << " " << w.vx()[k] << " " << w.vy()[k] << " 0 0 0 " << w.spin()[k] << "\n";
   }
 }
 
@@ -245,11 +243,7 @@ ShortCompression compare_short_compression(const World& settled, const std::stri
   // DECM, and DECM without its contact history; the backstop force of DECM's metrics()
   auto run_decm = [&](bool forget_history, std::vector<double>* force, std::vector<double>* top) {
     World b = World::load(snap, c);
-    if (forget_history) {
-      auto& s = b.state();
-      std::fill(s.contacts.pairs.shear.begin(), s.contacts.pairs.shear.end(), 0.0);
-      std::fill(s.walls.shear.begin(), s.walls.shear.end(), 0.0);
-    }
+    if (forget_history) b.clear_shear_history();
     for (long long k = 0; k <= out.steps; k += out.every) {
       if (k > 0) b.run(out.every);
       if (force) force->push_back(b.metrics().backstop_force_N);

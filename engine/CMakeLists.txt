@@ -11,6 +11,7 @@ add_library(decm_engine STATIC
   contact_table.cpp
   walls.cpp
   run_clock.cpp
+  testing.cpp
   parallel/partition.cpp
   world.cpp
   world_build.cpp

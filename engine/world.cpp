@@ -333,6 +333,30 @@ const StepProfile& World::profile() const { return impl_->profile; }
 const std::vector<double>& World::x() const { return impl_->particles.x; }
 const std::vector<double>& World::y() const { return impl_->particles.y; }
 const std::vector<double>& World::radius() const { return impl_->particles.r; }
+const std::vector<double>& World::vx() const { return impl_->particles.vx; }
+const std::vector<double>& World::vy() const { return impl_->particles.vy; }
+const std::vector<double>& World::spin() const { return impl_->particles.w; }
+std::size_t World::pair_count() const { return impl_->contacts.pairs.size(); }
+std::size_t World::state_bytes() const { return impl_->bytes(); }
+std::int64_t World::damped_settle_steps() const {
+  return impl_->settle.free_since >= 0 ? impl_->settle.free_since : impl_->settle.steps;
+}
+
+void World::set_velocity(std::size_t i, double vx_m_s, double vy_m_s, double spin_rad_s) {
+  Particles& p = impl_->particles;
+  p.vx.at(i) = vx_m_s;
+  p.vy[i] = vy_m_s;
+  p.w[i] = spin_rad_s;
+}
+
+void World::clear_shear_history() {
+  std::fill(impl_->contacts.pairs.shear.begin(), impl_->contacts.pairs.shear.end(), 0.0);
+  std::fill(impl_->walls.shear.begin(), impl_->walls.shear.end(), 0.0);
+}
+
+void World::begin_compression() {
+  if (impl_->clock.phase == Phase::Settling) impl_->begin_compression();
+}
 
 Phase World::step() {
   impl_->contacts.packed_fresh = false;

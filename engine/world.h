@@ -20,6 +20,8 @@
 
 namespace decm {
 
+struct TestingAccess;
+
 // Raised by step() when the run goes unstable (NaN, runaway speed, overlap beyond the
 // limit); the message says what, when and where. The World is then not to be stepped.
 struct Unstable : std::runtime_error {
@@ -129,9 +131,25 @@ class World {
   std::vector<double> time_pair_kernel(int threads, int reps, bool private_copies);
 
   // Read-only views for diagnostics and the viewer's element inspector.
-  const std::vector<double>& x() const;
-  const std::vector<double>& y() const;
-  const std::vector<double>& radius() const;
+  const std::vector<double>& x() const;       // [m]
+  const std::vector<double>& y() const;       // [m]
+  const std::vector<double>& radius() const;  // [m]
+  const std::vector<double>& vx() const;      // [m/s]
+  const std::vector<double>& vy() const;      // [m/s]
+  const std::vector<double>& spin() const;    // [rad/s]
+  std::size_t pair_count() const;             // neighbour pairs listed now
+  std::size_t state_bytes() const;            // held by the state's arrays (their capacity)
+  // Settling steps taken with the extra damping (settle.damping), the rest without it.
+  std::int64_t damped_settle_steps() const;
+
+  // Between steps, for initial conditions and comparisons:
+  // element i's velocity [m/s] and spin [rad/s];
+  void set_velocity(std::size_t i, double vx_m_s, double vy_m_s, double spin_rad_s);
+  // every contact's shear spring (pairs and walls) back to zero: a run without history;
+  void clear_shear_history();
+  // the end of settling now, whether or not the pack has settled (no effect once
+  // compressing): compression starts from the state as it is.
+  void begin_compression();
   // contacts of element i: (other element or -1-wall index, normal force, shear force)
   struct ContactInfo {
     std::int32_t other;
@@ -144,12 +162,12 @@ class World {
   static World load(const std::string& path, const Config& c);  // throws std::runtime_error
   std::uint64_t state_hash() const;
 
+  // The state, as its parts (engine/world_impl.h): private to engine/*.cpp; tests and
+  // tools reach the parts through engine/testing.h.
   struct Impl;
-  // The whole state, for tests and diagnostics (engine/world_impl.h). Between steps only.
-  Impl& state() { return *impl_; }
-  const Impl& state() const { return *impl_; }
 
  private:
+  friend struct TestingAccess;
   std::int64_t run_steps(std::int64_t n, bool settling_only);  // run() and settle()
   std::unique_ptr<Impl> impl_;
   explicit World(std::unique_ptr<Impl> p);

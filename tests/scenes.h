@@ -6,8 +6,8 @@
 
 #include "engine/config.h"
 #include "engine/packing.h"
+#include "engine/testing.h"
 #include "engine/world.h"
-#include "engine/world_impl.h"
 
 namespace decm::test {
 

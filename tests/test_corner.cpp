@@ -8,7 +8,6 @@
 
 #include "engine/preset.h"
 #include "engine/wall_contact.h"
-#include "engine/world_impl.h"
 #include "tests/scenes.h"
 
 using namespace decm;

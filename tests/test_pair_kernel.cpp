@@ -262,18 +262,18 @@ TEST_CASE("a small wedge steps to the same state on every pair-kernel path", "[p
 }
 
 // The element kernel writes the pair kernel's packed records as it moves the elements,
-// so that a step need not copy them; a change made through state() between two calls of
+// so that a step need not copy them; a change made through engine/testing.h between two calls of
 // run() must still reach the next step's pairs, as it does on the path that reads the
 // plain arrays.
 TEST_CASE("a state changed between runs reaches the pairs on every path", "[pair_kernel][determinism]") {
   same_state_on_every_path([](World& w) {
     w.run(200);
     // kick one element in the middle of the pack, and nudge another, between two runs
-    auto& s = w.state();
-    const std::size_t k = s.particles.n / 2;
-    s.particles.vx[k] += 0.5;
-    s.particles.w[k] -= 0.2;
-    s.particles.x[k + 1] += 1e-3 * s.particles.r[k + 1];
+    auto& s = testing::particles(w);
+    const std::size_t k = s.n / 2;
+    s.vx[k] += 0.5;
+    s.w[k] -= 0.2;
+    s.x[k + 1] += 1e-3 * s.r[k + 1];
     w.run(1);
     w.run(300);
   });

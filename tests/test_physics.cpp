@@ -43,15 +43,15 @@ TEST_CASE("head-on impact of two discs: duration and restitution of the spring-d
     c.time.integrator = integ;
     const double R = 38, m = element_mass(c, R);
     World w(c, pack_of({{0, 500, R}, {2 * R + 0.5, 500, R}}));
-    auto& s = w.state();
-    s.particles.vx[0] = 1.0;
-    s.particles.vx[1] = -1.0;
+    auto& s = testing::particles(w);
+    s.vx[0] = 1.0;
+    s.vx[1] = -1.0;
     std::int64_t in_contact = 0;
     for (int k = 0; k < 4000; ++k) {
       w.step();
-      if (s.contacts.pairs.size() > 0 && s.contacts.pairs.fx(0) != 0.0) ++in_contact;
+      if (testing::contacts(w).pairs.size() > 0 && testing::contacts(w).pairs.fx(0) != 0.0) ++in_contact;
     }
-    const double e = (s.particles.vx[1] - s.particles.vx[0]) / 2.0;
+    const double e = (s.vx[1] - s.vx[0]) / 2.0;
     const double c_pair = 2 * c.material.damping * std::sqrt(c.material.kn_N_m * m);
     const Impact th = spring_dashpot(c.material.kn_N_m, c_pair, m / 2);
     INFO(integ << ": e " << e << " vs " << th.restitution << ", duration " << in_contact * w.dt_s() << " vs "
@@ -59,7 +59,7 @@ TEST_CASE("head-on impact of two discs: duration and restitution of the spring-d
     CHECK(e == Approx(th.restitution * heating(integ, c.material.kn_N_m, m / 2, w.dt_s(), th.duration))
                    .epsilon(0.002));                                    // 0.2 %
     CHECK(in_contact * w.dt_s() == Approx(th.duration).epsilon(0.01));  // 1 % (about 220 steps)
-    CHECK(std::abs(s.particles.vy[0]) < 1e-12);                         // head-on stays head-on
+    CHECK(std::abs(s.vy[0]) < 1e-12);                                   // head-on stays head-on
   }
 }
 
@@ -70,17 +70,17 @@ TEST_CASE("impact on the base: duration and restitution with the wall's dashpot"
     c.time.integrator = integ;
     const double R = 38, m = element_mass(c, R);
     World w(c, pack_of({{0, R + 0.5, R}}));
-    auto& s = w.state();
-    s.particles.vy[0] = -1.0;
+    auto& s = testing::particles(w);
+    s.vy[0] = -1.0;
     std::int64_t in_contact = 0;
     for (int k = 0; k < 4000; ++k) {
       w.step();
-      if (s.particles.y[0] < R && s.particles.fy[0] != 0.0) ++in_contact;
+      if (s.y[0] < R && s.fy[0] != 0.0) ++in_contact;
     }
     const double c_wall = 2 * c.material.damping * std::sqrt(c.material.kn_N_m * m);
     const Impact th = spring_dashpot(c.material.kn_N_m, c_wall, m);
-    INFO(integ << ": e " << s.particles.vy[0] << " vs " << th.restitution);
-    CHECK(s.particles.vy[0] ==
+    INFO(integ << ": e " << s.vy[0] << " vs " << th.restitution);
+    CHECK(s.vy[0] ==
           Approx(th.restitution * heating(integ, c.material.kn_N_m, m, w.dt_s(), th.duration)).epsilon(0.002));
     CHECK(in_contact * w.dt_s() == Approx(th.duration).epsilon(0.01));
     // with zeta = 0.01 this is 0.969, the LAMMPS peer's wall value (its contact ends at
@@ -95,16 +95,16 @@ TEST_CASE("oblique impact that slides: tangential impulse is mu times the normal
   c.base.mu = 0.1;
   const double R = 38;
   World w(c, pack_of({{0, R + 0.2, R}}));
-  auto& s = w.state();
+  auto& s = testing::particles(w);
   const double vn0 = 1.0, vt0 = 2.0;
-  s.particles.vy[0] = -vn0;
-  s.particles.vx[0] = vt0;
+  s.vy[0] = -vn0;
+  s.vx[0] = vt0;
   for (int k = 0; k < 3000; ++k) w.step();
-  const double e = s.particles.vy[0] / vn0;
+  const double e = s.vy[0] / vn0;
   const double jn = (1 + e) * vn0;  // normal impulse per unit mass
   // slides throughout (vt0 is far above what mu can stop): dvx = -mu jn, dw = -2 mu jn / R
-  CHECK(s.particles.vx[0] == Approx(vt0 - 0.1 * jn).epsilon(1e-3));
-  CHECK(s.particles.w[0] == Approx(-2.0 * 0.1 * jn / R).epsilon(3e-3));  // lever R - overlap: 0.1 %
+  CHECK(s.vx[0] == Approx(vt0 - 0.1 * jn).epsilon(1e-3));
+  CHECK(s.w[0] == Approx(-2.0 * 0.1 * jn / R).epsilon(3e-3));  // lever R - overlap: 0.1 %
 }
 
 TEST_CASE("oblique impact that sticks: the shear spring throws the contact point back", "[physics][friction]") {
@@ -115,18 +115,18 @@ TEST_CASE("oblique impact that sticks: the shear spring throws the contact point
   c.time.integrator = "verlet";
   const double R = 38;
   World w(c, pack_of({{0, R + 0.2, R}}));
-  auto& s = w.state();
+  auto& s = testing::particles(w);
   const double vn0 = 1.0, u0 = 0.3;
-  s.particles.vy[0] = -vn0;
-  s.particles.vx[0] = u0;
+  s.vy[0] = -vn0;
+  s.vx[0] = u0;
   for (int k = 0; k < 3000; ++k) w.step();
-  const double u = s.particles.vx[0] + s.particles.w[0] * R;  // contact point velocity after
+  const double u = s.vx[0] + s.w[0] * R;  // contact point velocity after
   // Coulomb friction alone would stop the contact point (u = 0) and roll. A stuck
   // tangential spring (translation and rotation: effective mass m/3, frequency
   // sqrt(3 ks/m)) oscillates for the normal contact time pi sqrt(m/kn):
   // u = u0 cos(sqrt(3 ks/kn) pi) = 0.666 u0, less what slips as the contact unloads.
   CHECK(u / u0 == Approx(std::cos(std::sqrt(3.0) * std::numbers::pi)).epsilon(0.04));
-  CHECK(s.particles.vy[0] == Approx(1.0).epsilon(2e-3));  // no damping: elastic
+  CHECK(s.vy[0] == Approx(1.0).epsilon(2e-3));  // no damping: elastic
 }
 
 TEST_CASE("a disc launched without spin rolls at 2/3 of its speed after v0/(3 mu g)", "[physics][rolling]") {
@@ -139,22 +139,22 @@ TEST_CASE("a disc launched without spin rolls at 2/3 of its speed after v0/(3 mu
     const double R = 38, m = element_mass(c, R);
     const double eq = R - m * 9.8 / c.material.kn_N_m;  // resting height
     World w(c, pack_of({{0, eq, R}}));
-    auto& s = w.state();
+    auto& s = testing::particles(w);
     const double v0 = 2.0;
-    s.particles.vx[0] = v0;
+    s.vx[0] = v0;
     const double t_roll = v0 / (3 * 0.3 * 9.8);
     double t_found = -1;
     // once it sticks, the shear spring (loaded to mu m g) rocks the disc about the
     // rolling speed with period 2 pi / sqrt(3 ks / m); run until the dashpot has damped it
     for (int k = 0; k < 20000; ++k) {
       w.step();
-      const double slip = s.particles.vx[0] + s.particles.w[0] * s.particles.y[0];  // lever arm: centre to the base
+      const double slip = s.vx[0] + s.w[0] * s.y[0];  // lever arm: centre to the base
       if (t_found < 0 && std::abs(slip) < 1e-3 * v0) t_found = (k + 1) * w.dt_s();
     }
     INFO(integ);
-    CHECK(t_found == Approx(t_roll).epsilon(0.01));                     // 1 %
-    CHECK(s.particles.vx[0] == Approx(2.0 / 3.0 * v0).epsilon(0.002));  // 0.2 %
-    CHECK(std::abs(s.particles.vy[0]) < 1e-4);
+    CHECK(t_found == Approx(t_roll).epsilon(0.01));           // 1 %
+    CHECK(s.vx[0] == Approx(2.0 / 3.0 * v0).epsilon(0.002));  // 0.2 %
+    CHECK(std::abs(s.vy[0]) < 1e-4);
   }
 }
 
@@ -170,20 +170,19 @@ TEST_CASE("momentum is conserved in a free cloud of colliding discs", "[physics]
       p.layer.push_back(0);
     }
   World w(c, p);
-  auto& s = w.state();
-  for (std::size_t k = 0; k < s.particles.n; ++k) {
-    s.particles.vx[k] = 4 * (rng.uniform() - 0.5);
-    s.particles.vy[k] = 4 * (rng.uniform() - 0.5);
-    s.particles.w[k] = 0.05 * (rng.uniform() - 0.5);
+  auto& s = testing::particles(w);
+  for (std::size_t k = 0; k < s.n; ++k) {
+    s.vx[k] = 4 * (rng.uniform() - 0.5);
+    s.vy[k] = 4 * (rng.uniform() - 0.5);
+    s.w[k] = 0.05 * (rng.uniform() - 0.5);
   }
   auto momentum = [&](double& px, double& py, double& L, double& scale) {
     px = py = L = scale = 0;
-    for (std::size_t k = 0; k < s.particles.n; ++k) {
-      px += s.particles.mass[k] * s.particles.vx[k];
-      py += s.particles.mass[k] * s.particles.vy[k];
-      L += s.particles.mass[k] * (s.particles.x[k] * s.particles.vy[k] - s.particles.y[k] * s.particles.vx[k]) +
-           s.particles.w[k] / s.particles.inv_i[k];
-      scale += s.particles.mass[k] * std::hypot(s.particles.vx[k], s.particles.vy[k]);
+    for (std::size_t k = 0; k < s.n; ++k) {
+      px += s.mass[k] * s.vx[k];
+      py += s.mass[k] * s.vy[k];
+      L += s.mass[k] * (s.x[k] * s.vy[k] - s.y[k] * s.vx[k]) + s.w[k] / s.inv_i[k];
+      scale += s.mass[k] * std::hypot(s.vx[k], s.vy[k]);
     }
   };
   double px0, py0, L0, sc0;
@@ -191,7 +190,7 @@ TEST_CASE("momentum is conserved in a free cloud of colliding discs", "[physics]
   std::int64_t contacts = 0;
   for (int k = 0; k < 20000; ++k) {
     w.step();
-    if (k % 100 == 0) contacts += static_cast<std::int64_t>(w.metrics().contacts_per_element * double(s.particles.n));
+    if (k % 100 == 0) contacts += static_cast<std::int64_t>(w.metrics().contacts_per_element * double(s.n));
   }
   double px, py, L, sc;
   momentum(px, py, L, sc);
@@ -213,11 +212,8 @@ TEST_CASE("energy with no damping and no friction: Verlet holds it, the paper's 
     const double R = 38, m = element_mass(c, R), k = c.material.kn_N_m;
     const double eq = R - m * 9.8 / k;
     World w(c, pack_of({{0, eq - 0.001, R}}));
-    auto& s = w.state();
-    auto e_osc = [&] {
-      return 0.5 * m * s.particles.vy[0] * s.particles.vy[0] +
-             0.5 * k * (s.particles.y[0] - eq) * (s.particles.y[0] - eq);
-    };
+    auto& s = testing::particles(w);
+    auto e_osc = [&] { return 0.5 * m * s.vy[0] * s.vy[0] + 0.5 * k * (s.y[0] - eq) * (s.y[0] - eq); };
     const double e0 = e_osc();
     const int steps = 20000;
     double e_max = 0;
@@ -251,10 +247,10 @@ TEST_CASE("free cloud energy: frictionless and undamped, Verlet drifts by less t
       p.layer.push_back(0);
     }
   World w(c, p);
-  auto& s = w.state();
-  for (std::size_t k = 0; k < s.particles.n; ++k) {
-    s.particles.vx[k] = 2 * (rng.uniform() - 0.5);
-    s.particles.vy[k] = 2 * (rng.uniform() - 0.5);
+  auto& s = testing::particles(w);
+  for (std::size_t k = 0; k < s.n; ++k) {
+    s.vx[k] = 2 * (rng.uniform() - 0.5);
+    s.vy[k] = 2 * (rng.uniform() - 0.5);
   }
   const double e0 = w.metrics().kinetic_energy_J;
   double worst = 0;

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <numbers>
 
-#include "engine/world_impl.h"
 #include "tests/scenes.h"
 
 using namespace decm;
@@ -36,8 +35,7 @@ TEST_CASE("the backstop's start-up follows the half-cosine ramp and then lags by
     const double v = 50.0, T = 2 * 20.0 / v, dt = w.dt_s();
     // the exact travel of a half-cosine rise: v (t/2 - T/(2 pi) sin(pi t / T)) for t < T
     const auto travel = [&](double t) {
-      return t < T ? v * (0.5 * t - T / (2 * std::numbers::pi) * std::sin(std::numbers::pi * t / T))
-                   : v * (t - 0.5 * T);
+      return t < T ? v * (0.5 * t - T / (2 * std::numbers::pi) * std::sin(std::numbers::pi * t / T)) : v * (t - 0.5 * T);
     };
     INFO(integrator);
     for (std::int64_t k = 0; k < 400; ++k) {
@@ -86,37 +84,38 @@ TEST_CASE("the kinetic-energy ratio is the kinetic energy over the potential ene
   c.time.gravity_m_s2 = 9.8;
   c.time.integrator = "verlet";
   World w(c, pack_of({{100, 100, 38}}));
-  w.state().particles.vy[0] = 10.0;
+  testing::particles(w).vy[0] = 10.0;
   w.run(200);
   const Metrics m = w.metrics();
-  const double vy = w.state().particles.vy[0], rise = w.y()[0] - 100.0;
+  const double vy = testing::particles(w).vy[0], rise = w.y()[0] - 100.0;
   REQUIRE(rise > 0);
   CHECK(m.ke_ratio == Approx(0.5 * vy * vy / (9.8 * rise)).epsilon(1e-9));
   // one disc touching nothing, in flight: all of its motion counts
   CHECK(m.fluct_ke_ratio == Approx(m.ke_ratio).epsilon(1e-12));
 }
 
-TEST_CASE("the fluctuating kinetic energy is that of the motion relative to the contacts' mean", "[quasistatic][ke]") {
+TEST_CASE("the fluctuating kinetic energy is that of the motion relative to the contacts' mean",
+          "[quasistatic][ke]") {
   Config c = compressing(0.0);
   c.time.gravity_m_s2 = 9.8;
   // two discs touching, raised 10 m above where compression started
   World w(c, pack_of({{100, 100, 38}, {175.9, 100, 38}}));
-  auto& s = w.state();
-  s.particles.y[0] += 10.0, s.particles.y[1] += 10.0;
-  const double m = s.particles.mass[0], pe = 2 * m * 9.8 * 10.0;
+  auto& s = testing::particles(w);
+  s.y[0] += 10.0, s.y[1] += 10.0;
+  const double m = s.mass[0], pe = 2 * m * 9.8 * 10.0;
   SECTION("moving together: no fluctuation") {
-    s.particles.vx[0] = s.particles.vx[1] = 3.0;
+    s.vx[0] = s.vx[1] = 3.0;
     const Metrics mt = w.metrics();
     CHECK(mt.ke_ratio == Approx(2 * 0.5 * m * 9.0 / pe).epsilon(1e-12));
     CHECK(mt.fluct_ke_ratio == Approx(0.0).margin(1e-15));
   }
   SECTION("moving apart: all of it") {
-    s.particles.vx[0] = -3.0, s.particles.vx[1] = 3.0;
+    s.vx[0] = -3.0, s.vx[1] = 3.0;
     const Metrics mt = w.metrics();
     CHECK(mt.fluct_ke_ratio == Approx(mt.ke_ratio).epsilon(1e-12));
   }
   SECTION("one at rest and one moving: each deviates by half the difference") {
-    s.particles.vx[1] = 4.0;
+    s.vx[1] = 4.0;
     const Metrics mt = w.metrics();
     CHECK(mt.ke_ratio == Approx(0.5 * m * 16.0 / pe).epsilon(1e-12));
     CHECK(mt.fluct_ke_ratio == Approx(2 * 0.5 * m * 4.0 / pe).epsilon(1e-12));

@@ -13,6 +13,7 @@
 
 #include "engine/preset.h"
 #include "engine/stages.h"
+#include "engine/testing.h"
 #include "engine/toml_file.h"
 #include "engine/world.h"
 #include "tests/scenes.h"
@@ -126,46 +127,48 @@ TEST_CASE("a snapshot whose state does not fit its config is refused, naming wha
   };
   const World good = compressing();
   REQUIRE(good.phase() == Phase::Compressing);
-  REQUIRE(!good.state().measures.tracker.references().empty());
+  REQUIRE(!testing::measures(good).tracker.references().empty());
   good.save(p);
   CHECK(World::load(p, c).state_hash() == good.state_hash());
-  // a state changed through state() and saved (so with a true checksum) must be refused
+  // a state changed through engine/testing.h and saved (so with a true checksum) must be
+  // refused
   const auto refused = [&](auto&& change, const char* why) {
     World w = compressing();
-    change(w.state());
+    change(w);
     w.save(p);
     CHECK_THROWS_WITH(World::load(p, c), Catch::Contains(p) && Catch::Contains(why));
   };
-  using S = World::Impl;
-  refused([](S& s) { s.particles.n -= 2; }, "elements, the config makes");
-  refused([](S& s) { s.particles.vx.pop_back(); }, "an element array holds");
-  refused([](S& s) { s.walls.list.pop_back(); }, "walls, the config makes");
-  refused([](S& s) { s.walls.shear.pop_back(); }, "a wall array's length");
-  refused([](S& s) { s.walls.mask[0] |= std::uint8_t{1} << s.walls.list.size(); }, "a wall there is not");
+  using testing::contacts, testing::measures, testing::particles, testing::walls;
+  refused([](World& w) { particles(w).n -= 2; }, "elements, the config makes");
+  refused([](World& w) { particles(w).vx.pop_back(); }, "an element array holds");
+  refused([](World& w) { walls(w).list.pop_back(); }, "walls, the config makes");
+  refused([](World& w) { walls(w).shear.pop_back(); }, "a wall array's length");
+  refused([](World& w) { walls(w).mask[0] |= std::uint8_t{1} << walls(w).list.size(); }, "a wall there is not");
   refused(
-      [](S& s) {
+      [](World& w) {
         const unsigned char two = 2;  // neither false nor true
-        std::memcpy(&s.walls.list[0].vertical, &two, 1);
+        std::memcpy(&walls(w).list[0].vertical, &two, 1);
       },
       "wall 0 is not the one the config places");
-  refused([](S& s) { s.walls.list[1].kind = WallDraw::TopPlate; }, "wall 1 is not the one");
-  refused([](S& s) { s.contacts.pairs.j[0] = static_cast<std::int32_t>(s.particles.n); },
+  refused([](World& w) { walls(w).list[1].kind = WallDraw::TopPlate; }, "wall 1 is not the one");
+  refused([](World& w) { contacts(w).pairs.j[0] = static_cast<std::int32_t>(w.size()); },
           "a neighbour pair's elements are out of range");
   refused(
-      [](S& s) {
-        std::swap(s.contacts.pairs.i[0], s.contacts.pairs.i[1]);
-        std::swap(s.contacts.pairs.j[0], s.contacts.pairs.j[1]);
+      [](World& w) {
+        NeighbourList& l = contacts(w).pairs;
+        std::swap(l.i[0], l.i[1]);
+        std::swap(l.j[0], l.j[1]);
       },
       "not in order");
-  refused([](S& s) { s.contacts.pairs.inc[0] ^= 1; }, "incidence does not fit its pairs");
-  refused([](S& s) { s.contacts.pairs.shear.pop_back(); }, "arrays differ in length");
+  refused([](World& w) { contacts(w).pairs.inc[0] ^= 1; }, "incidence does not fit its pairs");
+  refused([](World& w) { contacts(w).pairs.shear.pop_back(); }, "arrays differ in length");
   refused(
-      [](S& s) {
-        s.measures.initial_pairs.push_back({0, static_cast<std::int32_t>(s.particles.n), 0.0f});
+      [](World& w) {
+        measures(w).initial_pairs.push_back({0, static_cast<std::int32_t>(w.size()), 0.0f});
       },
       "initial neighbour pair");
-  refused([](S& s) { s.measures.tracker.references().back().x.pop_back(); }, "a measure reference's length");
-  refused([](S& s) { s.clock.phase = static_cast<Phase>(7); }, "unknown phase 7");
+  refused([](World& w) { measures(w).tracker.references().back().x.pop_back(); }, "a measure reference's length");
+  refused([](World& w) { testing::set_phase(w, static_cast<Phase>(7)); }, "unknown phase 7");
   std::filesystem::remove(p);
 }
 

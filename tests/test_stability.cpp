@@ -20,9 +20,9 @@ double spin_growth(double fraction, int steps) {
   c.time.dt_over_period = 0.01;
   World w(c);
   while (w.phase() == Phase::Settling) w.step();
-  auto& s = w.state();
-  s.clock.dt = fraction * stability_limit_s(c);
-  for (auto& wall : s.walls.list) wall.speed = 0.0;  // a pile at rest: nothing drives it but the spins
+  testing::set_dt(w, fraction * stability_limit_s(c));
+  for (auto& wall : testing::walls(w).list) wall.speed = 0.0;  // a pile at rest: nothing drives it but the spins
+  Particles& s = testing::particles(w);
   std::uint64_t seed = 12345;
   auto uniform = [&seed] {  // a small LCG: the same start on every machine
     seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;
@@ -30,8 +30,8 @@ double spin_growth(double fraction, int steps) {
   };
   double w0 = 0;
   for (std::size_t k = 0; k < w.size(); ++k) {
-    s.particles.w[k] += 2e-3 * uniform();
-    w0 = std::max(w0, std::abs(s.particles.w[k]));
+    s.w[k] += 2e-3 * uniform();
+    w0 = std::max(w0, std::abs(s.w[k]));
   }
   try {
     for (int k = 0; k < steps; ++k) w.step();
@@ -39,7 +39,7 @@ double spin_growth(double fraction, int steps) {
     return INFINITY;  // ran away faster than an elastic wave crosses two elements
   }
   double wmax = 0;
-  for (std::size_t k = 0; k < w.size(); ++k) wmax = std::max(wmax, std::abs(s.particles.w[k]));
+  for (std::size_t k = 0; k < w.size(); ++k) wmax = std::max(wmax, std::abs(s.w[k]));
   return wmax / w0;
 }
 }  // namespace

@@ -103,8 +103,8 @@ TEST_CASE("a run that goes unstable on two threads stops with Unstable from run(
   while (w.phase() == Phase::Settling) w.step();
   w.run(10);
   // a kick no time step survives: the elements run away within a few steps
-  auto& s = w.state();
-  for (std::size_t k = 0; k < s.particles.n; ++k) s.particles.vx[k] += 1e6;
+  auto& s = testing::particles(w);
+  for (std::size_t k = 0; k < s.n; ++k) s.vx[k] += 1e6;
   CHECK_THROWS_AS(w.run(100), Unstable);
   omp_set_num_threads(omp_get_num_procs());
 }

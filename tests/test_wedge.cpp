@@ -279,16 +279,16 @@ TEST_CASE("a block sliding on the base dissipates mu m g times the slid distance
   const double R = 38, m = element_mass(c, R);
   const double eq = R - m * 9.8 / c.material.kn_N_m;  // resting height
   World w(c, pack_of({{0, eq, R}}));
-  auto& s = w.state();
-  s.particles.inv_i[0] = 1e-30;  // a block: practically no rotation, so it slides until it stops
+  auto& s = testing::particles(w);
+  s.inv_i[0] = 1e-30;  // a block: practically no rotation, so it slides until it stops
   const double v0 = 2.0;
-  s.particles.vx[0] = v0;
-  const double x_start = s.particles.x[0];
+  s.vx[0] = v0;
+  const double x_start = s.x[0];
   // it stops after v0 / (mu g) = 0.68 s = 2,020 steps; then it rocks on the shear spring
   // (amplitude mu m g / ks = 3 mm) until the dashpot has damped it
   w.run(20000);
   const Metrics mt = w.metrics();
-  const double slid = s.particles.x[0] - x_start;
+  const double slid = s.x[0] - x_start;
   INFO("slid " << slid << " m, basal " << mt.basal_friction_J << " J");
   CHECK(slid == Approx(v0 * v0 / (2 * 0.3 * 9.8)).epsilon(0.01));
   // the shear spring keeps about (mu m g)^2 / (2 ks) of it at the end: 2e-3 of the total
@@ -325,13 +325,13 @@ TEST_CASE("friction split of a short compression: base, pairs and other walls su
   // With mu = 0 the Coulomb cap is 0: the shear spring holds minus the dashpot force and
   // the tally, Coulomb work minus the energy the spring stored, is then minus what the
   // walls' springs hold now (telescoping), a few 1e-5 of the total here
-  const auto& st = w0.state();
+  const Walls& st = testing::walls(w0);
+  const std::size_t n = w0.size();
   double stored = 0;
-  for (std::size_t q = 0; q < st.walls.list.size(); ++q)
-    if (st.walls.list[q].kind != WallDraw::Base)
-      for (std::size_t k = 0; k < st.particles.n; ++k)
-        stored +=
-            0.5 * st.walls.shear[q * st.particles.n + k] * st.walls.shear[q * st.particles.n + k] / c0.material.ks_N_m;
+  for (std::size_t q = 0; q < st.list.size(); ++q)
+    if (st.list[q].kind != WallDraw::Base)
+      for (std::size_t k = 0; k < n; ++k)
+        stored += 0.5 * st.shear[q * n + k] * st.shear[q * n + k] / c0.material.ks_N_m;
   INFO("walls " << m0.wall_friction_J << " stored " << stored << " total " << m0.friction_dissipation_J);
   CHECK(m0.wall_friction_J == Approx(-stored).margin(1e-9 * m0.friction_dissipation_J));
   CHECK(std::abs(m0.wall_friction_J) < 1e-4 * m0.friction_dissipation_J);

@@ -10,8 +10,10 @@
 #include <map>
 #include <set>
 
+#include "engine/pair_kernel.h"
+#include "engine/parallel/scheduler.h"
 #include "engine/preset.h"
-#include "engine/world_impl.h"
+#include "engine/testing.h"
 #include "tests/scenes.h"
 
 using namespace decm;
@@ -164,10 +166,11 @@ TEST_CASE("a rebuild of the neighbour list is the same for 1 and 2 threads and a
           "[world][neighbours][determinism]") {
   // pairs slide (tallies), vanish and appear between two builds
   World w = compressed_classroom_pack();
-  auto& s = w.state();
-  const NeighbourList old = s.contacts.pairs;
+  const Particles& s = testing::particles(w);
+  const ContactTable& table = testing::contacts(w);
+  const NeighbourList old = table.pairs;
   w.run(3000);
-  const std::size_t n = s.particles.n;
+  const std::size_t n = s.n;
   std::vector<NeighbourList> built;
   std::vector<std::pair<double, double>> totals;
   std::vector<std::vector<std::uint8_t>> masks;
@@ -175,11 +178,10 @@ TEST_CASE("a rebuild of the neighbour list is the same for 1 and 2 threads and a
     Scheduler sched(threads);
     built.push_back(old);
     totals.emplace_back(0.5, 0.25);
-    built.back().build(s.particles.x, s.particles.y, s.particles.r, s.contacts.skin, s.contacts.law.ks,
-                       &totals.back().first, &totals.back().second, sched);
-    s.sched.set_threads(threads);
-    s.rebuild();
-    masks.push_back(s.walls.mask);
+    built.back().build(s.x, s.y, s.r, table.skin, table.law.ks, &totals.back().first, &totals.back().second, sched);
+    testing::set_threads(w, threads);
+    testing::rebuild(w);
+    masks.push_back(testing::walls(w).mask);
   }
   const NeighbourList &l1 = built[0], &l2 = built[1];
   CHECK(l1.i == l2.i);
@@ -197,8 +199,7 @@ TEST_CASE("a rebuild of the neighbour list is the same for 1 and 2 threads and a
   CHECK(masks[0] == masks[1]);
   CHECK(std::count(masks[0].begin(), masks[0].end(), 0) < static_cast<std::ptrdiff_t>(n));
   // the cell grid each thread binned its block into is the serial counting sort's
-  const CellGrid<double> serial(std::span<const double>(s.particles.x), std::span<const double>(s.particles.y),
-                                l2.grid.cell);
+  const CellGrid<double> serial(std::span<const double>(s.x), std::span<const double>(s.y), l2.grid.cell);
   for (const NeighbourList* l : {&l1, &l2}) {
     CHECK(l->grid.nx == serial.nx);
     CHECK(l->grid.ny == serial.ny);
@@ -212,8 +213,8 @@ TEST_CASE("a rebuild of the neighbour list is the same for 1 and 2 threads and a
   // the tallies of the old pairs that are gone added in their order
   std::vector<std::pair<std::int32_t, std::int32_t>> expect;
   for_each_close_pair(
-      std::span<const double>(s.particles.x), std::span<const double>(s.particles.y), l1.grid.cell,
-      [&](std::size_t a, std::size_t b) { return s.particles.r[a] + s.particles.r[b] + s.contacts.skin; },
+      std::span<const double>(s.x), std::span<const double>(s.y), l1.grid.cell,
+      [&](std::size_t a, std::size_t b) { return s.r[a] + s.r[b] + table.skin; },
       [&](std::size_t a, std::size_t b, double) {
         expect.emplace_back(static_cast<std::int32_t>(a), static_cast<std::int32_t>(b));
       });
@@ -229,7 +230,7 @@ TEST_CASE("a rebuild of the neighbour list is the same for 1 and 2 threads and a
   for (std::size_t o = 0; o < old.size(); ++o) {
     const auto it = now.find({old.i[o], old.j[o]});
     if (it == now.end()) {
-      friction += old.friction_J[o] + 0.5 * old.shear[o] * old.shear[o] * (1.0 / s.contacts.law.ks);
+      friction += old.friction_J[o] + 0.5 * old.shear[o] * old.shear[o] * (1.0 / table.law.ks);
       damping += old.damping_J[o];
       ++gone;
     } else {
@@ -292,25 +293,24 @@ TEST_CASE("the neighbour list's skin changes no bit of the motion, only how ofte
   std::vector<World> worlds;
   for (const double skin_r : {0.25, 1.25}) {
     World& w = worlds.emplace_back(c);
-    auto& s = w.state();
-    s.contacts.skin = skin_r * c.pack.radius_m;
-    s.rebuild();
+    testing::contacts(w).skin = skin_r * c.pack.radius_m;
+    testing::rebuild(w);
     while (w.phase() == Phase::Settling) w.step();
     w.run(2000);
   }
   omp_set_num_threads(omp_get_num_procs());
-  const auto &a = worlds[0].state(), &b = worlds[1].state();
-  INFO("rebuilds " << a.contacts.pairs.builds << " and " << b.contacts.pairs.builds << ", pairs "
-                   << a.contacts.pairs.size() << " and " << b.contacts.pairs.size());
-  CHECK(a.contacts.pairs.builds > 2 * b.contacts.pairs.builds);  // the narrow skin is rebuilt far more often
-  CHECK(a.contacts.pairs.size() < b.contacts.pairs.size());      // the wide one lists more pairs
+  const NeighbourList &la = testing::contacts(worlds[0]).pairs, &lb = testing::contacts(worlds[1]).pairs;
+  const Particles &a = testing::particles(worlds[0]), &b = testing::particles(worlds[1]);
+  INFO("rebuilds " << la.builds << " and " << lb.builds << ", pairs " << la.size() << " and " << lb.size());
+  CHECK(la.builds > 2 * lb.builds);  // the narrow skin is rebuilt far more often
+  CHECK(la.size() < lb.size());      // the wide one lists more pairs
   CHECK(worlds[0].settle_steps() == worlds[1].settle_steps());
-  CHECK(a.particles.x == b.particles.x);
-  CHECK(a.particles.y == b.particles.y);
-  CHECK(a.particles.th == b.particles.th);
-  CHECK(a.particles.vx == b.particles.vx);
-  CHECK(a.particles.vy == b.particles.vy);
-  CHECK(a.particles.w == b.particles.w);
+  CHECK(a.x == b.x);
+  CHECK(a.y == b.y);
+  CHECK(a.th == b.th);
+  CHECK(a.vx == b.vx);
+  CHECK(a.vy == b.vy);
+  CHECK(a.w == b.w);
   // the energy tallies are folded at rebuilds, which come at other steps: the same to
   // rounding only
   const Metrics ma = worlds[0].metrics(), mb = worlds[1].metrics();
@@ -410,8 +410,10 @@ TEST_CASE("metrics and frames are the same bits for 1 and 2 threads; a frame's f
   World w = compressed_classroom_pack();
   w.keep_measure_reference();
   w.run(500);
-  const World::Impl& s = w.state();
-  REQUIRE(s.contacts.pairs.size() >= 4096);
+  const Particles& s = testing::particles(w);
+  const ContactTable& table = testing::contacts(w);
+  const Walls& walls = testing::walls(w);
+  REQUIRE(table.pairs.size() >= 4096);
   omp_set_num_threads(1);
   const Metrics m1 = w.metrics();
   const auto f1 = w.make_frame();
@@ -443,27 +445,26 @@ TEST_CASE("metrics and frames are the same bits for 1 and 2 threads; a frame's f
   CHECK(f1->x == f2->x);
   // the force on an element: |force| of each of its pairs, added in pair order
   std::vector<float> force(w.size(), 0.0f);
-  for (std::size_t p = 0; p < s.contacts.pairs.size(); ++p) {
-    const auto fm = static_cast<float>(std::hypot(s.contacts.pairs.fx(p), s.contacts.pairs.fy(p)));
-    force[static_cast<std::size_t>(s.contacts.pairs.i[p])] += fm;
-    force[static_cast<std::size_t>(s.contacts.pairs.j[p])] += fm;
+  for (std::size_t p = 0; p < table.pairs.size(); ++p) {
+    const auto fm = static_cast<float>(std::hypot(table.pairs.fx(p), table.pairs.fy(p)));
+    force[static_cast<std::size_t>(table.pairs.i[p])] += fm;
+    force[static_cast<std::size_t>(table.pairs.j[p])] += fm;
   }
   // and each wall's contact: its spring's normal and shear force
   for (std::size_t k = 0; k < w.size(); ++k)
-    for (std::size_t q = 0; q < s.walls.list.size(); ++q) {
-      const Wall& wa = s.walls.list[q];
-      const double d = wa.side * ((wa.vertical ? s.particles.x[k] : s.particles.y[k]) - wa.pos);
-      if (s.walls.mask[k] != 0 && d < s.particles.r[k])
-        force[k] += static_cast<float>(std::hypot(wa.law.kn * (s.particles.r[k] - d), s.walls.shear[q * w.size() + k]));
+    for (std::size_t q = 0; q < walls.list.size(); ++q) {
+      const Wall& wa = walls.list[q];
+      const double d = wa.side * ((wa.vertical ? s.x[k] : s.y[k]) - wa.pos);
+      if (walls.mask[k] != 0 && d < s.r[k])
+        force[k] += static_cast<float>(std::hypot(wa.law.kn * (s.r[k] - d), walls.shear[q * w.size() + k]));
     }
   CHECK(f2->force == force);
   // ANS: the mean over the initial neighbour pairs of |separation now - then|, in pair order
   double sum = 0;
-  for (const auto& p : s.measures.initial_pairs)
-    sum += std::abs(
-        std::hypot(s.particles.x[static_cast<std::size_t>(p.j)] - s.particles.x[static_cast<std::size_t>(p.i)],
-                   s.particles.y[static_cast<std::size_t>(p.j)] - s.particles.y[static_cast<std::size_t>(p.i)]) -
-        double(p.d0));
-  CHECK(m2.ans_m == Approx(sum / double(s.measures.initial_pairs.size())).epsilon(1e-12));
+  for (const auto& p : testing::measures(w).initial_pairs)
+    sum += std::abs(std::hypot(s.x[static_cast<std::size_t>(p.j)] - s.x[static_cast<std::size_t>(p.i)],
+                               s.y[static_cast<std::size_t>(p.j)] - s.y[static_cast<std::size_t>(p.i)]) -
+                    double(p.d0));
+  CHECK(m2.ans_m == Approx(sum / double(testing::measures(w).initial_pairs.size())).epsilon(1e-12));
   CHECK(m2.ans_m > 0);
 }
