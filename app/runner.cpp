@@ -311,12 +311,13 @@ int run_experiment(const RunOptions& o) {
     if (o.resume && !o.quiet) std::fprintf(stderr, "decm run: no snapshot in %s, starting afresh\n", o.out_dir.c_str());
     world = std::make_unique<World>(cfg);
   }
+  world->keep_measure_references();  // at each regular metrics row, so a resumed run measures alike
 
   const double step_conv = world->speed_m_s() * world->dt_s();  // convergence per step [m]
   const auto every = [&](double metres) {
     return std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(metres / std::max(step_conv, 1e-300))));
   };
-  const std::int64_t metrics_every = every(cfg.output.metrics_every_m);
+  const std::int64_t metrics_every = world->metrics_every_steps();
   const std::int64_t stage_every = every(cfg.output.stage_every_m);
   const std::int64_t total = world->total_steps();
   const std::int64_t stop_at = o.max_steps >= 0 ? std::min(total, o.max_steps) : total;
@@ -462,16 +463,15 @@ int run_experiment(const RunOptions& o) {
     last_checkpoint = std::chrono::steady_clock::now();
   };
   // regular: a row an uninterrupted run writes too (not the extra one where --steps
-  // stopped); only those become references for the measure interval, so that a resumed
-  // run measures from the same ones
-  auto record = [&](bool stage_too, bool regular, bool metrics_too = true) {
+  // stopped); the World keeps the references for the measure interval at those alone
+  // (World::keep_measure_references), so that a resumed run measures from the same ones
+  auto record = [&](bool stage_too, bool metrics_too = true) {
     if (metrics_too) {
       const decm::Metrics m = world->metrics();
       const std::vector<FaultSegment> segments = active_faults(*world);
       std::fputs(metrics_row(m, count_faults(segments)).c_str(), metrics);
       std::fputs(faults_csv_rows(m.step, m.convergence_m, segments).c_str(), faults);
     }
-    if (regular) world->keep_measure_reference();
     if (stage_too) {
       auto f = world->make_frame();
       // a run resumed while settling has written no stage yet: it may have no file
@@ -503,7 +503,7 @@ int run_experiment(const RunOptions& o) {
         if (!o.quiet)
           std::fprintf(stderr, "settled in %lld steps: base force / weight = %.5f, largest net force %.3g of weight\n",
                        static_cast<long long>(world->settle_steps()), m.base_force_N / m.weight_N, m.max_force_ratio);
-        record(true, true);
+        record(true);
         checkpoint();
       }
     } else if (!stages && fs::exists(stages_path)) {
@@ -511,7 +511,7 @@ int run_experiment(const RunOptions& o) {
     }
     // resumed where it ends, without the rows of its last step (it was resumed with fewer
     // --steps than its snapshot has): they are the snapshot's state, written now
-    if (final_row_missing || final_stage_missing) record(final_stage_missing, false, final_row_missing);
+    if (final_row_missing || final_stage_missing) record(final_stage_missing, final_row_missing);
 
     // compression
     Progress pr("compressing " + cfg.name, total, o.quiet);
@@ -525,7 +525,7 @@ int run_experiment(const RunOptions& o) {
       const std::int64_t now = world->step_count();
       const bool at_metrics = now % metrics_every == 0 || world->phase() == Phase::Done || now == stop_at;
       const bool at_stage = now % stage_every == 0 || world->phase() == Phase::Done || now == stop_at;
-      if (at_metrics || at_stage) record(at_stage, now % metrics_every == 0);
+      if (at_metrics || at_stage) record(at_stage);
       char ex[96];
       std::snprintf(ex, sizeof ex, "conv %.2f km", world->convergence_m() / 1000.0);
       pr.update(now, ex);

@@ -301,6 +301,8 @@ void World::Impl::settle_or_advance(bool checked) {
   } else {
     ++clock.step;
     if (clock.step >= clock.total_steps) clock.phase = Phase::Done;
+    // an output row's reference, as the runner would have kept it after the row
+    if (measures.keep_at_rows && clock.step % measures.every_steps == 0) keep_measure_reference();
   }
 }
 
@@ -383,11 +385,8 @@ std::int64_t World::run_steps(std::int64_t steps, bool settling_only) {
 
 Metrics World::metrics() const { return impl_->metrics(); }
 
-void World::keep_measure_reference() {
-  Impl& s = *impl_;
-  if (s.clock.phase != Phase::Settling)
-    s.measures.tracker.keep(s.clock.step, s.clock.convergence(), s.particles.x, s.particles.y, s.measure_interval());
-}
+void World::keep_measure_references(bool on) { impl_->measures.keep_at_rows = on; }
+std::int64_t World::metrics_every_steps() const { return impl_->measures.every_steps; }
 const MeasureTracker::Reference* World::measure_reference() const { return impl_->measure_reference(); }
 double World::measure_interval_m() const { return impl_->measure_interval(); }
 

@@ -111,10 +111,16 @@ class World {
   std::int64_t settle(std::int64_t n);
 
   Metrics metrics() const;
-  // Keeps the current positions as a reference for uplift and shift over the measure
-  // interval (the runner calls it at each regular metrics row; compression starts with
-  // one). No effect while settling.
-  void keep_measure_reference();
+  // The output cadence: a metrics row every this many compression steps
+  // (output.metrics_every_m of convergence, at least 1).
+  std::int64_t metrics_every_steps() const;
+  // From now on, the World keeps the positions at every output row (each
+  // metrics_every_steps()-th compression step) as references for uplift and neighbour
+  // shift over the measure interval; compression starts with one in any case. `decm run`
+  // and the viewer switch it on. Off by default, and after load(): a World stepped for
+  // itself (tests, benchmarks) keeps only the start's reference, the state its golden
+  // hashes hold.
+  void keep_measure_references(bool on = true);
   // The reference metrics() measures the interval from (nullptr: none yet), and the
   // interval asked for [m] (output.measure_interval_m, or 4 x metrics_every_m).
   const MeasureTracker::Reference* measure_reference() const;

@@ -68,6 +68,10 @@ void World::Impl::init(const Config& c, Pack pk) {
   clock.total_steps = speed > 0 ? static_cast<std::int64_t>(std::ceil((travel + c.motion.ramp_m) / (speed * dt) - 1e-9))
                                 : std::numeric_limits<std::int64_t>::max() / 2;
 
+  // the output cadence in steps, as `decm run` has always rounded it
+  measures.every_steps = std::max<std::int64_t>(
+      1, static_cast<std::int64_t>(std::llround(c.output.metrics_every_m / std::max(speed * dt, 1e-300))));
+
   walls.place(c, n, length0, height0, speed);
   energy.init(n, walls.list.size());
   rebuild();
@@ -105,7 +109,11 @@ void World::Impl::begin_compression() {
   clock.step = 0;
   energy.energy0_J = mechanical_energy();
   measures.tracker.clear();
-  measures.tracker.keep(0, 0.0, particles.x, particles.y, measure_interval());
+  keep_measure_reference();
+}
+
+void World::Impl::keep_measure_reference() {
+  measures.tracker.keep(clock.step, clock.convergence(), particles.x, particles.y, measure_interval());
 }
 
 double World::Impl::measure_interval() const {

@@ -92,6 +92,7 @@ struct World::Impl {
   double mechanical_energy() const;  // kinetic + potential + elastic [J]
   double measure_interval() const;   // [m]
   const MeasureTracker::Reference* measure_reference() const;
+  void keep_measure_reference();  // the positions now, as the reference of this step
 };
 
 }  // namespace decm

@@ -120,9 +120,9 @@ TEST_CASE("a snapshot whose state does not fit its config is refused, naming wha
   // settled and compressing: pairs, wall contacts, measure references
   const auto compressing = [&] {
     World w(c);
+    w.keep_measure_references();
     for (int k = 0; k < 100 && w.phase() == Phase::Settling; ++k) w.run(500);
     w.run(200);
-    w.keep_measure_reference();
     return w;
   };
   const World good = compressing();

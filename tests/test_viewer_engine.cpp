@@ -98,11 +98,10 @@ TEST_CASE("engine thread: the snapshot's metrics measure over the run's measure 
   CHECK(s->metrics.measure_interval_used_m == Approx(3.6).epsilon(1e-9));
   // the same World stepped as `decm run` steps it, keeping a reference at each regular row
   decm::World w(c);
+  w.keep_measure_references();
+  REQUIRE(w.metrics_every_steps() == 50);
   while (w.phase() == Phase::Settling) w.step();
-  for (int k = 0; k < 1000; ++k) {
-    w.step();
-    if (w.step_count() % 50 == 0) w.keep_measure_reference();
-  }
+  for (int k = 0; k < 1000; ++k) w.step();
   const decm::Metrics m = w.metrics();
   CHECK(s->metrics.measure_interval_used_m == m.measure_interval_used_m);
   CHECK(s->metrics.mode == m.mode);

@@ -345,13 +345,14 @@ TEST_CASE("metrics measure uplift from the reference one interval back, and a sn
   c.output.metrics_every_m = 20;
   c.output.measure_interval_m = 80;
   World w(c);
+  w.keep_measure_references();
   while (w.phase() == Phase::Settling) w.step();
   const std::int64_t every = 400;  // 20 m / 0.05 m per step
+  REQUIRE(w.metrics_every_steps() == every);
   const auto advance = [&](World& wd, int rows, std::vector<Metrics>& out) {
     for (int k = 0; k < rows; ++k) {
       wd.run(every);
       out.push_back(wd.metrics());
-      wd.keep_measure_reference();
     }
   };
   std::vector<Metrics> a;
@@ -364,6 +365,7 @@ TEST_CASE("metrics measure uplift from the reference one interval back, and a sn
   w.save(snap);
   advance(w, 4, a);
   World r = World::load(snap, c);
+  r.keep_measure_references();
   std::vector<Metrics> b;
   advance(r, 4, b);
   for (int k = 0; k < 4; ++k) {

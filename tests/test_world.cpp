@@ -408,7 +408,7 @@ TEST_CASE("metrics and frames are the same bits for 1 and 2 threads; a frame's f
   // over 4,096 pairs: metrics() and the frame take their OpenMP paths; contacts at the
   // walls and a wedge
   World w = compressed_classroom_pack();
-  w.keep_measure_reference();
+  w.keep_measure_references();
   w.run(500);
   const Particles& s = testing::particles(w);
   const ContactTable& table = testing::contacts(w);

@@ -78,10 +78,6 @@ void EngineThread::main() {
   Metrics metrics;
   std::uint64_t seq = 0;
   double sample_every_m = 1, next_sample_m = 0;
-  // Positions kept every output.metrics_every_m of convergence (in steps, as the runner
-  // keeps them at its regular metrics rows), so that the metrics' uplift, mode and
-  // critical friction are taken over the measure interval exactly as in metrics.csv.
-  std::int64_t reference_every = 1;
   Phase last_phase = Phase::Settling;
 
   // rate measurement (running time only)
@@ -166,9 +162,10 @@ void EngineThread::main() {
       status.building = false;
       const double total_m = world->speed_m_s() * world->dt_s() * static_cast<double>(world->total_steps());
       sample_every_m = std::max(total_m / kPlotSamples, 1e-3);
-      const double step_m = world->speed_m_s() * world->dt_s();  // convergence per step [m]
-      reference_every = std::max<std::int64_t>(
-          1, static_cast<std::int64_t>(std::llround(c.output.metrics_every_m / std::max(step_m, 1e-300))));
+      // the World keeps the measure references at its metrics rows, as in `decm run`, so
+      // that the metrics' uplift, mode and critical friction are taken over the measure
+      // interval exactly as in metrics.csv
+      world->keep_measure_references();
       next_sample_m = 0;
       last_phase = world->phase();
     } catch (const std::exception& e) {
@@ -237,15 +234,14 @@ void EngineThread::main() {
           continue;
         }
         // A batch of steps on one hosted team (World::run), the same bits as single steps:
-        // up to the next step at which this loop must look (a reference row, --run-steps,
-        // the next plot sample, the single steps asked for, the speed cap), and about
+        // up to the next step at which this loop must look (--run-steps, the next plot
+        // sample, the single steps asked for, the speed cap), and about
         // kBatch_s of steps at the last batch's pace, so that publishing, pausing and
         // quitting wait no longer than that. At one engine thread a batch and single steps
         // run equally fast; at two, a region per step costs a libgomp fork and join each.
         std::int64_t n = step_s > 0 ? std::max<std::int64_t>(1, static_cast<std::int64_t>(kBatch_s / step_s)) : 1;
         const Phase before = world->phase();
         if (before == Phase::Compressing) {
-          n = std::min(n, reference_every - world->step_count() % reference_every);
           if (opt_.run_steps > world->step_count()) n = std::min(n, opt_.run_steps - world->step_count());
           const double step_m = world->speed_m_s() * world->dt_s();
           if (step_m > 0)
@@ -261,7 +257,6 @@ void EngineThread::main() {
         if (ran > 0) step_s = seconds(Clock::now() - t_batch) / static_cast<double>(ran);
         const Phase ph = world->phase();
         steps_total += ran;
-        if (ph == Phase::Compressing && world->step_count() % reference_every == 0) world->keep_measure_reference();
         cap_steps += ran;
         if (!running) requested -= static_cast<int>(ran);
         if (ph != last_phase) {
