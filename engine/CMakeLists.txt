@@ -1,6 +1,8 @@
 # The DEM engine: no GL, no window, no threads of its own beyond its OpenMP team.
 add_library(decm_engine STATIC
   preset.cpp
+  preset_schema.cpp
+  preset_schema.cpp
   packing.cpp
   neighbour_list.cpp
   pair_kernel.cpp

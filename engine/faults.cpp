@@ -224,6 +224,130 @@ SurfaceFit surface_fit(const std::vector<double>& top, double xmin, double d, co
   return f;
 }
 
+// The scales a cluster's segments are found at [m]: the mean element diameter, the
+// band's half-width, the largest gap along a run, the shortest segment, the strip beside
+// it that gives the sense of motion.
+struct SegmentScales {
+  double d, h, gap, min_len, side;
+};
+// The surface: the highest element top in columns one diameter wide from xmin [m].
+struct Columns {
+  double xmin, d;
+  std::vector<double> top;
+  std::size_t col_of(double x) const {
+    return std::min(top.size() - 1, static_cast<std::size_t>(std::max(0.0, (x - xmin) / d)));
+  }
+};
+
+// The fault segments of one cluster of elements on faults (indices into `in`), in the
+// order they are found.
+std::vector<FaultSegment> segments_of(const FaultInput& in, const FaultOptions& opt, const SegmentScales& sc,
+                                      const Columns& cols, const std::vector<std::size_t>& cl) {
+  const std::size_t n = in.x.size();
+  const double d = sc.d, h = sc.h, gap = sc.gap, min_len = sc.min_len, side = sc.side, xmin = cols.xmin;
+  const std::vector<double>& top = cols.top;
+  const auto col_of = [&](double x) { return cols.col_of(x); };
+  std::vector<FaultSegment> found;
+  std::vector<Pt> pts(cl.size());
+  for (std::size_t q = 0; q < cl.size(); ++q) pts[q] = {in.x[cl[q]], in.y[cl[q]]};
+  std::vector<char> used(cl.size(), 0);
+  const BandOrder order = band_order(pts);
+  std::vector<int> bound(kBandAngles, std::numeric_limits<int>::max());
+  // each pass uses at least min_elements points, so the loop ends; the cap bounds the
+  // cost of a large chaotic cluster
+  for (int pass = 0; pass < 16; ++pass) {
+    Line band{0, 0, 1, 0};
+    if (best_band(order, used, h, bound, band) < opt.min_elements) break;
+    std::vector<std::size_t> run = best_run(pts, used, band, h, gap);
+    int fresh = 0;
+    for (std::size_t q : run) fresh += used[q] ? 0 : 1;
+    if (fresh < opt.min_elements) break;
+    for (std::size_t q : run) used[q] = 1;
+    // 3. refine: principal axis of the run, then of the cluster's points within the band
+    // about that axis and along the run's extent
+    std::vector<Pt> rp;
+    for (std::size_t q : run) rp.push_back(pts[q]);
+    Line l = principal_axis(rp);
+    double lo = 1e300, hi = -1e300;
+    for (const Pt& p : rp) {
+      lo = std::min(lo, l.along(p));
+      hi = std::max(hi, l.along(p));
+    }
+    std::vector<Pt> fp;
+    double shift_sum = 0;
+    for (std::size_t q = 0; q < pts.size(); ++q) {
+      const double t = l.along(pts[q]);
+      if (std::abs(l.across(pts[q])) <= h && t >= lo - gap && t <= hi + gap) {
+        fp.push_back(pts[q]);
+        shift_sum += in.shift[cl[q]];
+      }
+    }
+    if (static_cast<int>(fp.size()) < opt.min_elements) continue;
+    l = principal_axis(fp);
+    lo = 1e300;
+    hi = -1e300;
+    for (const Pt& p : fp) {
+      lo = std::min(lo, l.along(p));
+      hi = std::max(hi, l.along(p));
+    }
+    // a thick shear zone gives parallel bands side by side: consume what lies within
+    // two band half-widths of this one so that it counts once
+    for (std::size_t q = 0; q < pts.size(); ++q) {
+      const double t = l.along(pts[q]);
+      if (std::abs(l.across(pts[q])) <= 2.0 * h && t >= lo - gap && t <= hi + gap) used[q] = 1;
+    }
+    if (hi - lo < min_len) continue;
+    const double dip = std::atan2(std::abs(l.ty), std::abs(l.tx)) * 180.0 / std::numbers::pi;
+    if (dip < opt.min_dip_deg || dip > opt.max_dip_deg) continue;
+    // the sheet sliding down the slope: parallel to the surface and just under it
+    const SurfaceFit surf = surface_fit(top, xmin, d, l, lo, hi);
+    if (surf.ok && surf.angle_deg < opt.surface_parallel_deg && surf.height_m < opt.surface_sheet * d) continue;
+    // 4. sense of motion: uplift of the block above the segment minus the block below,
+    // beside it (beyond the band, within `side`), along its extent
+    double up_sum = 0, down_sum = 0;
+    int up_n = 0, down_n = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const Pt p{in.x[k], in.y[k]};
+      const double t = l.along(p), a = l.across(p);
+      if (t < lo || t > hi || std::abs(a) <= h || std::abs(a) > h + side) continue;
+      if (a > 0) {
+        up_sum += in.uplift[k];
+        ++up_n;
+      } else {
+        down_sum += in.uplift[k];
+        ++down_n;
+      }
+    }
+    // a band along the free surface (the sheet sliding down the slope) has no block
+    // above it, or one much thinner than the strip sampled beside it
+    if (up_n < 3 || down_n < 3 || up_n < opt.min_hanging_wall * down_n) continue;
+    FaultSegment s;
+    s.elements = static_cast<int>(fp.size());
+    s.shift_m = shift_sum / double(fp.size());
+    s.throw_m = up_sum / up_n - down_sum / down_n;
+    if (std::abs(s.throw_m) < opt.sense_fraction * s.shift_m) continue;
+    s.x_m = l.cx;
+    s.y_m = l.cy;
+    s.length_m = hi - lo;
+    s.dip_deg = dip;
+    // going right (tx >= 0) and down: deeper towards the backstop
+    s.dip_direction = l.ty < 0 ? 1 : -1;
+    if (s.throw_m < 0) {
+      // a normal fault cuts down into the wedge: steeper than the surface above it by a
+      // margin and reaching well below it (the base of a layer sliding down the slope
+      // does neither, its head, as deep as the layer is thick, only the first)
+      double depth = 0;  // of its deepest element below the top of its column [m]
+      for (const Pt& p : fp) depth = std::max(depth, top[col_of(p.x)] - p.y);
+      if (!surf.ok || dip < surf.slope_deg + opt.normal_dip_margin_deg || depth < opt.normal_min_depth * d) continue;
+      s.kind = FaultSegment::Normal;
+    } else {
+      s.kind = s.dip_direction > 0 ? FaultSegment::Pro : FaultSegment::Retro;
+    }
+    found.push_back(s);
+  }
+  return found;
+}
+
 }  // namespace
 
 std::vector<FaultSegment> find_faults(const FaultInput& in, const FaultOptions& opt) {
@@ -280,116 +404,18 @@ std::vector<FaultSegment> find_faults(const FaultInput& in, const FaultOptions& 
   const double h = opt.band_halfwidth * d, gap = opt.max_gap * d;
   const double min_len = std::max(opt.min_length * d, opt.min_length_h0 * in.h0_m);
   const double side = opt.side_width * d;
+  const SegmentScales scales{d, h, gap, min_len, side};
+  const Columns cols{xmin, d, top};
   // The clusters are independent: each on its own OpenMP thread (dynamic: their sizes
   // differ by orders of magnitude), their segments joined in cluster order, so the result
   // is the same for any thread count.
-  const auto segments_of = [&](const std::vector<std::size_t>& cl) {
-    std::vector<FaultSegment> found;
-    std::vector<Pt> pts(cl.size());
-    for (std::size_t q = 0; q < cl.size(); ++q) pts[q] = {in.x[cl[q]], in.y[cl[q]]};
-    std::vector<char> used(cl.size(), 0);
-    const BandOrder order = band_order(pts);
-    std::vector<int> bound(kBandAngles, std::numeric_limits<int>::max());
-    // each pass uses at least min_elements points, so the loop ends; the cap bounds the
-    // cost of a large chaotic cluster
-    for (int pass = 0; pass < 16; ++pass) {
-      Line band{0, 0, 1, 0};
-      if (best_band(order, used, h, bound, band) < opt.min_elements) break;
-      std::vector<std::size_t> run = best_run(pts, used, band, h, gap);
-      int fresh = 0;
-      for (std::size_t q : run) fresh += used[q] ? 0 : 1;
-      if (fresh < opt.min_elements) break;
-      for (std::size_t q : run) used[q] = 1;
-      // 3. refine: principal axis of the run, then of the cluster's points within the band
-      // about that axis and along the run's extent
-      std::vector<Pt> rp;
-      for (std::size_t q : run) rp.push_back(pts[q]);
-      Line l = principal_axis(rp);
-      double lo = 1e300, hi = -1e300;
-      for (const Pt& p : rp) {
-        lo = std::min(lo, l.along(p));
-        hi = std::max(hi, l.along(p));
-      }
-      std::vector<Pt> fp;
-      double shift_sum = 0;
-      for (std::size_t q = 0; q < pts.size(); ++q) {
-        const double t = l.along(pts[q]);
-        if (std::abs(l.across(pts[q])) <= h && t >= lo - gap && t <= hi + gap) {
-          fp.push_back(pts[q]);
-          shift_sum += in.shift[cl[q]];
-        }
-      }
-      if (static_cast<int>(fp.size()) < opt.min_elements) continue;
-      l = principal_axis(fp);
-      lo = 1e300;
-      hi = -1e300;
-      for (const Pt& p : fp) {
-        lo = std::min(lo, l.along(p));
-        hi = std::max(hi, l.along(p));
-      }
-      // a thick shear zone gives parallel bands side by side: consume what lies within
-      // two band half-widths of this one so that it counts once
-      for (std::size_t q = 0; q < pts.size(); ++q) {
-        const double t = l.along(pts[q]);
-        if (std::abs(l.across(pts[q])) <= 2.0 * h && t >= lo - gap && t <= hi + gap) used[q] = 1;
-      }
-      if (hi - lo < min_len) continue;
-      const double dip = std::atan2(std::abs(l.ty), std::abs(l.tx)) * 180.0 / std::numbers::pi;
-      if (dip < opt.min_dip_deg || dip > opt.max_dip_deg) continue;
-      // the sheet sliding down the slope: parallel to the surface and just under it
-      const SurfaceFit surf = surface_fit(top, xmin, d, l, lo, hi);
-      if (surf.ok && surf.angle_deg < opt.surface_parallel_deg && surf.height_m < opt.surface_sheet * d) continue;
-      // 4. sense of motion: uplift of the block above the segment minus the block below,
-      // beside it (beyond the band, within `side`), along its extent
-      double up_sum = 0, down_sum = 0;
-      int up_n = 0, down_n = 0;
-      for (std::size_t k = 0; k < n; ++k) {
-        const Pt p{in.x[k], in.y[k]};
-        const double t = l.along(p), a = l.across(p);
-        if (t < lo || t > hi || std::abs(a) <= h || std::abs(a) > h + side) continue;
-        if (a > 0) {
-          up_sum += in.uplift[k];
-          ++up_n;
-        } else {
-          down_sum += in.uplift[k];
-          ++down_n;
-        }
-      }
-      // a band along the free surface (the sheet sliding down the slope) has no block
-      // above it, or one much thinner than the strip sampled beside it
-      if (up_n < 3 || down_n < 3 || up_n < opt.min_hanging_wall * down_n) continue;
-      FaultSegment s;
-      s.elements = static_cast<int>(fp.size());
-      s.shift_m = shift_sum / double(fp.size());
-      s.throw_m = up_sum / up_n - down_sum / down_n;
-      if (std::abs(s.throw_m) < opt.sense_fraction * s.shift_m) continue;
-      s.x_m = l.cx;
-      s.y_m = l.cy;
-      s.length_m = hi - lo;
-      s.dip_deg = dip;
-      // going right (tx >= 0) and down: deeper towards the backstop
-      s.dip_direction = l.ty < 0 ? 1 : -1;
-      if (s.throw_m < 0) {
-        // a normal fault cuts down into the wedge: steeper than the surface above it by a
-        // margin and reaching well below it (the base of a layer sliding down the slope
-        // does neither, its head, as deep as the layer is thick, only the first)
-        double depth = 0;  // of its deepest element below the top of its column [m]
-        for (const Pt& p : fp) depth = std::max(depth, top[col_of(p.x)] - p.y);
-        if (!surf.ok || dip < surf.slope_deg + opt.normal_dip_margin_deg || depth < opt.normal_min_depth * d) continue;
-        s.kind = FaultSegment::Normal;
-      } else {
-        s.kind = s.dip_direction > 0 ? FaultSegment::Pro : FaultSegment::Retro;
-      }
-      found.push_back(s);
-    }
-    return found;
-  };
   std::vector<std::vector<FaultSegment>> per_cluster(clusters.size());
   const auto nclusters = static_cast<std::int64_t>(clusters.size());
 #pragma omp parallel for schedule(dynamic, 1)
   for (std::int64_t c = 0; c < nclusters; ++c) {
     const auto& cl = clusters[static_cast<std::size_t>(c)];
-    if (static_cast<int>(cl.size()) >= opt.min_elements) per_cluster[static_cast<std::size_t>(c)] = segments_of(cl);
+    if (static_cast<int>(cl.size()) >= opt.min_elements)
+      per_cluster[static_cast<std::size_t>(c)] = segments_of(in, opt, scales, cols, cl);
   }
   for (const auto& f : per_cluster) out.insert(out.end(), f.begin(), f.end());
   std::sort(out.begin(), out.end(), [](const FaultSegment& a, const FaultSegment& b) {

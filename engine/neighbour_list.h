@@ -81,6 +81,14 @@ struct NeighbourList {
   std::vector<std::int32_t> own;  // [element e] how many new pairs (e, b > e) it has
   std::vector<std::int32_t> next_i, next_j;
   std::vector<double> next_shear, next_friction_J, next_damping_J;
+
+ private:
+  // The phases of build(), for block `me` of `nt` (elements lo..hi).
+  void bin_block(const std::vector<double>& x, const std::vector<double>& y, std::size_t me, std::size_t nt,
+                 std::size_t lo, std::size_t hi, Scheduler& sched);
+  void search_block(const std::vector<double>& r, double skin_m, Block& b, std::size_t lo, std::size_t hi);
+  void size_arrays(std::size_t n);
+  void merge_block(Block& b, std::size_t me, std::size_t nt, std::size_t lo, std::size_t hi, std::size_t old_np);
 };
 
 }  // namespace decm
