@@ -6,6 +6,7 @@ add_executable(decm_tests
   test_main.cpp
   test_contact_law.cpp
   test_pair_kernel.cpp
+  test_integrate.cpp
   test_physics.cpp
   test_fields.cpp
   test_faults.cpp
