@@ -24,6 +24,8 @@
 //    exactly mu fn.
 #include <cmath>
 
+#include "engine/simd.h"
+
 namespace decm {
 
 // Constants of one kind of contact. Any thread (read-only).
@@ -43,40 +45,90 @@ struct ContactForce {
   bool sliding = false;
 };
 
+// The law over a value type V (engine/simd.h): double for one contact, or a vector of
+// contacts in lanes, so that the scalar callers (the walls, the portable pair loop) and the
+// vector pair kernels run this one copy. Its branches (no tension, Coulomb) are selects,
+// each lane the bits of the branching code it replaced: a select keeps the value the
+// branch would have computed, and no branch computed anything else.
+
+// The law's constants as values of V, made once per kernel call. Any thread (a value).
+template <class V>
+struct ContactLawOf {
+  V kn, ks;      // stiffness [N/m]
+  V cn, neg_cs;  // normal dashpot, shear dashpot negated [N s/m]
+  V mu;          // friction coefficient
+  V cohesion;    // [N]
+  V ks_inv;      // 1 / ks, 0 without shear stiffness [m/N]
+  V dt;          // [s]
+  V zero, half;  // +0 and 0.5
+  ContactLawOf(const ContactLaw& law, double ks_inv_m_N, double dt_s)
+      : kn(simd::splat<V>(law.kn)),
+        ks(simd::splat<V>(law.ks)),
+        cn(simd::splat<V>(law.cn)),
+        neg_cs(simd::splat<V>(-law.cs)),
+        mu(simd::splat<V>(law.mu)),
+        cohesion(simd::splat<V>(law.cohesion)),
+        ks_inv(simd::splat<V>(ks_inv_m_N)),
+        dt(simd::splat<V>(dt_s)),
+        zero(simd::splat<V>(0.0)),
+        half(simd::splat<V>(0.5)) {}
+};
+
+// What one evaluation gives, per lane: ContactForce's values and the shear spring after
+// the step. Plain values, stack only.
+template <class V>
+struct ContactForceOf {
+  V fn, ft;                 // [N]
+  V shear;                  // elastic shear force after the step [N]
+  V damping_J, friction_J;  // [J]
+  simd::Mask<V> sliding;
+};
+
+// contact_force() below, on lanes: s_old is the elastic shear force before the step [N].
+template <class V>
+inline ContactForceOf<V> contact_force(const ContactLawOf<V>& c, const V& overlap, const V& vn, const V& vt,
+                                       const V& slip_t, const V& s_old) {
+  using simd::select;
+  ContactForceOf<V> r;
+  const V fn_el = c.kn * overlap;
+  V fn = fn_el + c.cn * vn;
+  fn = select(fn < c.zero, c.zero, fn);  // no attractive force: the contact carries nothing
+  r.fn = fn;
+  // damping power of the normal dashpot actually acting (fn - fn_el) on the approach rate
+  const V damp_n = (fn - fn_el) * vn * c.dt;
+
+  V s_new = s_old - c.ks * slip_t;
+  const V ft_damp = c.neg_cs * vt;
+  V ft = s_new + ft_damp;
+  const V cap = c.mu * fn + c.cohesion;
+  r.sliding = simd::abs(ft) > cap;
+  ft = select(r.sliding, simd::copysign(cap, ft), ft);
+  s_new = select(r.sliding, ft - ft_damp, s_new);
+  r.ft = ft;
+  r.shear = s_new;
+  // tangential energy: while stuck the dashpot takes cs vt slip; while sliding the work
+  // the contact took from the relative motion minus what the spring stored is Coulomb's.
+  r.friction_J = select(r.sliding, -ft * slip_t - c.half * (s_new * s_new - s_old * s_old) * c.ks_inv, c.zero);
+  r.damping_J = select(r.sliding, damp_n, damp_n + -ft_damp * slip_t);
+  return r;
+}
+
 // overlap > 0 [m]; vn, vt from the velocities used for damping [m/s]; slip_t = tangential
 // slip of the surfaces over the step [m] (vt dt for velocity Verlet); s = elastic shear
 // force, updated in place [N]; dt [s].
 inline ContactForce contact_force(const ContactLaw& law, double overlap, double vn, double vt, double slip_t, double& s,
                                   double dt) {
-  ContactForce r;
-  const double fn_el = law.kn * overlap;
-  double fn = fn_el + law.cn * vn;
-  if (fn < 0) fn = 0;  // no attractive force: the contact carries nothing
-  r.fn = fn;
-  // damping power of the normal dashpot actually acting (fn - fn_el) on the approach rate
-  r.damping_J = (fn - fn_el) * vn * dt;
+  const ContactLawOf<double> c(law, law.ks > 0 ? 1.0 / law.ks : 0.0, dt);
+  const ContactForceOf<double> f = contact_force(c, overlap, vn, vt, slip_t, s);
+  s = f.shear;
+  return {f.fn, f.ft, f.damping_J, f.friction_J, f.sliding};
+}
 
-  const double s_old = s;
-  double s_new = s_old - law.ks * slip_t;
-  const double ft_damp = -law.cs * vt;
-  double ft = s_new + ft_damp;
-  const double cap = law.mu * fn + law.cohesion;
-  if (std::abs(ft) > cap) {
-    r.sliding = true;
-    ft = std::copysign(cap, ft);
-    s_new = ft - ft_damp;
-  }
-  r.ft = ft;
-  s = s_new;
-  // tangential energy: while stuck the dashpot takes cs vt slip; while sliding the work
-  // the contact took from the relative motion minus what the spring stored is Coulomb's.
-  if (r.sliding) {
-    const double ks_inv = law.ks > 0 ? 1.0 / law.ks : 0.0;
-    r.friction_J = -ft * slip_t - 0.5 * (s_new * s_new - s_old * s_old) * ks_inv;
-  } else {
-    r.damping_J += -ft_damp * slip_t;
-  }
-  return r;
+// Energy held by the shear spring s [N] of a contact that opens, given to friction [J]:
+// 0.5 s^2 / ks, as ((0.5 s) s) ks_inv.
+template <class V>
+inline V shear_spring_energy(const ContactLawOf<V>& c, const V& s) {
+  return c.half * s * s * c.ks_inv;
 }
 
 // Energy stored in a contact's springs [J].

@@ -3,17 +3,22 @@
 // Why this shape: the pairs are independent, so the loop vectorises over pairs once its
 // branches (touching or not, the law's no-tension and Coulomb cases) are selects. Each
 // pair reads 9 values of each of its two elements by index (gathers) and writes its
-// force into two slots chosen by the neighbour list (scatters). AVX2 has no scatter, so
-// the vector loop writes the force on i and the two torques of a block of pairs into
-// small contiguous buffers, and a scalar loop copies them into the slots. The portable path is the scalar loop the
-// engine always ran (branches, and the law's own contact_force()); the vector paths are one function compiled for two
-// targets. Build flags (engine/CMakeLists.txt), none of which changes a result:
-// -ffp-contract=off for the whole engine (no fused multiply-add, which would change the
-// last bits between paths), and for this file -fno-math-errno (sqrt as an instruction;
-// its argument is a sum of squares) and -fno-trapping-math (lets the compiler evaluate
-// both sides of a select without AVX-512's masks; without it GCC 12 does not vectorise
-// the AVX2 path). GCC 12 builds the gathers out of scalar loads; gather instructions
-// (-mtune-ctrl=use_gather*) measured slower on this machine (docs/PERFORMANCE.md).
+// force into two slots chosen by the neighbour list (scatters).
+//
+// One source for every path: pair_contact() below (the pair's geometry) and
+// contact_force() of contact_law.h (the law) are templates over a value type of
+// engine/simd.h. The portable path runs them on doubles one pair at a time; the AVX2
+// path on simd::Vec4, four pairs at a time on the packed records; the AVX2-on-arrays and
+// AVX-512 paths are the compiler's vectorisation of the double instance. A new contact
+// law is a new header like contact_law.h, picked by PairLaw below.
+//
+// Build flags (engine/CMakeLists.txt), none of which changes a result: -ffp-contract=off
+// for the whole engine (no fused multiply-add, which would change the last bits between
+// paths), and for this file -fno-math-errno (sqrt as an instruction; its argument is a
+// sum of squares) and -fno-trapping-math (lets the compiler evaluate both sides of a
+// select without AVX-512's masks; without it GCC 12 does not vectorise the loop). GCC 12
+// builds the gathers out of scalar loads; gather instructions (-mtune-ctrl=use_gather*)
+// measured slower on this machine (docs/PERFORMANCE.md).
 #include "engine/pair_kernel.h"
 
 #include <algorithm>
@@ -57,59 +62,155 @@ constexpr int kBlock = 64;  // pairs per buffer: 4 buffers x 64 doubles = 2 KiB,
   double* __restrict FRIC = A.friction_J;                    \
   double* __restrict DAMP = A.damping_J;                     \
   const double ks_inv = A.ks_inv, h = A.dt, limit = A.limit; \
-  constexpr double kInf = std::numeric_limits<double>::infinity()
+  [[maybe_unused]] constexpr double kInf = std::numeric_limits<double>::infinity()
 
-// The portable path: one pair at a time, branching on contact and calling the law itself.
-double forces_generic(const PairKernelArgs& A, std::int64_t p0, std::int64_t p1) {
+// The law element pairs run, as values of V: a law is its constants' type with a
+// contact_force() and a shear_spring_energy() (contact_law.h), and this line picks it.
+template <class V>
+using PairLaw = ContactLawOf<V>;
+
+// One side of a contact: an element's state as values of V (one element per lane).
+template <class V>
+struct Side {
+  V x, y, vx, vy, w, dx, dy, dth;  // [m], [m/s], [rad/s], [m], [rad]
+  V r;                             // [m]
+};
+
+// What a pair (a lane of pairs) gives: the contact law of contact_law.h applied to the
+// pair's geometry, with a pair that does not touch computing the same expressions and
+// keeping none of them.
+template <class V>
+struct PairResult {
+  V shear;              // elastic shear force after the step [N]
+  V friction, damping;  // to add to the pair's tallies [J]
+  V fx, fy;             // force on i [N] (on j: 0 - f, +0 for a pair without force)
+  V ta, tb;             // torques on i and j [N m]
+  V excess;             // overlap - limit * smaller radius, -infinity when apart [m]
+};
+
+// The kernel's constants beyond the law's, as values of V.
+template <class V>
+struct PairConstants {
+  V zero, half, one, limit, neg_inf;
+  explicit PairConstants(double limit_fraction)
+      : zero(simd::splat<V>(0.0)),
+        half(simd::splat<V>(0.5)),
+        one(simd::splat<V>(1.0)),
+        limit(simd::splat<V>(limit_fraction)),
+        neg_inf(simd::splat<V>(-std::numeric_limits<double>::infinity())) {}
+};
+
+// The pair geometry of contact_law.h (n from a to b, t = n turned +90 degrees, the contact
+// point at a's lever arm aa and b's ab) and the law, on lanes of pairs. Every path runs
+// this one body, so every path gives the same bits.
+template <class V, class Law>
+inline PairResult<V> pair_contact(const Law& law, const PairConstants<V>& c, const Side<V>& a, const Side<V>& b,
+                                  const V& s_old) {
+  using simd::select;
+  const V ex = b.x - a.x, ey = b.y - a.y;
+  const V d2 = ex * ex + ey * ey;
+  const V reach = a.r + b.r;
+  const auto touch = d2 < reach * reach;
+  // apart pairs compute these too (d > 0 there, so nothing is infinite) and keep none
+  const V d = simd::sqrt(d2);
+  const V inv_d = c.one / d;
+  const V nx = ex * inv_d, ny = ey * inv_d;
+  const V tx = -ny, ty = nx;
+  const V overlap = reach - d;
+  const V half_overlap = c.half * overlap;
+  const V aa = a.r - half_overlap, ab = b.r - half_overlap;  // lever arms [m]
+  const V rvx = a.vx - b.vx, rvy = a.vy - b.vy;
+  const V vn = rvx * nx + rvy * ny;
+  const V vt = rvx * tx + rvy * ty + a.w * aa + b.w * ab;
+  const V slip = (a.dx - b.dx) * tx + (a.dy - b.dy) * ty + a.dth * aa + b.dth * ab;
+  const ContactForceOf<V> f = contact_force(law, overlap, vn, vt, slip, s_old);
+  PairResult<V> r;
+  // apart: the shear spring's energy goes to friction (0 when it held none)
+  r.friction = select(touch, f.friction_J, shear_spring_energy(law, s_old));
+  r.damping = select(touch, f.damping_J, c.zero);
+  r.shear = select(touch, f.shear, c.zero);
+  r.fx = select(touch, -f.fn * nx + f.ft * tx, c.zero);
+  r.fy = select(touch, -f.fn * ny + f.ft * ty, c.zero);
+  r.ta = select(touch, aa * f.ft, c.zero);
+  r.tb = select(touch, ab * f.ft, c.zero);
+  r.excess = select(touch, overlap - c.limit * simd::min(a.r, b.r), c.neg_inf);
+  return r;
+}
+
+// Element e's side from the plain arrays.
+template <class V>
+inline Side<V> side_from_arrays(const PairKernelArgs& A, const simd::Index<V>& e) {
+  using simd::gather;
+  return {gather(A.x, e),  gather(A.y, e),  gather(A.vx, e),  gather(A.vy, e), gather(A.w, e),
+          gather(A.dx, e), gather(A.dy, e), gather(A.dth, e), gather(A.r, e)};
+}
+
+// Element e's side from its packed record: four 16-byte loads (one cache line).
+template <class V>
+inline Side<V> side_from_records(const double* __restrict packed, const double* __restrict rad,
+                                 const simd::Index<V>& e) {
+  Side<V> s;
+  simd::gather_pair<kPackedStride>(packed, e, 0, s.x, s.y);
+  simd::gather_pair<kPackedStride>(packed, e, 2, s.vx, s.vy);
+  simd::gather_pair<kPackedStride>(packed, e, 4, s.w, s.dx);
+  simd::gather_pair<kPackedStride>(packed, e, 6, s.dy, s.dth);
+  s.r = simd::gather(rad, e);
+  return s;
+}
+
+// Pairs [p, p1) kLanes<V> at a time (p1 - p a multiple of them), each written to its
+// pair's arrays and its two force slots; the element sides from the records when
+// `packed`, else from the arrays. Returns the first pair not evaluated; *excess takes the
+// largest excess (std::max's order: a NaN is not taken).
+template <class V, bool kPacked>
+inline std::int64_t pairs_direct(const PairKernelArgs& A, std::int64_t p, std::int64_t p1, V& excess) {
   DECM_PAIR_POINTERS;
-  const ContactLaw law = A.law;
-  double excess = -kInf;
-  for (std::int64_t p = p0; p < p1; ++p) {
-    const auto a = static_cast<std::size_t>(I[p]), b = static_cast<std::size_t>(J[p]);
-    const auto si = static_cast<std::size_t>(SI[p]), sj = static_cast<std::size_t>(SJ[p]);
-    const double ex = X[b] - X[a], ey = Y[b] - Y[a];
-    const double d2 = ex * ex + ey * ey;
-    const double reach = RAD[a] + RAD[b];
-    if (d2 >= reach * reach) {
-      // apart: no force; a shear spring that was loaded loses its energy to friction
-      if (SHEAR[p] != 0.0) {
-        FRIC[p] += 0.5 * SHEAR[p] * SHEAR[p] * ks_inv;
-        SHEAR[p] = 0.0;
-      }
-      SFX[si] = SFY[si] = ST[si] = 0.0;
-      SFX[sj] = SFY[sj] = ST[sj] = 0.0;
-      continue;
+  [[maybe_unused]] const double* __restrict PK = A.packed;
+  const PairLaw<V> law(A.law, ks_inv, h);
+  const PairConstants<V> c(limit);
+  constexpr int L = simd::kLanes<V>;
+  for (; p + L <= p1; p += L) {
+    const auto ea = simd::load_index<V>(I + p), eb = simd::load_index<V>(J + p);
+    Side<V> a, b;
+    if constexpr (kPacked) {
+      a = side_from_records<V>(PK, RAD, ea);
+      b = side_from_records<V>(PK, RAD, eb);
+    } else {
+      a = side_from_arrays<V>(A, ea);
+      b = side_from_arrays<V>(A, eb);
     }
-    const double d = std::sqrt(d2);
-    const double inv_d = 1.0 / d;
-    const double nx = ex * inv_d, ny = ey * inv_d;  // from a to b
-    const double tx = -ny, ty = nx;
-    const double overlap = reach - d;
-    const double aa = RAD[a] - 0.5 * overlap, ab = RAD[b] - 0.5 * overlap;  // lever arms [m]
-    const double rvx = VX[a] - VX[b], rvy = VY[a] - VY[b];
-    const double vn = rvx * nx + rvy * ny;
-    const double vt = rvx * tx + rvy * ty + W[a] * aa + W[b] * ab;
-    const double slip = (DX[a] - DX[b]) * tx + (DY[a] - DY[b]) * ty + DTH[a] * aa + DTH[b] * ab;
-    const ContactForce f = contact_force(law, overlap, vn, vt, slip, SHEAR[p], h);
-    const double fxa = -f.fn * nx + f.ft * tx, fya = -f.fn * ny + f.ft * ty;
-    SFX[si] = fxa;
-    SFY[si] = fya;
-    ST[si] = aa * f.ft;
-    SFX[sj] = 0.0 - fxa;  // 0 - f, not -f: +0 for a pair without force, as on the vector paths
-    SFY[sj] = 0.0 - fya;
-    ST[sj] = ab * f.ft;
-    FRIC[p] += f.friction_J;
-    DAMP[p] += f.damping_J;
-    excess = std::max(excess, overlap - limit * std::min(RAD[a], RAD[b]));
+    const PairResult<V> r = pair_contact(law, c, a, b, simd::load<V>(SHEAR + p));
+    simd::store(FRIC + p, simd::load<V>(FRIC + p) + r.friction);
+    simd::store(DAMP + p, simd::load<V>(DAMP + p) + r.damping);
+    simd::store(SHEAR + p, r.shear);
+    excess = simd::select(excess < r.excess, r.excess, excess);
+    // the forces into their slots, on j the opposite of i's
+    const auto si = simd::load_index<V>(SI + p), sj = simd::load_index<V>(SJ + p);
+    simd::scatter(SFX, si, r.fx);
+    simd::scatter(SFY, si, r.fy);
+    simd::scatter(ST, si, r.ta);
+    simd::scatter(SFX, sj, c.zero - r.fx);
+    simd::scatter(SFY, sj, c.zero - r.fy);
+    simd::scatter(ST, sj, r.tb);
   }
+  return p;
+}
+
+// The portable path: one pair at a time, on the plain arrays.
+[[gnu::flatten]] double forces_generic(const PairKernelArgs& A, std::int64_t p0, std::int64_t p1) {
+  double excess = -std::numeric_limits<double>::infinity();
+  pairs_direct<double, false>(A, p0, p1, excess);
   return excess;
 }
 
-// The vector paths: the same expressions in the same order, with selects for the
-// branches (contact or not, the law's no-tension and Coulomb branches).
+// The compiler's vectorisation of pair_contact on doubles over a block of pairs (the
+// AVX-512 build and AVX2 on the plain arrays). Its scatters have no vector instruction
+// in AVX2, so the vector loop writes the force on i and the two torques of a block into
+// small contiguous buffers, and a scalar loop copies them into the slots.
 [[gnu::always_inline]] inline double kernel_simd(const PairKernelArgs& A, std::int64_t p0, std::int64_t p1) {
   DECM_PAIR_POINTERS;
-  const double kn = A.law.kn, ks = A.law.ks, cn = A.law.cn, cs = A.law.cs, mu = A.law.mu, coh = A.law.cohesion;
+  const PairLaw<double> law(A.law, ks_inv, h);
+  const PairConstants<double> c(limit);
   double excess = -kInf;
   alignas(64) double bfx[kBlock], bfy[kBlock], bta[kBlock], btb[kBlock];
 
@@ -118,47 +219,18 @@ double forces_generic(const PairKernelArgs& A, std::int64_t p0, std::int64_t p1)
 #pragma omp simd reduction(max : excess)
     for (int q = 0; q < m; ++q) {
       const std::int64_t p = b0 + q;
-      const auto a = static_cast<std::size_t>(I[p]), b = static_cast<std::size_t>(J[p]);
-      const double ex = X[b] - X[a], ey = Y[b] - Y[a];
-      const double d2 = ex * ex + ey * ey;
-      const double reach = RAD[a] + RAD[b];
-      const bool touch = d2 < reach * reach;
-      // apart pairs compute these too (d > 0 there, so nothing is infinite) and keep none
-      const double d = std::sqrt(d2);
-      const double inv_d = 1.0 / d;
-      const double nx = ex * inv_d, ny = ey * inv_d;
-      const double tx = -ny, ty = nx;
-      const double overlap = reach - d;
-      const double aa = RAD[a] - 0.5 * overlap, ab = RAD[b] - 0.5 * overlap;
-      const double rvx = VX[a] - VX[b], rvy = VY[a] - VY[b];
-      const double vn = rvx * nx + rvy * ny;
-      const double vt = rvx * tx + rvy * ty + W[a] * aa + W[b] * ab;
-      const double slip = (DX[a] - DX[b]) * tx + (DY[a] - DY[b]) * ty + DTH[a] * aa + DTH[b] * ab;
-      // contact_force()
-      const double fn_el = kn * overlap;
-      double fn = fn_el + cn * vn;
-      fn = fn < 0 ? 0.0 : fn;
-      double damp = (fn - fn_el) * vn * h;
-      const double s_old = SHEAR[p];
-      double s_new = s_old - ks * slip;
-      const double ft_damp = -cs * vt;
-      double ft = s_new + ft_damp;
-      const double cap = mu * fn + coh;
-      const bool sliding = std::abs(ft) > cap;
-      ft = sliding ? std::copysign(cap, ft) : ft;
-      s_new = sliding ? ft - ft_damp : s_new;
-      const double fric = sliding ? -ft * slip - 0.5 * (s_new * s_new - s_old * s_old) * ks_inv : 0.0;
-      damp = sliding ? damp : damp + -ft_damp * slip;
-      // apart: the shear spring's energy goes to friction (0 when it held none)
-      FRIC[p] += touch ? fric : 0.5 * s_old * s_old * ks_inv;
-      DAMP[p] += touch ? damp : 0.0;
-      SHEAR[p] = touch ? s_new : 0.0;
-      bfx[q] = touch ? -fn * nx + ft * tx : 0.0;
-      bfy[q] = touch ? -fn * ny + ft * ty : 0.0;
-      bta[q] = touch ? aa * ft : 0.0;
-      btb[q] = touch ? ab * ft : 0.0;
-      const double e = touch ? overlap - limit * std::min(RAD[a], RAD[b]) : -kInf;
-      excess = excess < e ? e : excess;  // std::max's order: a NaN is not taken
+      const auto ea = static_cast<std::size_t>(I[p]), eb = static_cast<std::size_t>(J[p]);
+      const Side<double> a{X[ea], Y[ea], VX[ea], VY[ea], W[ea], DX[ea], DY[ea], DTH[ea], RAD[ea]};
+      const Side<double> b{X[eb], Y[eb], VX[eb], VY[eb], W[eb], DX[eb], DY[eb], DTH[eb], RAD[eb]};
+      const PairResult<double> r = pair_contact(law, c, a, b, SHEAR[p]);
+      FRIC[p] += r.friction;
+      DAMP[p] += r.damping;
+      SHEAR[p] = r.shear;
+      bfx[q] = r.fx;
+      bfy[q] = r.fy;
+      bta[q] = r.ta;
+      btb[q] = r.tb;
+      excess = excess < r.excess ? r.excess : excess;  // std::max's order: a NaN is not taken
     }
     // the forces into their slots, on j the opposite of i's
     for (int q = 0; q < m; ++q) {
@@ -177,138 +249,23 @@ double forces_generic(const PairKernelArgs& A, std::int64_t p0, std::int64_t p1)
 
 #if defined(__x86_64__) && defined(__GNUC__)
 #define DECM_PAIR_KERNEL_X86 1
-__attribute__((target("avx2"))) double forces_avx2_gather(const PairKernelArgs& a, std::int64_t p0, std::int64_t p1) {
+__attribute__((target("avx2"), noinline)) double forces_avx2_gather(const PairKernelArgs& a, std::int64_t p0,
+                                                                    std::int64_t p1) {
   return kernel_simd(a, p0, p1);
 }
 
-// Lanes k = 0..3 of the two values at offset `off` of the packed records of elements
-// e[0..3]: two 16-byte loads into each of two registers, and one shuffle per value.
-__attribute__((target("avx2"), always_inline)) inline void unpack2(const double* __restrict pk, const std::size_t* e,
-                                                                   int off, __m256d& lo, __m256d& hi) {
-  const __m256d u0 = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_load_pd(pk + kPackedStride * e[0] + off)),
-                                          _mm_load_pd(pk + kPackedStride * e[2] + off), 1);
-  const __m256d u1 = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_load_pd(pk + kPackedStride * e[1] + off)),
-                                          _mm_load_pd(pk + kPackedStride * e[3] + off), 1);
-  lo = _mm256_unpacklo_pd(u0, u1);
-  hi = _mm256_unpackhi_pd(u0, u1);
-}
-
-// out[at[k]] = lane k of v.
-__attribute__((target("avx2"), always_inline)) inline void store_lanes(double* __restrict out, const std::size_t* at,
-                                                                       __m256d v) {
-  const __m128d l = _mm256_castpd256_pd128(v), u = _mm256_extractf128_pd(v, 1);
-  _mm_store_sd(out + at[0], l);
-  _mm_storeh_pd(out + at[1], l);
-  _mm_store_sd(out + at[2], u);
-  _mm_storeh_pd(out + at[3], u);
-}
-
-// The AVX2 path written out in intrinsics, four pairs at a time, on the packed state.
-// What it saves over kernel_simd: each element of a pair arrives as four 16-byte loads
-// of its cache line (unpacked into lanes by one shuffle per two values) instead of 16
-// scalar loads and inserts, and the 16 element indices of a vector stay in registers
-// instead of being spilled and reloaded for every array (GCC 12 runs out of registers
-// for them). The expressions and their order are kernel_simd's, line for line; the
-// pairs of a range that do not fill a vector go through forces_generic (the same bits).
-__attribute__((target("avx2"))) double forces_avx2(const PairKernelArgs& A, std::int64_t p0, std::int64_t p1) {
+// The AVX2 path: pair_contact on four pairs at a time (simd::Vec4), the element sides
+// from the packed records. What the records save over the plain arrays: each element of
+// a pair arrives as four 16-byte loads of its cache line (unpacked into lanes by one
+// shuffle per two values) instead of 16 scalar loads and inserts. The pairs of a range
+// that do not fill a vector go through the same body on doubles (the same bits).
+[[gnu::target("avx2"), gnu::flatten]] double forces_avx2(const PairKernelArgs& A, std::int64_t p0, std::int64_t p1) {
   if (!A.packed) return forces_avx2_gather(A, p0, p1);
-  DECM_PAIR_POINTERS;
-  const double* __restrict PK = A.packed;
-  const __m256d kn = _mm256_set1_pd(A.law.kn), ks = _mm256_set1_pd(A.law.ks), cn = _mm256_set1_pd(A.law.cn);
-  const __m256d neg_cs = _mm256_set1_pd(-A.law.cs), mu = _mm256_set1_pd(A.law.mu);
-  const __m256d coh = _mm256_set1_pd(A.law.cohesion), vh = _mm256_set1_pd(h), vks_inv = _mm256_set1_pd(ks_inv);
-  const __m256d vlimit = _mm256_set1_pd(limit), half = _mm256_set1_pd(0.5), zero = _mm256_setzero_pd();
-  const __m256d sign = _mm256_set1_pd(-0.0), one = _mm256_set1_pd(1.0), neg_inf = _mm256_set1_pd(-kInf);
-  __m256d vexcess = neg_inf;
-  std::int64_t p = p0;
-  for (; p + 4 <= p1; p += 4) {
-    std::size_t ea[4], eb[4];
-    for (int k = 0; k < 4; ++k) {
-      ea[k] = static_cast<std::size_t>(I[p + k]);
-      eb[k] = static_cast<std::size_t>(J[p + k]);
-    }
-    __m256d xa, ya, vxa, vya, wa, dxa, dya, dtha, xb, yb, vxb, vyb, wb, dxb, dyb, dthb;
-    unpack2(PK, ea, 0, xa, ya);
-    unpack2(PK, ea, 2, vxa, vya);
-    unpack2(PK, ea, 4, wa, dxa);
-    unpack2(PK, ea, 6, dya, dtha);
-    unpack2(PK, eb, 0, xb, yb);
-    unpack2(PK, eb, 2, vxb, vyb);
-    unpack2(PK, eb, 4, wb, dxb);
-    unpack2(PK, eb, 6, dyb, dthb);
-    const __m256d ra = _mm256_set_pd(RAD[ea[3]], RAD[ea[2]], RAD[ea[1]], RAD[ea[0]]);
-    const __m256d rb = _mm256_set_pd(RAD[eb[3]], RAD[eb[2]], RAD[eb[1]], RAD[eb[0]]);
-
-    const __m256d ex = _mm256_sub_pd(xb, xa), ey = _mm256_sub_pd(yb, ya);
-    const __m256d d2 = _mm256_add_pd(_mm256_mul_pd(ex, ex), _mm256_mul_pd(ey, ey));
-    const __m256d reach = _mm256_add_pd(ra, rb);
-    const __m256d touch = _mm256_cmp_pd(d2, _mm256_mul_pd(reach, reach), _CMP_LT_OQ);
-    const __m256d d = _mm256_sqrt_pd(d2);
-    const __m256d inv_d = _mm256_div_pd(one, d);
-    const __m256d nx = _mm256_mul_pd(ex, inv_d), ny = _mm256_mul_pd(ey, inv_d);
-    const __m256d tx = _mm256_xor_pd(ny, sign), ty = nx;
-    const __m256d overlap = _mm256_sub_pd(reach, d);
-    const __m256d half_ov = _mm256_mul_pd(half, overlap);
-    const __m256d aa = _mm256_sub_pd(ra, half_ov), ab = _mm256_sub_pd(rb, half_ov);
-    const __m256d rvx = _mm256_sub_pd(vxa, vxb), rvy = _mm256_sub_pd(vya, vyb);
-    const __m256d vn = _mm256_add_pd(_mm256_mul_pd(rvx, nx), _mm256_mul_pd(rvy, ny));
-    const __m256d vt = _mm256_add_pd(
-        _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(rvx, tx), _mm256_mul_pd(rvy, ty)), _mm256_mul_pd(wa, aa)),
-        _mm256_mul_pd(wb, ab));
-    const __m256d slip = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(_mm256_sub_pd(dxa, dxb), tx),
-                                                                   _mm256_mul_pd(_mm256_sub_pd(dya, dyb), ty)),
-                                                     _mm256_mul_pd(dtha, aa)),
-                                       _mm256_mul_pd(dthb, ab));
-    // contact_force()
-    const __m256d fn_el = _mm256_mul_pd(kn, overlap);
-    __m256d fn = _mm256_add_pd(fn_el, _mm256_mul_pd(cn, vn));
-    fn = _mm256_blendv_pd(fn, zero, _mm256_cmp_pd(fn, zero, _CMP_LT_OQ));
-    __m256d damp = _mm256_mul_pd(_mm256_mul_pd(_mm256_sub_pd(fn, fn_el), vn), vh);
-    const __m256d s_old = _mm256_loadu_pd(SHEAR + p);
-    __m256d s_new = _mm256_sub_pd(s_old, _mm256_mul_pd(ks, slip));
-    const __m256d ft_damp = _mm256_mul_pd(neg_cs, vt);
-    __m256d ft = _mm256_add_pd(s_new, ft_damp);
-    const __m256d cap = _mm256_add_pd(_mm256_mul_pd(mu, fn), coh);
-    const __m256d sliding = _mm256_cmp_pd(_mm256_andnot_pd(sign, ft), cap, _CMP_GT_OQ);
-    ft = _mm256_blendv_pd(ft, _mm256_or_pd(_mm256_andnot_pd(sign, cap), _mm256_and_pd(sign, ft)), sliding);
-    s_new = _mm256_blendv_pd(s_new, _mm256_sub_pd(ft, ft_damp), sliding);
-    const __m256d fric_slide = _mm256_sub_pd(
-        _mm256_mul_pd(_mm256_xor_pd(ft, sign), slip),
-        _mm256_mul_pd(_mm256_mul_pd(half, _mm256_sub_pd(_mm256_mul_pd(s_new, s_new), _mm256_mul_pd(s_old, s_old))),
-                      vks_inv));
-    const __m256d fric = _mm256_blendv_pd(zero, fric_slide, sliding);
-    damp = _mm256_blendv_pd(_mm256_add_pd(damp, _mm256_mul_pd(_mm256_xor_pd(ft_damp, sign), slip)), damp, sliding);
-    // apart: the shear spring's energy goes to friction (0 when it held none)
-    const __m256d fric_apart = _mm256_mul_pd(_mm256_mul_pd(_mm256_mul_pd(half, s_old), s_old), vks_inv);
-    _mm256_storeu_pd(FRIC + p, _mm256_add_pd(_mm256_loadu_pd(FRIC + p), _mm256_blendv_pd(fric_apart, fric, touch)));
-    _mm256_storeu_pd(DAMP + p, _mm256_add_pd(_mm256_loadu_pd(DAMP + p), _mm256_and_pd(touch, damp)));
-    _mm256_storeu_pd(SHEAR + p, _mm256_and_pd(touch, s_new));
-    const __m256d neg_fn = _mm256_xor_pd(fn, sign);
-    const __m256d fxa = _mm256_and_pd(touch, _mm256_add_pd(_mm256_mul_pd(neg_fn, nx), _mm256_mul_pd(ft, tx)));
-    const __m256d fya = _mm256_and_pd(touch, _mm256_add_pd(_mm256_mul_pd(neg_fn, ny), _mm256_mul_pd(ft, ty)));
-    const __m256d ta = _mm256_and_pd(touch, _mm256_mul_pd(aa, ft));
-    const __m256d tb = _mm256_and_pd(touch, _mm256_mul_pd(ab, ft));
-    const __m256d e =
-        _mm256_blendv_pd(neg_inf, _mm256_sub_pd(overlap, _mm256_mul_pd(vlimit, _mm256_min_pd(rb, ra))), touch);
-    vexcess = _mm256_blendv_pd(vexcess, e, _mm256_cmp_pd(vexcess, e, _CMP_LT_OQ));  // std::max's order
-    // the forces into their slots, on j the opposite of i's
-    std::size_t si[4], sj[4];
-    for (int k = 0; k < 4; ++k) {
-      si[k] = static_cast<std::size_t>(SI[p + k]);
-      sj[k] = static_cast<std::size_t>(SJ[p + k]);
-    }
-    store_lanes(SFX, si, fxa);
-    store_lanes(SFY, si, fya);
-    store_lanes(ST, si, ta);
-    store_lanes(SFX, sj, _mm256_sub_pd(zero, fxa));
-    store_lanes(SFY, sj, _mm256_sub_pd(zero, fya));
-    store_lanes(ST, sj, tb);
-  }
-  alignas(32) double lanes[4];
-  _mm256_store_pd(lanes, vexcess);
-  double excess = forces_generic(A, p, p1);
-  for (double e : lanes) excess = excess < e ? e : excess;
-  return excess;
+  simd::Vec4 vexcess = simd::splat<simd::Vec4>(-std::numeric_limits<double>::infinity());
+  const std::int64_t p = pairs_direct<simd::Vec4, true>(A, p0, p1, vexcess);
+  double excess = -std::numeric_limits<double>::infinity();
+  pairs_direct<double, false>(A, p, p1, excess);
+  return simd::max_lanes(vexcess, excess);
 }
 __attribute__((target("avx512f,avx512vl,avx512dq,avx512bw,avx512cd"))) double forces_avx512(const PairKernelArgs& a,
                                                                                             std::int64_t p0,

@@ -1,12 +1,12 @@
 #pragma once
 // The pair contact kernel: the law of contact_law.h for every element pair of the
-// neighbour list, written without branches (a pair that does not touch computes the
-// same expressions and keeps none of them) so that the compiler vectorises it over
-// pairs. Compiled three times in pair_kernel.cpp — AVX-512 (x86-64-v4), AVX2
-// (x86-64-v3) and the portable SSE2 build — and chosen once at run time from what the
-// CPU has (AVX2 first: engine/pair_kernel.cpp says why). Every lane does the same IEEE operations in the same order as
-// the scalar contact_force() (no fused multiply-add: the file is built with -ffp-contract=off), so every path gives the
-// same bits, and a pair gives the same bits whichever thread and whichever position in a vector it falls on.
+// neighbour list, written once without branches (a pair that does not touch computes the
+// same expressions and keeps none of them) over a value type (engine/simd.h), and run on
+// doubles, on four lanes of AVX2, or as the compiler's AVX-512 vectorisation; chosen once
+// at run time from what the CPU has (AVX2 first: engine/pair_kernel.cpp says why). Every
+// lane does the same IEEE operations in the same order (no fused multiply-add: the engine
+// is built with -ffp-contract=off), so every path gives the same bits, and a pair gives
+// the same bits whichever thread and whichever position in a vector it falls on.
 #include <cstdint>
 #include <vector>
 
@@ -51,7 +51,7 @@ double pair_forces(const PairKernelArgs& a, std::int64_t p0, std::int64_t p1);
 // before the pairs, or the path reads the plain arrays more slowly).
 bool pair_kernel_reads_packed();
 
-// Which code runs: "avx2" (intrinsics, on the packed state), "avx512" (the compiler's
+// Which code runs: "avx2" (simd::Vec4, on the packed state), "avx512" (the compiler's
 // vectorisation of the plain arrays) or "generic" (the portable build's SSE2, one pair at
 // a time). Chosen at the first call: AVX2 when the CPU has it (measured faster than the
 // AVX-512 build on this project's machine), else generic; or from the environment

@@ -15,6 +15,7 @@
 // at +0 is never -0, so adding select(m, x, +0) gives the bits of adding x where m holds
 // and nothing elsewhere.
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <cstring>
 
@@ -55,6 +56,34 @@ template <class F>
 void each_lane(double v, F&& f) {
   f(0, v);
 }
+
+// Indexed access (the pair kernel's elements and force slots): Index<V> holds one element
+// index per lane.
+template <class V>
+struct IndexOf;
+template <>
+struct IndexOf<double> {
+  using type = std::size_t;
+};
+template <class V>
+using Index = typename IndexOf<V>::type;
+// the lanes' indices from p[0..lanes)
+template <class V>
+Index<V> load_index(const std::int32_t* p);
+template <>
+inline std::size_t load_index<double>(const std::int32_t* p) {
+  return static_cast<std::size_t>(*p);
+}
+// base[e] on each lane
+inline double gather(const double* base, std::size_t e) { return base[e]; }
+// the two values at offset off, off + 1 of the records of `stride` doubles at rec
+template <int kStride>
+inline void gather_pair(const double* rec, std::size_t e, int off, double& lo, double& hi) {
+  lo = rec[kStride * e + off];
+  hi = rec[kStride * e + off + 1];
+}
+// out[e] = v on each lane
+inline void scatter(double* out, std::size_t e, double v) { out[e] = v; }
 
 #ifdef DECM_SIMD_AVX2
 // ---- four lanes: AVX2 --------------------------------------------------------------
@@ -113,6 +142,41 @@ DECM_AVX2 void each_lane(Vec4 v, F&& f) {
   alignas(32) double lanes[4];
   _mm256_store_pd(lanes, v.v);
   for (int i = 0; i < 4; ++i) f(i, lanes[i]);
+}
+// Four element indices, kept as integers: each lane is addressed on its own.
+struct Index4 {
+  std::size_t e[4];
+};
+template <>
+struct IndexOf<Vec4> {
+  using type = Index4;
+};
+template <>
+inline Index4 load_index<Vec4>(const std::int32_t* p) {
+  return {{static_cast<std::size_t>(p[0]), static_cast<std::size_t>(p[1]), static_cast<std::size_t>(p[2]),
+           static_cast<std::size_t>(p[3])}};
+}
+DECM_AVX2 Vec4 gather(const double* base, const Index4& i) {
+  return {_mm256_set_pd(base[i.e[3]], base[i.e[2]], base[i.e[1]], base[i.e[0]])};
+}
+// Two 16-byte loads into each of two registers, and one shuffle per value: what GCC 12
+// makes of four-lane gathers of the same two values is 8 scalar loads and inserts.
+// rec 16-byte aligned, off even.
+template <int kStride>
+DECM_AVX2 void gather_pair(const double* rec, const Index4& i, int off, Vec4& lo, Vec4& hi) {
+  const __m256d u0 = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_load_pd(rec + kStride * i.e[0] + off)),
+                                          _mm_load_pd(rec + kStride * i.e[2] + off), 1);
+  const __m256d u1 = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_load_pd(rec + kStride * i.e[1] + off)),
+                                          _mm_load_pd(rec + kStride * i.e[3] + off), 1);
+  lo = {_mm256_unpacklo_pd(u0, u1)};
+  hi = {_mm256_unpackhi_pd(u0, u1)};
+}
+DECM_AVX2 void scatter(double* out, const Index4& i, Vec4 v) {
+  const __m128d l = _mm256_castpd256_pd128(v.v), u = _mm256_extractf128_pd(v.v, 1);
+  _mm_store_sd(out + i.e[0], l);
+  _mm_storeh_pd(out + i.e[1], l);
+  _mm_store_sd(out + i.e[2], u);
+  _mm_storeh_pd(out + i.e[3], u);
 }
 #undef DECM_AVX2
 #endif

@@ -2,6 +2,8 @@
 // threshold, and the kinematics that make it objective.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstring>
+#include <random>
 
 #include "engine/contact_law.h"
 
@@ -103,4 +105,66 @@ TEST_CASE("a rigid rotation or translation of a touching pair causes no slip or 
     // translation
     CHECK(std::abs(slip_rate(xa, ya, 3.0, -1.0, 0, ra, xb, yb, 3.0, -1.0, 0, rb)) < 1e-12);
   }
+}
+
+namespace {
+// The law as it was written with branches before its selects (contact_law.h): the
+// oracle that the select form keeps every bit.
+ContactForce branching_law(const ContactLaw& law, double overlap, double vn, double vt, double slip_t, double& s,
+                           double dt) {
+  ContactForce r;
+  const double fn_el = law.kn * overlap;
+  double fn = fn_el + law.cn * vn;
+  if (fn < 0) fn = 0;
+  r.fn = fn;
+  r.damping_J = (fn - fn_el) * vn * dt;
+  const double s_old = s;
+  double s_new = s_old - law.ks * slip_t;
+  const double ft_damp = -law.cs * vt;
+  double ft = s_new + ft_damp;
+  const double cap = law.mu * fn + law.cohesion;
+  if (std::abs(ft) > cap) {
+    r.sliding = true;
+    ft = std::copysign(cap, ft);
+    s_new = ft - ft_damp;
+  }
+  r.ft = ft;
+  s = s_new;
+  if (r.sliding) {
+    const double ks_inv = law.ks > 0 ? 1.0 / law.ks : 0.0;
+    r.friction_J = -ft * slip_t - 0.5 * (s_new * s_new - s_old * s_old) * ks_inv;
+  } else {
+    r.damping_J += -ft_damp * slip_t;
+  }
+  return r;
+}
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+}  // namespace
+
+TEST_CASE("the law's select form gives the bits of its branching form", "[contact]") {
+  std::mt19937_64 rng(97531);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int sliding = 0, tension = 0, stuck = 0;
+  for (const ContactLaw& law : {ContactLaw{1e10, 1e10, 3e9, 2e8, 0.5, 1e5}, ContactLaw{1e10, 0.0, 0.0, 0.0, 0.3, 0.0}})
+    for (int k = 0; k < 20000; ++k) {
+      const double overlap = 0.5 * (1.0 + u(rng)), vn = 2.0 * u(rng), vt = 2.0 * u(rng);
+      const double slip = vt * kDt + 1e-3 * u(rng);
+      const double s0 = 4e8 * u(rng);
+      double s_want = s0, s_got = s0;
+      const ContactForce want = branching_law(law, overlap, vn, vt, slip, s_want, kDt);
+      const ContactForce got = contact_force(law, overlap, vn, vt, slip, s_got, kDt);
+      REQUIRE(same_bits(got.fn, want.fn));
+      REQUIRE(same_bits(got.ft, want.ft));
+      REQUIRE(same_bits(got.damping_J, want.damping_J));
+      REQUIRE(same_bits(got.friction_J, want.friction_J));
+      REQUIRE(same_bits(s_got, s_want));
+      REQUIRE(got.sliding == want.sliding);
+      sliding += want.sliding;
+      tension += want.fn == 0.0;
+      stuck += !want.sliding && want.fn > 0.0;
+    }
+  // every branch taken many times
+  CHECK(sliding > 1000);
+  CHECK(tension > 1000);
+  CHECK(stuck > 1000);
 }
