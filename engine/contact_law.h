@@ -60,7 +60,6 @@ struct ContactLawOf {
   V cohesion;    // [N]
   V ks_inv;      // 1 / ks, 0 without shear stiffness [m/N]
   V dt;          // [s]
-  V zero, half;  // +0 and 0.5
   ContactLawOf(const ContactLaw& law, double ks_inv_m_N, double dt_s)
       : kn(simd::splat<V>(law.kn)),
         ks(simd::splat<V>(law.ks)),
@@ -69,9 +68,7 @@ struct ContactLawOf {
         mu(simd::splat<V>(law.mu)),
         cohesion(simd::splat<V>(law.cohesion)),
         ks_inv(simd::splat<V>(ks_inv_m_N)),
-        dt(simd::splat<V>(dt_s)),
-        zero(simd::splat<V>(0.0)),
-        half(simd::splat<V>(0.5)) {}
+        dt(simd::splat<V>(dt_s)) {}
 };
 
 // What one evaluation gives, per lane: ContactForce's values and the shear spring after
@@ -89,10 +86,11 @@ template <class V>
 inline ContactForceOf<V> contact_force(const ContactLawOf<V>& c, const V& overlap, const V& vn, const V& vt,
                                        const V& slip_t, const V& s_old) {
   using simd::select;
+  const V zero = simd::splat<V>(0.0), half = simd::splat<V>(0.5);  // literals, for the compiler
   ContactForceOf<V> r;
   const V fn_el = c.kn * overlap;
   V fn = fn_el + c.cn * vn;
-  fn = select(fn < c.zero, c.zero, fn);  // no attractive force: the contact carries nothing
+  fn = select(fn < zero, zero, fn);  // no attractive force: the contact carries nothing
   r.fn = fn;
   // damping power of the normal dashpot actually acting (fn - fn_el) on the approach rate
   const V damp_n = (fn - fn_el) * vn * c.dt;
@@ -108,7 +106,7 @@ inline ContactForceOf<V> contact_force(const ContactLawOf<V>& c, const V& overla
   r.shear = s_new;
   // tangential energy: while stuck the dashpot takes cs vt slip; while sliding the work
   // the contact took from the relative motion minus what the spring stored is Coulomb's.
-  r.friction_J = select(r.sliding, -ft * slip_t - c.half * (s_new * s_new - s_old * s_old) * c.ks_inv, c.zero);
+  r.friction_J = select(r.sliding, -ft * slip_t - half * (s_new * s_new - s_old * s_old) * c.ks_inv, zero);
   r.damping_J = select(r.sliding, damp_n, damp_n + -ft_damp * slip_t);
   return r;
 }
@@ -128,7 +126,7 @@ inline ContactForce contact_force(const ContactLaw& law, double overlap, double 
 // 0.5 s^2 / ks, as ((0.5 s) s) ks_inv.
 template <class V>
 inline V shear_spring_energy(const ContactLawOf<V>& c, const V& s) {
-  return c.half * s * s * c.ks_inv;
+  return simd::splat<V>(0.5) * s * s * c.ks_inv;
 }
 
 // Energy stored in a contact's springs [J].

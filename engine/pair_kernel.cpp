@@ -91,33 +91,38 @@ struct PairResult {
 // The kernel's constants beyond the law's, as values of V.
 template <class V>
 struct PairConstants {
-  V zero, half, one, limit, neg_inf;
+  V limit, neg_inf;
   explicit PairConstants(double limit_fraction)
-      : zero(simd::splat<V>(0.0)),
-        half(simd::splat<V>(0.5)),
-        one(simd::splat<V>(1.0)),
-        limit(simd::splat<V>(limit_fraction)),
-        neg_inf(simd::splat<V>(-std::numeric_limits<double>::infinity())) {}
+      : limit(simd::splat<V>(limit_fraction)), neg_inf(simd::splat<V>(-std::numeric_limits<double>::infinity())) {}
 };
 
 // The pair geometry of contact_law.h (n from a to b, t = n turned +90 degrees, the contact
 // point at a's lever arm aa and b's ab) and the law, on lanes of pairs. Every path runs
 // this one body, so every path gives the same bits.
+// Whether the discs touch: closer than the sum of their radii [m].
+template <class V>
+inline simd::Mask<V> touching(const Side<V>& a, const Side<V>& b) {
+  const V ex = b.x - a.x, ey = b.y - a.y;
+  const V reach = a.r + b.r;
+  return ex * ex + ey * ey < reach * reach;
+}
+
 template <class V, class Law>
 inline PairResult<V> pair_contact(const Law& law, const PairConstants<V>& c, const Side<V>& a, const Side<V>& b,
                                   const V& s_old) {
   using simd::select;
+  const V zero = simd::splat<V>(0.0);  // a literal, so that a select of it is an and
   const V ex = b.x - a.x, ey = b.y - a.y;
   const V d2 = ex * ex + ey * ey;
   const V reach = a.r + b.r;
-  const auto touch = d2 < reach * reach;
+  const auto touch = touching(a, b);  // (the same expressions: the compiler shares them)
   // apart pairs compute these too (d > 0 there, so nothing is infinite) and keep none
   const V d = simd::sqrt(d2);
-  const V inv_d = c.one / d;
+  const V inv_d = simd::splat<V>(1.0) / d;
   const V nx = ex * inv_d, ny = ey * inv_d;
   const V tx = -ny, ty = nx;
   const V overlap = reach - d;
-  const V half_overlap = c.half * overlap;
+  const V half_overlap = simd::splat<V>(0.5) * overlap;
   const V aa = a.r - half_overlap, ab = b.r - half_overlap;  // lever arms [m]
   const V rvx = a.vx - b.vx, rvy = a.vy - b.vy;
   const V vn = rvx * nx + rvy * ny;
@@ -127,12 +132,12 @@ inline PairResult<V> pair_contact(const Law& law, const PairConstants<V>& c, con
   PairResult<V> r;
   // apart: the shear spring's energy goes to friction (0 when it held none)
   r.friction = select(touch, f.friction_J, shear_spring_energy(law, s_old));
-  r.damping = select(touch, f.damping_J, c.zero);
-  r.shear = select(touch, f.shear, c.zero);
-  r.fx = select(touch, -f.fn * nx + f.ft * tx, c.zero);
-  r.fy = select(touch, -f.fn * ny + f.ft * ty, c.zero);
-  r.ta = select(touch, aa * f.ft, c.zero);
-  r.tb = select(touch, ab * f.ft, c.zero);
+  r.damping = select(touch, f.damping_J, zero);
+  r.shear = select(touch, f.shear, zero);
+  r.fx = select(touch, -f.fn * nx + f.ft * tx, zero);
+  r.fy = select(touch, -f.fn * ny + f.ft * ty, zero);
+  r.ta = select(touch, aa * f.ft, zero);
+  r.tb = select(touch, ab * f.ft, zero);
   r.excess = select(touch, overlap - c.limit * simd::min(a.r, b.r), c.neg_inf);
   return r;
 }
@@ -168,6 +173,7 @@ inline std::int64_t pairs_direct(const PairKernelArgs& A, std::int64_t p, std::i
   [[maybe_unused]] const double* __restrict PK = A.packed;
   const PairLaw<V> law(A.law, ks_inv, h);
   const PairConstants<V> c(limit);
+  const V zero = simd::splat<V>(0.0);
   constexpr int L = simd::kLanes<V>;
   for (; p + L <= p1; p += L) {
     const auto ea = simd::load_index<V>(I + p), eb = simd::load_index<V>(J + p);
@@ -179,18 +185,31 @@ inline std::int64_t pairs_direct(const PairKernelArgs& A, std::int64_t p, std::i
       a = side_from_arrays<V>(A, ea);
       b = side_from_arrays<V>(A, eb);
     }
+    const auto si = simd::load_index<V>(SI + p), sj = simd::load_index<V>(SJ + p);
+    if constexpr (L == 1) {
+      // one pair at a time, a pair apart branches past the law: the values pair_contact
+      // keeps for it (the apart third or so of the list costs no sqrt or division)
+      if (!touching(a, b)) {
+        FRIC[p] += shear_spring_energy(law, SHEAR[p]);
+        DAMP[p] += zero;
+        SHEAR[p] = zero;
+        SFX[si] = SFY[si] = ST[si] = zero;
+        SFX[sj] = SFY[sj] = zero - zero;
+        ST[sj] = zero;
+        continue;
+      }
+    }
     const PairResult<V> r = pair_contact(law, c, a, b, simd::load<V>(SHEAR + p));
     simd::store(FRIC + p, simd::load<V>(FRIC + p) + r.friction);
     simd::store(DAMP + p, simd::load<V>(DAMP + p) + r.damping);
     simd::store(SHEAR + p, r.shear);
     excess = simd::select(excess < r.excess, r.excess, excess);
     // the forces into their slots, on j the opposite of i's
-    const auto si = simd::load_index<V>(SI + p), sj = simd::load_index<V>(SJ + p);
     simd::scatter(SFX, si, r.fx);
     simd::scatter(SFY, si, r.fy);
     simd::scatter(ST, si, r.ta);
-    simd::scatter(SFX, sj, c.zero - r.fx);
-    simd::scatter(SFY, sj, c.zero - r.fy);
+    simd::scatter(SFX, sj, zero - r.fx);
+    simd::scatter(SFY, sj, zero - r.fy);
     simd::scatter(ST, sj, r.tb);
   }
   return p;
@@ -204,7 +223,7 @@ inline std::int64_t pairs_direct(const PairKernelArgs& A, std::int64_t p, std::i
 }
 
 // The compiler's vectorisation of pair_contact on doubles over a block of pairs (the
-// AVX-512 build and AVX2 on the plain arrays). Its scatters have no vector instruction
+// AVX-512 path). Its scatters have no vector instruction
 // in AVX2, so the vector loop writes the force on i and the two torques of a block into
 // small contiguous buffers, and a scalar loop copies them into the slots.
 [[gnu::always_inline]] inline double kernel_simd(const PairKernelArgs& A, std::int64_t p0, std::int64_t p1) {
@@ -249,9 +268,16 @@ inline std::int64_t pairs_direct(const PairKernelArgs& A, std::int64_t p, std::i
 
 #if defined(__x86_64__) && defined(__GNUC__)
 #define DECM_PAIR_KERNEL_X86 1
-__attribute__((target("avx2"), noinline)) double forces_avx2_gather(const PairKernelArgs& a, std::int64_t p0,
-                                                                    std::int64_t p1) {
-  return kernel_simd(a, p0, p1);
+// The AVX2 path on the plain arrays (no packed records): pair_contact on simd::Vec4,
+// each element value a gather of four scalar loads. GCC's vectorisation of the double
+// instance (kernel_simd) measured slower here: GCC 12 makes twice the blends of it.
+[[gnu::target("avx2"), gnu::flatten, gnu::noinline]] double forces_avx2_gather(const PairKernelArgs& A, std::int64_t p0,
+                                                                               std::int64_t p1) {
+  simd::Vec4 vexcess = simd::splat<simd::Vec4>(-std::numeric_limits<double>::infinity());
+  const std::int64_t p = pairs_direct<simd::Vec4, false>(A, p0, p1, vexcess);
+  double excess = -std::numeric_limits<double>::infinity();
+  pairs_direct<double, false>(A, p, p1, excess);
+  return simd::max_lanes(vexcess, excess);
 }
 
 // The AVX2 path: pair_contact on four pairs at a time (simd::Vec4), the element sides
