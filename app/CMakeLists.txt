@@ -12,6 +12,14 @@ add_executable(decm
   cmd_sweep.cpp
   batch.cpp
   cmd_validate.cpp
+  validate/specs.cpp
+  validate/measure.cpp
+  validate/claims.cpp
+  validate/claims_modes.cpp
+  validate/claims_wedge.cpp
+  validate/claims_structure.cpp
+  validate/claims_work.cpp
+  validate/report.cpp
   lammps.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/build_info.cpp
 )
