@@ -8,7 +8,7 @@ add_executable(decm
   cmd_run.cpp
   cmd_info.cpp
   cmd_bench.cpp
-  page_probe.cpp
+  bench_probe.cpp
   cmd_sweep.cpp
   batch.cpp
   cmd_validate.cpp

@@ -1,15 +1,13 @@
 // decm bench: engine throughput during compression, in element-steps per second, with
 // the time of each phase of a step, the bytes of state per element and, with --scale,
 // how the cost per step grows with the number of elements. The pack is settled once;
-// every thread count then starts from the same state.
+// every thread count then starts from the same state. The machine probes (--probe) are in
+// app/bench_probe.cpp.
 #include <omp.h>
-#include <pthread.h>
-#include <sched.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -18,13 +16,12 @@
 #include <numeric>
 #include <sstream>
 #include <string>
-#include <thread>
 
+#include "app/bench_probe.h"
 #include "app/cli.h"
 #include "app/commands.h"
 #include "app/cpus.h"
 #include "app/lammps.h"
-#include "app/page_probe.h"
 #include "app/runner.h"
 #include "engine/pair_kernel.h"
 #include "engine/preset.h"
@@ -35,6 +32,7 @@ namespace decm::app {
 
 namespace {
 using Clock = std::chrono::steady_clock;
+constexpr int kPageRounds = 3;  // page-probe rounds: each layout's time is the median over them
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 std::string cpu_model() {
@@ -63,44 +61,6 @@ double load_average() {
   }
   return l;
 }
-// The time a cache line takes from one core to another [ns], one way: a flag passed back
-// and forth between threads pinned to the first two CPUs this process may use (NaN with
-// fewer). The two threads' rate depends on it: on this project's VMs it moved between
-// about 45 and 240 ns from one minute to the next, as the host placed the virtual CPUs, and
-// two threads did 7-15 % less work at 240 ns (docs/PERFORMANCE.md). One process's threads
-// share lines at every barrier and across their halves of the pack; LAMMPS's ranks do not.
-double core_to_core_ns() {
-  const std::vector<int> cpus = process_cpus();
-  if (cpus.size() < 2) return std::nan("");
-  constexpr int kTrips = 20000;
-  alignas(64) std::atomic<int> flag{0};
-  std::atomic<bool> ok{true};
-  std::thread other([&] {
-    const PinnedTo pin(cpus[1]);
-    ok = pin.pinned();
-    for (int i = 0; i < kTrips; ++i) {
-      while (flag.load(std::memory_order_acquire) != 2 * i + 1) {
-      }
-      flag.store(2 * i + 2, std::memory_order_release);
-    }
-  });
-  double one_way = std::nan("");
-  {
-    // the calling thread pinned for the measurement only
-    const PinnedTo pin(cpus[0]);
-    const auto t0 = Clock::now();
-    for (int i = 0; i < kTrips; ++i) {
-      flag.store(2 * i + 1, std::memory_order_release);
-      while (flag.load(std::memory_order_acquire) != 2 * i + 2) {
-      }
-    }
-    const double s = since(t0);
-    other.join();
-    if (pin.pinned() && ok) one_way = s / kTrips / 2 * 1e9;
-  }
-  return one_way;
-}
-
 // The process's peak resident set so far [bytes].
 double peak_rss_bytes() {
   rusage u{};
@@ -174,7 +134,7 @@ double time_call(F&& f) {
 // intervals a run makes them (a short timing window would otherwise hold none or one).
 // A one-thread timing runs on CPU one_cpu when that is 0 or more.
 std::vector<Result> time_threads(const Config& c, const std::string& snap, const std::vector<double>& threads,
-                                 std::int64_t steps, std::int64_t warm, int one_cpu = -1) {
+                                 std::int64_t steps, std::int64_t warm, bool probe, int one_cpu = -1) {
   std::vector<Result> out;
   for (double tf : threads) {
     const int t = static_cast<int>(tf);
@@ -186,12 +146,12 @@ std::vector<Result> time_threads(const Config& c, const std::string& snap, const
     r.elements = b.size();
     r.settle_steps = b.settle_steps();
     b.run(warm);
-    r.core_ns = t > 1 ? core_to_core_ns() : std::nan("");
+    r.core_ns = probe && t > 1 ? core_to_core_ns() : std::nan("");
     const StepProfile p0 = b.profile();
     const auto s0 = Clock::now();
     r.steps = b.run(steps);
     r.wall_s = since(s0);
-    r.core_ns_after = t > 1 ? core_to_core_ns() : std::nan("");
+    r.core_ns_after = probe && t > 1 ? core_to_core_ns() : std::nan("");
     r.load = load_average();
     r.prof = minus(b.profile(), p0);
     const double step_conv = b.speed_m_s() * b.dt_s();
@@ -225,19 +185,8 @@ std::vector<Result> time_threads(const Config& c, const std::string& snap, const
 
 std::string json_number(double v) { return std::isfinite(v) ? std::to_string(v) : "null"; }
 
-// "  cores 49 ns apart", or "  cores 49-227 ns apart" when the host moved them during the
-// timing; empty for one thread
-std::string cores_apart(double before_ns, double after_ns) {
-  if (!std::isfinite(before_ns)) return "";
-  const long a = std::lround(before_ns), b = std::isfinite(after_ns) ? std::lround(after_ns) : a;
-  char text[64];
-  if (std::max(a, b) > 2 * std::min(a, b))
-    std::snprintf(text, sizeof text, "  cores %ld-%ld ns apart", a, b);
-  else
-    std::snprintf(text, sizeof text, "  cores %ld ns apart", a);
-  return text;
-}
-std::string cores_apart(const Result& r) { return cores_apart(r.core_ns, r.core_ns_after); }
+// how far apart the cores were during a timing (empty without --probe)
+std::string cores_apart_of(const Result& r) { return cores_apart(r.core_ns, r.core_ns_after); }
 
 void print_json(const Config& c, const Result& r, const std::string& machine) {
   const StepProfile& p = r.prof;
@@ -267,7 +216,7 @@ void print_human(const Result& r, double base_rate) {
       "  phases: neighbour list %.1f%% (%lld rebuilds), pair contacts %.1f%%, walls %.1f%%, integration %.1f%%, "
       "diagnostics %.2f%%, other %.1f%%\n",
       r.threads, double(r.steps) / r.wall_s, r.rate / 1e6, r.rate / base_rate, r.load, pair_kernel_name(),
-      cores_apart(r).c_str(), r.cpu >= 0 ? ("  on CPU " + std::to_string(r.cpu)).c_str() : "",
+      cores_apart_of(r).c_str(), r.cpu >= 0 ? ("  on CPU " + std::to_string(r.cpu)).c_str() : "",
       100 * p.neighbour_s / tot, static_cast<long long>(p.rebuilds), 100 * p.pairs_s / tot, 100 * p.walls_s / tot,
       100 * p.integrate_s / tot, 100 * r.diagnostics_s / tot, 100 * other / tot);
 }
@@ -357,74 +306,6 @@ void time_kernel_paths(World& w, const std::string& preset, int passes, int most
 }
 }  // namespace
 
-// Copies of the settled pack (from `snap`), each a one-thread World on its own thread
-// pinned to its own CPU, all in this process: `steps` steps of each copy alone in turn,
-// then of all at once. Two threads of one process that share nothing should each run as
-// fast as alone; this measures whether they do (docs/PERFORMANCE.md, "One process or two":
-// on this project's VMs it depended on which thread had allocated a World's memory).
-struct CopyRates {
-  int cpu = -1;
-  double alone = 0, together = 0;  // element-steps per second
-};
-std::vector<CopyRates> time_copies(const Config& c, const std::string& snap, int copies, std::int64_t steps,
-                                   std::int64_t warm) {
-  const std::vector<int> cpus = process_cpus();
-  std::vector<CopyRates> out(static_cast<std::size_t>(copies));
-  // the phase each copy is asked for and the last it finished (1: loaded and warmed; -1 in
-  // order: stop, in done: failed)
-  std::vector<std::atomic<int>> order(out.size()), done(out.size());
-  for (auto& o : order) o = 1;
-  std::vector<double> rate(out.size(), 0.0);
-  std::atomic<bool> failed{false};
-  std::vector<std::thread> team;
-  for (int k = 0; k < copies; ++k) {
-    const auto u = static_cast<std::size_t>(k);
-    out[u].cpu = cpus.empty() ? -1 : cpus[u % cpus.size()];
-    team.emplace_back([&, u] {
-      const PinnedTo pin(out[u].cpu);
-      omp_set_num_threads(1);
-      try {
-        World w = World::load(snap, c);  // loaded, warmed and timed on its own CPU
-        w.run(warm);
-        done[u] = 1;
-        for (int last = 1;;) {
-          int p;
-          while ((p = order[u].load()) == last) std::this_thread::sleep_for(std::chrono::microseconds(100));
-          if (p < 0) return;
-          last = p;
-          const auto t0 = Clock::now();
-          const std::int64_t ran = w.run(steps);
-          rate[u] = double(ran) * double(w.size()) / since(t0);
-          done[u] = p;
-        }
-      } catch (...) {
-        failed = true;
-        done[u] = -1;
-      }
-    });
-  }
-  const auto wait_done = [&](std::size_t u, int phase) {
-    while (done[u].load() != phase && done[u].load() >= 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  };
-  for (std::size_t u = 0; u < out.size(); ++u) wait_done(u, 1);
-  int phase = 1;
-  for (std::size_t u = 0; u < out.size() && !failed; ++u) {  // each alone
-    order[u] = ++phase;
-    wait_done(u, phase);
-    out[u].alone = rate[u];
-  }
-  ++phase;  // all at once
-  for (std::size_t u = 0; u < out.size() && !failed; ++u) order[u] = phase;
-  for (std::size_t u = 0; u < out.size() && !failed; ++u) wait_done(u, phase);
-  for (std::size_t u = 0; u < out.size(); ++u) {
-    out[u].together = rate[u];
-    order[u] = -1;
-  }
-  for (auto& t : team) t.join();
-  if (failed) throw std::runtime_error("a copy of the pack failed to load or run");
-  return out;
-}
-
 int cmd_bench(int argc, char** argv) {
   return guarded("bench", [&] {
     Args a("bench", "PRESET [options]",
@@ -455,21 +336,16 @@ int cmd_bench(int argc, char** argv) {
                 "after the other (on a noisy machine, or one whose cores move, a ratio is of two timings made "
                 "together); prints the median ratio",
                 "1")
-        .option("copies", "N",
-                "also time N copies of the settled pack in this one process, each a one-thread World on its own "
-                "thread and CPU: each alone, then all at once (threads that share nothing; compare with N "
-                "one-thread benches run at once as separate processes, `taskset -c K`)",
-                "0")
         .option("kernel", "N",
                 "also time the pair kernel alone on the settled pack: N passes over its pairs for each kernel path "
                 "the CPU has, on 1 thread and on the most threads asked for, in one set of arrays (as a step) and in "
                 "copies each thread makes for itself",
                 "0")
-        .option("pages", "K",
-                "also measure what sharing 4 kB pages (not cache lines) costs two threads on this machine: K "
-                "rounds of a small probe, alternating arrays whose pages both threads touch with arrays laid out so "
-                "that none does (app/page_probe.h)",
-                "0");
+        .option("probe", "",
+                "also probe the machine (app/bench_probe.h): how far apart the first two cores are (ns a cache "
+                "line takes between them, before and after each timing on two threads or more, and around "
+                "LAMMPS's), one copy of the pack per CPU in this one process (each alone, then all at once), and "
+                "what 4 kB pages that two threads both write cost them");
     if (!a.parse(argc, argv)) return 0;
     const std::string path = resolve_preset(a.pos(0));
     const Config c0 = load_preset(path, a.all("set"));
@@ -487,10 +363,7 @@ int cmd_bench(int argc, char** argv) {
     if (a.get_int("repeat") > 1 && !a.has("lammps"))
       throw ConfigError("", 0, "--repeat", "rounds of DECM against LAMMPS: needs --lammps DIR");
     if (a.get_int("kernel") < 0) throw ConfigError("", 0, "--kernel", "a number of passes, 0 or more");
-    if (a.get_int("copies") < 0) throw ConfigError("", 0, "--copies", "a number of copies, 0 or more");
-    if (a.get_int("pages") < 0) throw ConfigError("", 0, "--pages", "a number of rounds, 0 or more");
-    if (a.get_int("copies") > 0 && scaling)
-      throw ConfigError("", 0, "--copies", "times the pack as it is, not with --scale");
+    const bool probe = a.has("probe");
     if (a.get_int("kernel") > 0 && scaling)
       throw ConfigError("", 0, "--kernel", "times the pack as it is, not with --scale");
 
@@ -539,10 +412,12 @@ int cmd_bench(int argc, char** argv) {
             settled ? "settled in" : "NOT settled: compression starts after", static_cast<long long>(w->settle_steps()),
             settle_s, static_cast<long long>(nsteps), static_cast<long long>(nwarm), machine.c_str(),
             omp_get_num_procs());
-      auto rs = time_threads(c, snap, threads, nsteps, nwarm, cpu_of_round(1));
+      auto rs = time_threads(c, snap, threads, nsteps, nwarm, probe, cpu_of_round(1));
+      // one copy of the pack per CPU (at least two), as the probe's last timing of this pack
       const std::vector<CopyRates> copies =
-          a.get_int("copies") > 0 ? time_copies(c, snap, static_cast<int>(a.get_int("copies")), nsteps, nwarm)
-                                  : std::vector<CopyRates>{};
+          probe && !scaling
+              ? time_copies(c, snap, std::max<int>(2, static_cast<int>(process_cpus().size())), nsteps, nwarm)
+              : std::vector<CopyRates>{};
       std::remove(snap.c_str());
       for (auto& r : rs) {
         r.scale = s;
@@ -555,23 +430,7 @@ int cmd_bench(int argc, char** argv) {
         all.push_back(r);
         if (!scaling) decm_rate.push_back(r.rate);
       }
-      if (!copies.empty()) {
-        double alone = 0, together = 0;
-        for (const CopyRates& k : copies) {
-          alone += k.alone, together += k.together;
-          if (json)
-            std::printf(
-                "{\"bench\":\"copies\",\"preset\":\"%s\",\"elements\":%zu,\"threads\":1,\"steps\":%lld,"
-                "\"copies\":%zu,\"cpu\":%d,\"element_steps_per_s\":%.1f,\"alone_element_steps_per_s\":%.1f}\n",
-                c.name.c_str(), w->size(), static_cast<long long>(nsteps), copies.size(), k.cpu, k.together, k.alone);
-        }
-        if (!json) {
-          std::printf("%zu copies in one process, one thread each (alone, then all at once):", copies.size());
-          for (const CopyRates& k : copies)
-            std::printf("  CPU %d %.2f -> %.2f M", k.cpu, k.alone / 1e6, k.together / 1e6);
-          std::printf(";  sum %.2f -> %.2f M (x%.2f)\n", alone / 1e6, together / 1e6, together / alone);
-        }
-      }
+      if (!copies.empty()) print_copies(copies, c.name, w->size(), nsteps, json);
       if (!json) {
         const Result& r = rs.front();
         std::printf(
@@ -581,32 +440,7 @@ int cmd_bench(int argc, char** argv) {
             1e3 * r.metrics_call_s, 1e3 * r.faults_call_s, static_cast<long long>(r.metrics_every),
             1e3 * r.frame_call_s, static_cast<long long>(r.stage_every));
       }
-      if (a.get_int("pages") > 0 && s == scales.front()) {
-        Result around;  // the cores' distance before and after the probe
-        around.core_ns = core_to_core_ns();
-        const PageProbe pg = page_sharing_probe(static_cast<int>(a.get_int("pages")));
-        around.core_ns_after = core_to_core_ns();
-        if (!pg.ran) {
-          if (!json) std::printf("pages: not measured (needs two CPUs this process may pin threads to)\n");
-        } else if (json) {
-          // the keys of every bench line: the probe's arrays, its two threads, the steps of a
-          // round, and the element-steps per second of the slower thread with shared pages
-          std::printf(
-              "{\"bench\":\"pages\",\"elements\":%d,\"threads\":2,\"steps\":%d,\"element_steps_per_s\":%.1f,"
-              "\"own_pages_element_steps_per_s\":%.1f,\"rounds\":%d,\"cpus\":[%d,%d],\"shared_pages_us\":[%.2f,%.2f],"
-              "\"own_pages_us\":[%.2f,%.2f],\"core_to_core_ns\":%s,\"core_to_core_ns_after\":%s}\n",
-              pg.elements, pg.steps, pg.elements / (1e-6 * std::max(pg.shared_us[0], pg.shared_us[1])),
-              pg.elements / (1e-6 * std::max(pg.apart_us[0], pg.apart_us[1])), pg.rounds, pg.cpus[0], pg.cpus[1],
-              pg.shared_us[0], pg.shared_us[1], pg.apart_us[0], pg.apart_us[1], json_number(around.core_ns).c_str(),
-              json_number(around.core_ns_after).c_str());
-        } else {
-          std::printf(
-              "pages (%d rounds): two threads on CPUs %d and %d, a step of each thread's half %.1f and %.1f us with "
-              "4 kB pages that both touch, %.1f and %.1f us with pages of their own (x%.3f, x%.3f)%s\n",
-              pg.rounds, pg.cpus[0], pg.cpus[1], pg.shared_us[0], pg.shared_us[1], pg.apart_us[0], pg.apart_us[1],
-              pg.shared_us[0] / pg.apart_us[0], pg.shared_us[1] / pg.apart_us[1], cores_apart(around).c_str());
-        }
-      }
+      if (probe && s == scales.front()) print_page_probe(kPageRounds, json);
       std::fflush(stdout);
       if (!scaling) {
         w1 = std::move(w);
@@ -673,7 +507,7 @@ int cmd_bench(int argc, char** argv) {
           const int t = static_cast<int>(threads[q]);
           double ours = decm_rate[q];
           if (round > 1) {
-            Result r = time_threads(c, snap, {threads[q]}, steps, warm, cpu_of_round(round)).front();
+            Result r = time_threads(c, snap, {threads[q]}, steps, warm, probe, cpu_of_round(round)).front();
             r.settled = w.phase() != Phase::Settling;
             r.settle_steps = w.settle_steps();
             if (q == 0) round_base = r.rate;
@@ -687,12 +521,12 @@ int cmd_bench(int argc, char** argv) {
           LammpsRun lr;
           // how far apart the cores were for LAMMPS's ranks too (the host may move them
           // between DECM's timing and LAMMPS's)
-          const double lammps_core_ns = t > 1 ? core_to_core_ns() : std::nan("");
+          const double lammps_core_ns = probe && t > 1 ? core_to_core_ns() : std::nan("");
           {
             const PinnedTo pin(cpu);  // the rank inherits the CPU
             lr = run_lammps(a.get("lammps"), t);
           }
-          const double lammps_core_ns_after = t > 1 ? core_to_core_ns() : std::nan("");
+          const double lammps_core_ns_after = probe && t > 1 ? core_to_core_ns() : std::nan("");
           const double rate = double(lr.steps) * double(lr.atoms) / lr.loop_s;
           ratios[q].push_back(ours / rate);
           if (cpu >= 0) one_cpu_ratios[q].emplace_back(cpu, ours / rate);

@@ -32,13 +32,36 @@ b=$("$DECM" bench table1-paper "${SMALL[@]}" --steps 50 --threads 1 --json)
 for k in neighbour_s pairs_s walls_s integrate_s diagnostics_s state_bytes_per_element; do
   echo "$b" | grep -q "\"$k\"" || fail "bench --json: no $k"
 done
-# two threads: the time a cache line takes between the first two cores, a positive number
-# of ns (null for one thread, or with one CPU to run on)
+# --probe: on two threads the time a cache line takes between the first two cores, a
+# positive number of ns (null for one thread, or with one CPU to run on; null without --probe)
 b=$("$DECM" bench table1-paper "${SMALL[@]}" --steps 20 --threads 1,2 --json)
+echo "$b" | grep '"threads":2,' | grep -q '"core_to_core_ns":null' || fail "bench --json: core_to_core_ns without --probe: $b"
+b=$("$DECM" bench table1-paper "${SMALL[@]}" --steps 20 --threads 1,2 --probe --json)
 echo "$b" | grep '"threads":1,' | grep -q '"core_to_core_ns":null' || fail "bench --json: core_to_core_ns for one thread: $b"
 if [ "$(nproc)" -ge 2 ]; then
-  ns=$(echo "$b" | grep '"threads":2,' | sed 's/.*"core_to_core_ns":\([^,]*\),.*/\1/')
+  ns=$(echo "$b" | grep '"threads":2,' | grep -v '"bench"' | sed 's/.*"core_to_core_ns":\([^,]*\),.*/\1/')
   awk -v n="$ns" 'BEGIN { exit !(n > 0 && n < 1e6) }' || fail "bench --json: core_to_core_ns for two threads: $ns"
+fi
+# --probe: copies of the pack in one process (one per CPU, at least two), each alone and
+# then all at once
+probe="$b"
+copies=$(( $(nproc) < 2 ? 2 : $(nproc) ))
+[ "$(echo "$b" | grep -c '"bench":"copies"')" = "$copies" ] || fail "bench --probe: $copies copy lines: $b"
+for r in $(echo "$b" | grep '"bench":"copies"' | sed 's/.*"element_steps_per_s":\([0-9.]*\),"alone_element_steps_per_s":\([0-9.]*\).*/\1 \2/'); do
+  awk -v r="$r" 'BEGIN { exit !(r > 0) }' || fail "bench --probe: a copy's rate of $r: $b"
+done
+for k in elements threads steps element_steps_per_s; do
+  [ "$(echo "$b" | grep -c "\"$k\":")" = "$(echo "$b" | wc -l)" ] || fail "bench --probe --json: a line without $k: $b"
+done
+# --probe: the page-sharing probe (app/bench_probe.h), one line with the keys of every bench line
+if [ "$(nproc)" -ge 2 ]; then
+  b=$(echo "$probe" | grep '"bench":"pages"')
+  [ "$(echo "$b" | wc -l)" = 1 ] || fail "bench --probe: one pages line: $b"
+  for k in elements threads steps element_steps_per_s own_pages_element_steps_per_s shared_pages_us own_pages_us; do
+    echo "$b" | grep -q "\"$k\":" || fail "bench --probe --json: no $k: $b"
+  done
+  r=$(echo "$b" | sed 's/.*"element_steps_per_s":\([0-9.]*\),.*/\1/')
+  awk -v r="$r" 'BEGIN { exit !(r > 0) }' || fail "bench --probe: a pages rate of $r: $b"
 fi
 # --kernel: the pair kernel alone, per path, on 1 thread and on 2 in shared arrays and in copies
 b=$("$DECM" bench table1-paper "${SMALL[@]}" --steps 20 --threads 1,2 --kernel 5 --json)
@@ -52,25 +75,6 @@ echo "$b" | grep '"threads":2,' | grep -F '"kernel":"generic","arrays":"shared"'
 for k in elements threads steps element_steps_per_s; do  # the keys every bench line has
   [ "$(echo "$b" | grep -c "\"$k\":")" = "$(echo "$b" | wc -l)" ] || fail "bench --kernel --json: a line without $k: $b"
 done
-# --copies: two copies of the pack in one process, each alone and then both at once
-b=$("$DECM" bench table1-paper "${SMALL[@]}" --steps 20 --threads 1 --copies 2 --json)
-[ "$(echo "$b" | grep -c '"bench":"copies"')" = 2 ] || fail "bench --copies 2: two copy lines: $b"
-for r in $(echo "$b" | grep '"bench":"copies"' | sed 's/.*"element_steps_per_s":\([0-9.]*\),"alone_element_steps_per_s":\([0-9.]*\).*/\1 \2/'); do
-  awk -v r="$r" 'BEGIN { exit !(r > 0) }' || fail "bench --copies: a rate of $r: $b"
-done
-for k in elements threads steps element_steps_per_s; do
-  [ "$(echo "$b" | grep -c "\"$k\":")" = "$(echo "$b" | wc -l)" ] || fail "bench --copies --json: a line without $k: $b"
-done
-# the page-sharing probe (app/page_probe.h): one line, with the keys of every bench line
-if [ "$(nproc)" -ge 2 ]; then
-  b=$("$DECM" bench table1-paper "${SMALL[@]}" --steps 20 --threads 1 --pages 1 --json | grep '"bench":"pages"')
-  [ "$(echo "$b" | wc -l)" = 1 ] || fail "bench --pages 1: one pages line: $b"
-  for k in elements threads steps element_steps_per_s own_pages_element_steps_per_s shared_pages_us own_pages_us; do
-    echo "$b" | grep -q "\"$k\":" || fail "bench --pages --json: no $k: $b"
-  done
-  r=$(echo "$b" | sed 's/.*"element_steps_per_s":\([0-9.]*\),.*/\1/')
-  awk -v r="$r" 'BEGIN { exit !(r > 0) }' || fail "bench --pages: a rate of $r: $b"
-fi
 b=$("$DECM" bench table1-paper --set pack.rows=4 --scale 0.25,0.5 --budget 1e5 --threads 1 --json --csv "$WORK/scaling.csv")
 [ "$(echo "$b" | grep -c '"scale"')" = 2 ] || fail "bench --scale: two sizes"
 echo "$b" | grep -q '"peak_rss_bytes_per_element"' || fail "bench --scale: peak RSS"
