@@ -16,13 +16,14 @@ for env in "OMP_PROC_BIND=true" "OMP_PROC_BIND=spread" "OMP_PLACES=cores"; do
   echo "ok: $env: thread 0 on $a0, thread 1 on $a1"
   rm -rf "$WORK/b"
 done
-# decm bench under OMP_PROC_BIND still sees every CPU: it measures the cores' distance and
-# puts two --copies on two CPUs
-b=$(OMP_PROC_BIND=true "$DECM" bench table1-paper "${SMALL[@]}" --steps 20 --threads 2 --copies 2 --json) || fail "bench: $b"
-echo "$b" | grep '"threads":2,' | grep -q '"core_to_core_ns":null' && fail "bench under OMP_PROC_BIND: no core distance: $b"
-[ "$(echo "$b" | grep '"bench":"copies"' | sed -n 's/.*"cpu":\([0-9]*\).*/\1/p' | sort -u | wc -l)" = 2 ] ||
-  fail "bench --copies 2 under OMP_PROC_BIND: not on two CPUs: $b"
-echo "ok: bench under OMP_PROC_BIND=true: the cores' distance measured, the copies on two CPUs"
+# decm bench --probe under OMP_PROC_BIND still sees every CPU: it measures the cores'
+# distance and puts its copies of the pack (one per CPU) on as many CPUs
+b=$(OMP_PROC_BIND=true "$DECM" bench table1-paper "${SMALL[@]}" --steps 20 --threads 2 --probe --json) || fail "bench: $b"
+echo "$b" | grep '"threads":2,' | grep -v '"bench"' | grep -q '"core_to_core_ns":null' && fail "bench under OMP_PROC_BIND: no core distance: $b"
+copies=$(echo "$b" | grep -c '"bench":"copies"')
+[ "$copies" -ge 2 ] && [ "$(echo "$b" | grep '"bench":"copies"' | sed -n 's/.*"cpu":\([0-9]*\).*/\1/p' | sort -u | wc -l)" = "$copies" ] ||
+  fail "bench --probe under OMP_PROC_BIND: the copies not on $copies CPUs: $b"
+echo "ok: bench under OMP_PROC_BIND=true: the cores' distance measured, the copies on $copies CPUs"
 # a user's own single place stays theirs: both threads on it
 first=$(sed -n 's/^Cpus_allowed_list:[[:space:]]*\([0-9]*\).*/\1/p' /proc/self/status)
 out=$(OMP_PLACES="{$first}" OMP_DISPLAY_AFFINITY=true OMP_AFFINITY_FORMAT="decm-affinity %n %A" \
