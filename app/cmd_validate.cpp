@@ -8,8 +8,8 @@
 // Sizes:
 //   --tiny    4 layers of 60 discs, 1.8 km of convergence: seconds; for the CI test only
 //             (too small for the numbers to mean anything).
-//   reduced   (default) the classroom pack, 10 layers of 300 discs, velocity Verlet at 6x
-//             Table 1's time step (presets/classroom-*.toml), shortened by 40 %.
+//   reduced   (default) the classroom pack, 10 layers of 300 discs, at
+//             classroom-weak-base.toml's time step and speed, shortened by 40 %.
 //   --full    the paper's presets (mueE-mubB, fig17-stepped, fig18-mue10-mub0.8,
 //             fig3-shear-box), one run each unless --seeds is given.
 #include <omp.h>
@@ -100,8 +100,8 @@ std::string g(double v) {
 }
 
 // Per-size settings: the base preset for the wedges and the overrides that make them
-// that size. The backstop keeps mu = min(mu_b, 0.5) as the full presets do (a rough
-// backstop presses the corner element through the base, docs/PERFORMANCE.md).
+// that size. Every wall takes mu_b, as in the paper and the full presets, with their
+// rounded foot at the backstop (2R, 4R at mu_b >= 1.5: docs/PHYSICS.md, "The corner").
 std::vector<Spec> make_specs(Size size, int seeds, double perturbation, std::int64_t steps) {
   std::vector<Spec> specs;
   const std::vector<std::string> tiny = {"pack.rows=4", "pack.bottom_row=60", "output.metrics_every_m=20",
@@ -124,7 +124,7 @@ std::vector<Spec> make_specs(Size size, int seeds, double perturbation, std::int
     } else {
       s.run.preset = "classroom-weak-base";
       s.run.overrides = {"material.mu=" + g(mu_e), "base.mu=" + g(mu_b), "left.mu=" + g(mu_b),
-                         "backstop.mu=" + g(std::min(mu_b, 0.5))};
+                         "backstop.mu=" + g(mu_b), mu_b >= 1.5 ? "backstop.foot_radius_m=152" : "backstop.foot_radius_m=76"};
       if (size == Size::Tiny) s.run.overrides.insert(s.run.overrides.end(), tiny.begin(), tiny.end());
     }
     if (seed > 0) {
@@ -870,12 +870,19 @@ std::string write_report(const std::vector<RunResult>& rs, const std::vector<std
   if (size == Size::Tiny)
     md << "**Tiny size**: 4 layers of 60 discs, for the CI test of the command. The numbers below mean nothing "
           "physically.\n\n";
-  if (size == Size::Reduced)
-    md << "Reduced size: the classroom pack (10 layers of 300 discs, 2,995 elements, L0 = 22.8 km, h0 = 0.66 km), "
-          "velocity Verlet at 6x Table 1's time step, the backstop at 0.12 m per step, shortened by 40 % (9.1 km). "
+  if (size == Size::Reduced) {
+    // the setting as the base preset has it now, not as it had when this was written
+    const Config base = load_preset(resolve_preset("classroom-weak-base"));
+    const double dt_multiple = base.time.dt_over_period * 2.0 * 3.141592653589793 / 0.01;
+    md << "Reduced size: the classroom pack (10 layers of 300 discs, 2,995 elements, L0 = 22.8 km, h0 = 0.66 km) "
+          "at classroom-weak-base.toml's setting: "
+       << (base.time.integrator == "verlet" ? "velocity Verlet" : "the paper's scheme") << " at "
+       << num(dt_multiple, 0) << "x Table 1's time step, the backstop at " << num(base.motion.step_m, 4)
+       << " m per step, shortened by 40 % (9.1 km). "
           "The paper's pack is 15 layers of 600 (h0 = 1.0 km, L0 = 45.6 km) shortened by 50 %: absolute numbers "
           "(ANS, heights) are smaller here, and the convergence is 14 pack heights against the paper's 23: compare "
           "trends and angles, not metres.\n\n";
+  }
   if (!missing.empty()) {
     md << "**Incomplete**: measured with `--measure-only` before these runs had finished:";
     for (const auto& n : missing) md << " " << n;
