@@ -22,8 +22,7 @@ run classroom-weak-base classroom-weak-base
 run classroom-mub0.5 classroom-weak-base --set base.mu=0.5 --set left.mu=0.5 --set backstop.mu=0.5
 run classroom-strong-base classroom-strong-base
 run fig3-shear-box fig3-shear-box
-run fig17-short fig17-stepped --set backstop.shortening=0.15 --set backstop.step_m=0.12 \
-    --set time.integrator=verlet --set time.dt_over_period=0.01
+run fig17-short fig17-stepped --set backstop.shortening=0.15
 
 W=$RUNS/classroom-weak-base M=$RUNS/classroom-mub0.5 S=$RUNS/classroom-strong-base
 for mode in height shift uplift velocity force; do
