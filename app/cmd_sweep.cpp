@@ -24,7 +24,9 @@
 // the end from the last row of metrics.csv (h0_m, h1_m, x_w_m, x_t_m, mode, faults,
 // pro_thrusts, retro_thrusts, normal_faults, basal/internal/wall_friction_J,
 // mub_crit_eq12, mub_crit_eq19; empty where metrics.csv has none), and mode2_fraction,
-// the fraction of the metrics rows with a mode that are in mode 2.
+// the fraction of the metrics rows with a mode that are in mode 2, and how quasi-static
+// the run was (summary.json's ke_ratio_median, ke_ratio_max, inertial_number_median;
+// empty for a run that stopped before its first pack height of convergence).
 #include <omp.h>
 #include <toml++/toml.h>
 
@@ -76,6 +78,8 @@ std::string value_text(const toml::node& n) {
 // `decm accuracy` and `decm validate` count it. A critical friction the theory leaves undefined is an empty
 // field there and here; a run with no metrics.csv (it failed to start) or an older one
 // without a column has those fields empty.
+// How quasi-static a run was, from its summary.json (docs/PHYSICS.md, "How quasi-static").
+constexpr const char* kQuasiStaticFields[] = {"ke_ratio_median", "ke_ratio_max", "inertial_number_median"};
 constexpr const char* kWedgeColumns[] = {"h0_m",
                                          "h1_m",
                                          "x_w_m",
@@ -214,14 +218,18 @@ int cmd_sweep(int argc, char** argv) {
     for (const auto& c : columns) csv << ',' << c;
     csv << ",status,steps,convergence_m,max_height_m,ans_m,surface_slope_deg,wall_s";
     for (const char* c : kWedgeColumns) csv << ',' << c;
-    csv << ",mode2_fraction\n";
+    csv << ",mode2_fraction";
+    for (const char* c : kQuasiStaticFields) csv << ',' << c;
+    csv << '\n';
     for (const auto& r : runs) {
       const std::string s = (fs::path(out) / r.name / "summary.json").string();
       csv << r.name;
       for (const auto& v : r.values) csv << ',' << v;
       for (const char* f : {"status", "steps", "convergence_m", "max_height_m", "ans_m", "surface_slope_deg", "wall_s"})
         csv << ',' << summary_field(s, f);
-      csv << wedge_fields((fs::path(out) / r.name / "metrics.csv").string()) << '\n';
+      csv << wedge_fields((fs::path(out) / r.name / "metrics.csv").string());
+      for (const char* f : kQuasiStaticFields) csv << ',' << summary_field(s, f);
+      csv << '\n';
     }
     std::ofstream(fs::path(out) / "sweep.csv") << csv.str();
     std::printf("%s/sweep.csv: %zu runs in %.1f s\n", out.c_str(), runs.size(),

@@ -30,6 +30,9 @@ awk -F, 'NR == 1 { for (c = 1; c <= NF; ++c) col[$c] = c; n = NF; next }
     if ($col["basal_friction_J"] !~ /^[0-9.]+e[+-][0-9]+$/ || $col["basal_friction_J"] <= 0) { print "basal work"; bad = 1 }
     if ($col["faults"] !~ /^[0-9]+$/) { print "faults " $col["faults"]; bad = 1 } }
   END { exit bad }' "$WORK/out/sweep.csv" || fail "wedge columns: $(cat "$WORK/out/sweep.csv")"
+# how quasi-static each run was, the last columns, as its summary.json has them
+head -1 "$WORK/out/sweep.csv" | grep -q ",mode2_fraction,ke_ratio_median,ke_ratio_max,inertial_number_median$" ||
+  fail "quasi-static columns: $(head -1 "$WORK/out/sweep.csv")"
 # ... copied from the last row of that run's metrics.csv
 run=base.mu=1_material.mu=0.8
 for c in h0_m h1_m x_w_m mode normal_faults internal_friction_J mub_crit_eq12 mub_crit_eq19; do
