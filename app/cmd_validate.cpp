@@ -8,8 +8,8 @@
 // Sizes:
 //   --tiny    4 layers of 60 discs, 1.8 km of convergence: seconds; for the CI test only
 //             (too small for the numbers to mean anything).
-//   reduced   (default) the classroom pack, 10 layers of 300 discs, velocity Verlet at 6x
-//             Table 1's time step (presets/classroom-*.toml), shortened by 40 %.
+//   reduced   (default) the classroom pack, 10 layers of 300 discs, at
+//             classroom-weak-base.toml's time step and speed, shortened by 40 %.
 //   --full    the paper's presets (mueE-mubB, fig17-stepped, fig18-mue10-mub0.8,
 //             fig3-shear-box), one run each unless --seeds is given.
 //

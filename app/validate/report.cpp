@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "app/validate/validate.h"
+#include "engine/preset.h"
 
 namespace decm::app::validate {
 
@@ -29,12 +30,19 @@ void write_heading(std::ostringstream& md, const ReportContext& ctx) {
   if (ctx.size == Size::Tiny)
     md << "**Tiny size**: 4 layers of 60 discs, for the CI test of the command. The numbers below mean nothing "
           "physically.\n\n";
-  if (ctx.size == Size::Reduced)
-    md << "Reduced size: the classroom pack (10 layers of 300 discs, 2,995 elements, L0 = 22.8 km, h0 = 0.66 km), "
-          "velocity Verlet at 6x Table 1's time step, the backstop at 0.12 m per step, shortened by 40 % (9.1 km). "
+  if (ctx.size == Size::Reduced) {
+    // the setting as the base preset has it now, not as it had when this was written
+    const Config base = load_preset(resolve_preset("classroom-weak-base"));
+    const double dt_multiple = base.time.dt_over_period * 2.0 * 3.141592653589793 / 0.01;
+    md << "Reduced size: the classroom pack (10 layers of 300 discs, 2,995 elements, L0 = 22.8 km, h0 = 0.66 km) "
+          "at classroom-weak-base.toml's setting: "
+       << (base.time.integrator == "verlet" ? "velocity Verlet" : "the paper's scheme") << " at " << num(dt_multiple, 0)
+       << "x Table 1's time step, the backstop at " << num(base.motion.step_m, 4)
+       << " m per step, shortened by 40 % (9.1 km). "
           "The paper's pack is 15 layers of 600 (h0 = 1.0 km, L0 = 45.6 km) shortened by 50 %: absolute numbers "
           "(ANS, heights) are smaller here, and the convergence is 14 pack heights against the paper's 23: compare "
           "trends and angles, not metres.\n\n";
+  }
   if (!ctx.missing.empty()) {
     md << "**Incomplete**: measured with `--measure-only` before these runs had finished:";
     for (const auto& n : ctx.missing) md << " " << n;

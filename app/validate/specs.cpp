@@ -11,8 +11,8 @@
 namespace decm::app::validate {
 
 // Per-size settings: the base preset for the wedges and the overrides that make them
-// that size. The backstop keeps mu = min(mu_b, 0.5) as the full presets do (a rough
-// backstop presses the corner element through the base, docs/PERFORMANCE.md).
+// that size. Every wall takes mu_b, as in the paper and the full presets, with their
+// rounded foot at the backstop (2R, 4R at mu_b >= 1.5: docs/PHYSICS.md, "The corner").
 std::vector<Spec> make_specs(Size size, int seeds, double perturbation, std::int64_t steps) {
   std::vector<Spec> specs;
   const std::vector<std::string> tiny = {"pack.rows=4", "pack.bottom_row=60", "output.metrics_every_m=20",
@@ -34,8 +34,8 @@ std::vector<Spec> make_specs(Size size, int seeds, double perturbation, std::int
       s.run.preset = mu_e == 10.0 ? "fig18-mue10-mub0.8" : "mue" + p(mu_e) + "-mub" + p(mu_b);
     } else {
       s.run.preset = "classroom-weak-base";
-      s.run.overrides = {"material.mu=" + g(mu_e), "base.mu=" + g(mu_b), "left.mu=" + g(mu_b),
-                         "backstop.mu=" + g(std::min(mu_b, 0.5))};
+      s.run.overrides = {"material.mu=" + g(mu_e), "base.mu=" + g(mu_b), "left.mu=" + g(mu_b), "backstop.mu=" + g(mu_b),
+                         mu_b >= 1.5 ? "backstop.foot_radius_m=152" : "backstop.foot_radius_m=76"};
       if (size == Size::Tiny) s.run.overrides.insert(s.run.overrides.end(), tiny.begin(), tiny.end());
     }
     if (seed > 0) {
