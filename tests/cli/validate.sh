@@ -21,6 +21,7 @@ for c in C1 C3 C4 C5 C6 C7 C9 C10; do
 done
 grep -q "^| mue0.5-mub0.2-s1 | mub |" "$WORK/V.md" || fail "per-run table missing"
 grep -q "Load average" "$WORK/V.md" || fail "no wall times and load"
+grep -q "app/validate/claims\*.cpp" "$WORK/V.md" || fail "the report does not name where its claims live"
 echo "ok: report written"
 # a second call only measures: finished runs are not run again
 before=$(stat -c %Y "$WORK/v/mue0.5-mub0.2-s1/summary.json")
