@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <numeric>
 #include <sstream>
 #include <string>
@@ -304,278 +305,358 @@ void time_kernel_paths(World& w, const std::string& preset, int passes, int most
   set_pair_kernel(nullptr);  // back to the CPU's choice (or DECM_PAIR_KERNEL's)
   std::fflush(stdout);
 }
+
+// decm bench's options, read and checked once; cmd_bench keeps the Args they come from.
+// Owned by cmd_bench's thread.
+struct BenchOptions {
+  std::string preset_arg;  // PRESET as given (the CSV's header)
+  Config c0;               // the preset with its --set overrides, at scale 1
+  std::int64_t steps = 0;  // compression steps timed per thread count
+  std::int64_t warm = 0;   // compression steps before each timing
+  std::vector<double> threads, scales;
+  bool json = false, scaling = false, probe = false;
+  double budget = 0;             // with --scale: element-steps per timing and at most per settling
+  std::int64_t settle_cap = -1;  // -1: settle until settled
+  int repeat = 1;                // rounds of DECM against LAMMPS
+  int kernel_passes = 0;         // 0: the pair kernel is not timed alone
+  std::string lammps_dir;        // "": no LAMMPS
+  double compare_m = 0;          // with --lammps: convergence of the short comparison [m] (0: none)
+  std::string csv;               // with --scale: the scaling table's file ("": none)
+  std::string scale_text, threads_text, budget_text;  // as given, for the CSV's header
+  std::string machine;                                // the CPU's model name
+  std::vector<int> cpus;                              // the CPUs this process may use
+
+  // one thread against one rank: both on one CPU, round k on the k-th in turn (-1: not
+  // pinned, without --lammps)
+  int cpu_of_round(int round) const {
+    return !lammps_dir.empty() && !cpus.empty() ? cpus[static_cast<std::size_t>(round - 1) % cpus.size()] : -1;
+  }
+};
+
+void declare_options(Args& a) {
+  a.positional("PRESET", "a preset file or name")
+      .option("set", "KEY=VALUE", "override a preset key (repeatable)")
+      .option("steps", "N", "compression steps timed per thread count", "2000")
+      .option("warmup", "N", "compression steps before timing", "200")
+      .option("threads", "T[,T...]", "thread counts to measure", "1,2")
+      .option("json", "", "one JSON object per line")
+      .option("lammps", "DIR",
+              "also run LAMMPS on the same pack and work in DIR, 1 rank per thread; one thread and one rank run "
+              "on the same CPU (round k on the k-th CPU in turn: a host's virtual CPUs need not be equally fast)")
+      .option("compare-m", "M",
+              "with --lammps: convergence [m] over which DECM and LAMMPS are compared from DECM's settled pack "
+              "(0: none)",
+              "300")
+      .option("scale", "S[,S...]",
+              "scaling with N: the pack at S times the resolution (radius R/S, S times the rows and the row "
+              "length); steps and settling bounded by --budget")
+      .option("budget", "E", "with --scale: element-steps per timing and at most per settling", "1.5e8")
+      .option("settle-steps", "N", "settle at most N steps, then compress from there (-1: until settled)", "-1")
+      .option("csv", "FILE", "with --scale: write the scaling table as CSV")
+      .option("repeat", "K",
+              "with --lammps: K rounds in all, each timing DECM and then LAMMPS on each thread count one right "
+              "after the other (on a noisy machine, or one whose cores move, a ratio is of two timings made "
+              "together); prints the median ratio",
+              "1")
+      .option("kernel", "N",
+              "also time the pair kernel alone on the settled pack: N passes over its pairs for each kernel path "
+              "the CPU has, on 1 thread and on the most threads asked for, in one set of arrays (as a step) and in "
+              "copies each thread makes for itself",
+              "0")
+      .option("probe", "",
+              "also probe the machine (app/bench_probe.h): how far apart the first two cores are (ns a cache "
+              "line takes between them, before and after each timing on two threads or more, and around "
+              "LAMMPS's), one copy of the pack per CPU in this one process (each alone, then all at once), and "
+              "what 4 kB pages that two threads both write cost them");
+}
+
+// The options in the order they were always read and checked (a bad one is named before
+// any pack is built). --compare-m is read only with --lammps, where it is used.
+BenchOptions read_options(const Args& a) {
+  BenchOptions o;
+  o.preset_arg = a.pos(0);
+  o.c0 = load_preset(resolve_preset(o.preset_arg), a.all("set"));
+  o.steps = a.get_int("steps");
+  o.threads_text = a.get("threads");
+  o.threads = parse_list(o.threads_text);
+  o.warm = a.get_int("warmup");
+  o.json = a.has("json");
+  o.machine = cpu_model();
+  o.scaling = a.has("scale");
+  o.scale_text = a.get("scale");
+  o.scales = o.scaling ? parse_list(o.scale_text) : std::vector<double>{1.0};
+  o.budget_text = a.get("budget");
+  o.budget = a.get_double("budget");
+  o.settle_cap = a.get_int("settle-steps");
+  if (o.threads.empty() || o.scales.empty()) throw ConfigError("", 0, "--threads/--scale", "an empty list");
+  if (a.get_int("repeat") < 1) throw ConfigError("", 0, "--repeat", "at least 1 round");
+  if (a.get_int("repeat") > 1 && !a.has("lammps"))
+    throw ConfigError("", 0, "--repeat", "rounds of DECM against LAMMPS: needs --lammps DIR");
+  if (a.get_int("kernel") < 0) throw ConfigError("", 0, "--kernel", "a number of passes, 0 or more");
+  o.probe = a.has("probe");
+  if (a.get_int("kernel") > 0 && o.scaling)
+    throw ConfigError("", 0, "--kernel", "times the pack as it is, not with --scale");
+  o.repeat = static_cast<int>(a.get_int("repeat"));
+  o.kernel_passes = static_cast<int>(a.get_int("kernel"));
+  if (a.has("lammps")) {
+    o.lammps_dir = a.get("lammps");
+    o.compare_m = a.get_double("compare-m");
+  }
+  if (a.has("csv")) o.csv = a.get("csv");
+  o.cpus = process_cpus();
+  return o;
+}
+
+// What the timings of every pack leave for the summaries after them. Owned by
+// cmd_bench's thread.
+struct Timings {
+  std::vector<Result> all;         // every timing, in order
+  std::vector<double> decm_rate;   // the rate per thread count at scale 1 (LAMMPS's reference)
+  double rss_per_element = 0;      // peak RSS of the largest pack, per element [bytes]
+  std::size_t largest = 0;         // the largest pack's elements
+  std::unique_ptr<World> settled;  // the pack at scale 1 after settling (the kernel's and LAMMPS's)
+};
+
+// Settles w to the paper's criterion, or bounded (--settle-steps, or the budget with
+// --scale: a 576k pack would take hours to settle; the cost per step is what is
+// measured); an unsettled pack starts compression where it is. True when it settled.
+bool settle_for_bench(World& w, const BenchOptions& o) {
+  std::int64_t cap = o.settle_cap;
+  if (o.scaling && cap < 0) cap = std::max<std::int64_t>(20, static_cast<std::int64_t>(o.budget / double(w.size())));
+  while (w.phase() == Phase::Settling && (cap < 0 || w.settle_steps() < cap))
+    w.settle(cap < 0 ? 1000 : std::min<std::int64_t>(1000, cap - w.settle_steps()));
+  const bool settled = w.phase() != Phase::Settling;
+  if (!settled) w.state().begin_compression();
+  return settled;
+}
+
+// The pack's state and diagnostics line (text only), from its first timing.
+void print_state(const Result& r) {
+  std::printf(
+      "  state: %.0f bytes per element (arrays' capacity); diagnostics: a metrics row %.3g ms (metrics() %.3g, "
+      "faults %.3g) every %lld steps, a frame %.3g ms every %lld steps\n",
+      double(r.state_bytes) / double(r.elements), 1e3 * (r.metrics_call_s + r.faults_call_s), 1e3 * r.metrics_call_s,
+      1e3 * r.faults_call_s, static_cast<long long>(r.metrics_every), 1e3 * r.frame_call_s,
+      static_cast<long long>(r.stage_every));
+}
+
+// One pack at scale s: settled, saved, then timed on each thread count from the same
+// state (and, with --probe, as copies and the page probe), each timing printed as made.
+void time_pack(const BenchOptions& o, double s, Timings& t) {
+  const Config c = scaled(o.c0, s);
+  const auto t0 = Clock::now();
+  auto w = std::make_unique<World>(c);
+  const double n = double(w->size());
+  const bool settled = settle_for_bench(*w, o);
+  const double settle_s = since(t0);
+  if (w->size() >= t.largest) {
+    t.largest = w->size();
+    t.rss_per_element = peak_rss_bytes() / n;  // one World alive, before the snapshot's copy
+  }
+  const std::int64_t nsteps = o.scaling ? std::clamp<std::int64_t>(static_cast<std::int64_t>(o.budget / n), 20,
+                                                                   std::max<std::int64_t>(o.steps, 20))
+                                        : o.steps;
+  const std::int64_t nwarm =
+      o.scaling ? std::min<std::int64_t>(o.warm, std::max<std::int64_t>(nsteps / 10, 5)) : o.warm;
+  const std::string snap = scratch_snapshot("");
+  w->save(snap);
+  if (!o.json)
+    std::printf(
+        "%s%s: %zu elements, %s %lld steps (%.1f s); timing %lld compression steps after %lld warm-up\n"
+        "machine: %s, %d cores\n",
+        c.name.c_str(), o.scaling ? (" x" + std::to_string(s).substr(0, 4)).c_str() : "", w->size(),
+        settled ? "settled in" : "NOT settled: compression starts after", static_cast<long long>(w->settle_steps()),
+        settle_s, static_cast<long long>(nsteps), static_cast<long long>(nwarm), o.machine.c_str(),
+        omp_get_num_procs());
+  auto rs = time_threads(c, snap, o.threads, nsteps, nwarm, o.probe, o.cpu_of_round(1));
+  // one copy of the pack per CPU (at least two), as the probe's last timing of this pack
+  const std::vector<CopyRates> copies =
+      o.probe && !o.scaling
+          ? time_copies(c, snap, std::max<int>(2, static_cast<int>(process_cpus().size())), nsteps, nwarm)
+          : std::vector<CopyRates>{};
+  std::remove(snap.c_str());
+  for (auto& r : rs) {
+    r.scale = s;
+    r.settled = settled;
+    r.settle_steps = w->settle_steps();
+    if (o.json)
+      print_json(c, r, o.machine);
+    else
+      print_human(r, rs.front().rate);
+    t.all.push_back(r);
+    if (!o.scaling) t.decm_rate.push_back(r.rate);
+  }
+  if (!copies.empty()) print_copies(copies, c.name, w->size(), nsteps, o.json);
+  if (!o.json) print_state(rs.front());
+  if (o.probe && s == o.scales.front()) print_page_probe(kPageRounds, o.json);
+  std::fflush(stdout);
+  if (!o.scaling) t.settled = std::move(w);
+}
+
+// With --scale: the scaling table (text, or the largest pack's line in JSON).
+void print_scaling(const BenchOptions& o, const Timings& t) {
+  if (o.json) {
+    std::printf("{\"largest_elements\":%zu,\"peak_rss_bytes_per_element\":%.1f}\n", t.largest, t.rss_per_element);
+    return;
+  }
+  std::printf("\nscaling (peak RSS %.0f bytes per element for the largest pack, %zu elements):\n", t.rss_per_element,
+              t.largest);
+  std::printf("%6s %9s %7s %8s %7s %14s %12s %10s\n", "scale", "elements", "threads", "settled", "steps",
+              "M el-steps/s", "ns/el-step", "bytes/el");
+  for (const auto& r : t.all)
+    std::printf("%6.2f %9zu %7d %8s %7lld %14.2f %12.2f %10.0f\n", r.scale, r.elements, r.threads,
+                r.settled ? "yes" : "no", static_cast<long long>(r.steps), r.rate / 1e6, 1e9 / r.rate,
+                double(r.state_bytes) / double(r.elements));
+}
+
+// With --scale --csv FILE: the scaling table as CSV, the command and machine in its header.
+void write_scaling_csv(const BenchOptions& o, const Timings& t) {
+  std::ofstream f(o.csv);
+  if (!f) throw std::runtime_error(o.csv + ": cannot write");
+  f << "# decm bench " << o.preset_arg << " --scale " << o.scale_text << " --threads " << o.threads_text << " --budget "
+    << o.budget_text << "; machine: " << o.machine << ", " << omp_get_num_procs()
+    << " cores; peak RSS per element of the largest pack: " << std::llround(t.rss_per_element) << " bytes\n";
+  f << "scale,elements,threads,settled,settle_steps,steps,element_steps_per_s,ns_per_element_step,"
+       "neighbour_share,pairs_share,walls_share,integrate_share,diagnostics_share,rebuilds,"
+       "state_bytes_per_element,load_average\n";
+  for (const auto& r : t.all) {
+    const double tot = r.wall_s + r.diagnostics_s;
+    char row[512];
+    std::snprintf(row, sizeof row, "%g,%zu,%d,%d,%lld,%lld,%.0f,%.2f,%.4f,%.4f,%.4f,%.4f,%.5f,%lld,%.0f,%.2f\n",
+                  r.scale, r.elements, r.threads, r.settled ? 1 : 0, static_cast<long long>(r.settle_steps),
+                  static_cast<long long>(r.steps), r.rate, 1e9 / r.rate, r.prof.neighbour_s / tot, r.prof.pairs_s / tot,
+                  r.prof.walls_s / tot, r.prof.integrate_s / tot, r.diagnostics_s / tot,
+                  static_cast<long long>(r.prof.rebuilds), double(r.state_bytes) / double(r.elements), r.load);
+    f << row;
+  }
+}
+
+// LAMMPS on t ranks in o.lammps_dir (one rank on `cpu` when that is 0 or more), printed
+// beside DECM's rate `ours` [element-steps/s]; returns DECM / LAMMPS.
+// decm_base_over_weight: DECM's settled base force / weight.
+double time_lammps(const BenchOptions& o, int t, int cpu, int round, double ours, double decm_base_over_weight) {
+  // how far apart the cores were for LAMMPS's ranks too (the host may move them
+  // between DECM's timing and LAMMPS's)
+  const double core_ns = o.probe && t > 1 ? core_to_core_ns() : std::nan("");
+  LammpsRun lr;
+  {
+    const PinnedTo pin(cpu);  // the rank inherits the CPU
+    lr = run_lammps(o.lammps_dir, t);
+  }
+  const double core_ns_after = o.probe && t > 1 ? core_to_core_ns() : std::nan("");
+  const double rate = double(lr.steps) * double(lr.atoms) / lr.loop_s;
+  if (o.json) {
+    std::printf(
+        "{\"engine\":\"lammps\",\"preset\":\"%s\",\"elements\":%lld,\"threads\":%d,\"steps\":%lld,"
+        "\"wall_s\":%.6f,\"element_steps_per_s\":%.1f,\"decm_over_lammps\":%.3f,"
+        "\"settled_base_over_weight\":%.6f,\"decm_settled_base_over_weight\":%.6f,\"round\":%d,"
+        "\"cpu\":%d,\"core_to_core_ns\":%s,\"core_to_core_after_ns\":%s}\n",
+        o.c0.name.c_str(), lr.atoms, t, lr.steps, lr.loop_s, rate, ours / rate, lr.base_over_weight,
+        decm_base_over_weight, round, cpu, json_number(core_ns).c_str(), json_number(core_ns_after).c_str());
+  } else {
+    std::string where;  // its CPU, or how far apart its cores were
+    if (cpu >= 0) where.append("; both on CPU ").append(std::to_string(cpu));
+    if (const std::string apart = cores_apart(core_ns, core_ns_after); !apart.empty())
+      where.append(";").append(apart.substr(1));
+    std::printf(
+        "LAMMPS %d rank%s: %7.2f M element-steps/s; DECM / LAMMPS = %.2f; settled base force / weight: "
+        "LAMMPS %.5f, DECM %.5f%s\n",
+        t, t > 1 ? "s" : "", rate / 1e6, ours / rate, lr.base_over_weight, decm_base_over_weight, where.c_str());
+  }
+  std::fflush(stdout);
+  return ours / rate;
+}
+
+// With --repeat (text only): the median DECM / LAMMPS ratio per thread count over the
+// rounds, and the one-against-one ratios CPU by CPU.
+void print_round_ratios(const BenchOptions& o, const std::vector<std::vector<double>>& ratios,
+                        const std::vector<std::vector<std::pair<int, double>>>& one_cpu_ratios) {
+  for (std::size_t q = 0; q < o.threads.size(); ++q) {
+    std::vector<double> v = ratios[q];
+    std::sort(v.begin(), v.end());
+    const double med = v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+    std::printf("DECM / LAMMPS on %d thread%s over %d rounds: median %.2f (%.2f-%.2f)\n",
+                static_cast<int>(o.threads[q]), o.threads[q] > 1 ? "s" : "", o.repeat, med, v.front(), v.back());
+    // one against one, CPU by CPU
+    for (int cpu : o.cpus) {
+      std::vector<double> on;
+      for (const auto& [c_, ratio] : one_cpu_ratios[q])
+        if (c_ == cpu) on.push_back(ratio);
+      if (on.empty() || on.size() == one_cpu_ratios[q].size()) continue;
+      std::sort(on.begin(), on.end());
+      std::printf("  on CPU %d: %zu round%s, %.2f-%.2f\n", cpu, on.size(), on.size() > 1 ? "s" : "", on.front(),
+                  on.back());
+    }
+  }
+}
+
+// DECM against LAMMPS on the settled pack w: the same elements (unsettled), settled as
+// DECM settled them, then the same steps. Round 1 takes DECM's timings already made
+// (decm_rate) and times LAMMPS on each thread count; further rounds (--repeat) time DECM
+// and LAMMPS on one thread count right after each other. Then the short comparison.
+void bench_lammps(const BenchOptions& o, const World& w, const std::vector<double>& decm_rate) {
+  const Config& c = o.c0;
+  const World fresh(c);
+  const long long damped = w.state().settle_free_since >= 0 ? w.state().settle_free_since : w.settle_steps();
+  const long long free_steps = w.settle_steps() - damped;
+  const Metrics m0 = w.metrics();
+  write_lammps_input(fresh, o.lammps_dir, damped, free_steps, o.steps);
+  std::vector<std::vector<double>> ratios(o.threads.size());
+  std::vector<std::vector<std::pair<int, double>>> one_cpu_ratios(o.threads.size());  // (CPU, ratio) of 1 v 1
+  const std::string snap = scratch_snapshot("-r");
+  if (o.repeat > 1) w.save(snap);
+  for (int round = 1; round <= o.repeat; ++round) {
+    double round_base = 0;  // this round's rate on the first thread count
+    for (std::size_t q = 0; q < o.threads.size(); ++q) {
+      const int t = static_cast<int>(o.threads[q]);
+      double ours = decm_rate[q];
+      if (round > 1) {
+        Result r = time_threads(c, snap, {o.threads[q]}, o.steps, o.warm, o.probe, o.cpu_of_round(round)).front();
+        r.settled = w.phase() != Phase::Settling;
+        r.settle_steps = w.settle_steps();
+        if (q == 0) round_base = r.rate;
+        if (o.json)
+          print_json(c, r, o.machine);
+        else
+          print_human(r, round_base);
+        ours = r.rate;
+      }
+      const int cpu = t == 1 ? o.cpu_of_round(round) : -1;
+      const double ratio = time_lammps(o, t, cpu, round, ours, m0.base_force_N / m0.weight_N);
+      ratios[q].push_back(ratio);
+      if (cpu >= 0) one_cpu_ratios[q].emplace_back(cpu, ratio);
+    }
+  }
+  if (o.repeat > 1) {
+    std::remove(snap.c_str());
+    if (!o.json) print_round_ratios(o, ratios, one_cpu_ratios);
+  }
+  if (o.compare_m > 0) print_comparison(w, o.lammps_dir, o.compare_m, o.json);
+}
 }  // namespace
 
+// The packs in turn (one per --scale), the scaling summary, then the pair kernel alone
+// and LAMMPS on the pack at scale 1.
 int cmd_bench(int argc, char** argv) {
   return guarded("bench", [&] {
     Args a("bench", "PRESET [options]",
            "Measures the engine alone on a settled pack during compression: element-steps per second, the share of "
            "each phase of a step, bytes of state per element, and with --scale the cost per step against the "
            "number of elements.");
-    a.positional("PRESET", "a preset file or name")
-        .option("set", "KEY=VALUE", "override a preset key (repeatable)")
-        .option("steps", "N", "compression steps timed per thread count", "2000")
-        .option("warmup", "N", "compression steps before timing", "200")
-        .option("threads", "T[,T...]", "thread counts to measure", "1,2")
-        .option("json", "", "one JSON object per line")
-        .option("lammps", "DIR",
-                "also run LAMMPS on the same pack and work in DIR, 1 rank per thread; one thread and one rank run "
-                "on the same CPU (round k on the k-th CPU in turn: a host's virtual CPUs need not be equally fast)")
-        .option("compare-m", "M",
-                "with --lammps: convergence [m] over which DECM and LAMMPS are compared from DECM's settled pack "
-                "(0: none)",
-                "300")
-        .option("scale", "S[,S...]",
-                "scaling with N: the pack at S times the resolution (radius R/S, S times the rows and the row "
-                "length); steps and settling bounded by --budget")
-        .option("budget", "E", "with --scale: element-steps per timing and at most per settling", "1.5e8")
-        .option("settle-steps", "N", "settle at most N steps, then compress from there (-1: until settled)", "-1")
-        .option("csv", "FILE", "with --scale: write the scaling table as CSV")
-        .option("repeat", "K",
-                "with --lammps: K rounds in all, each timing DECM and then LAMMPS on each thread count one right "
-                "after the other (on a noisy machine, or one whose cores move, a ratio is of two timings made "
-                "together); prints the median ratio",
-                "1")
-        .option("kernel", "N",
-                "also time the pair kernel alone on the settled pack: N passes over its pairs for each kernel path "
-                "the CPU has, on 1 thread and on the most threads asked for, in one set of arrays (as a step) and in "
-                "copies each thread makes for itself",
-                "0")
-        .option("probe", "",
-                "also probe the machine (app/bench_probe.h): how far apart the first two cores are (ns a cache "
-                "line takes between them, before and after each timing on two threads or more, and around "
-                "LAMMPS's), one copy of the pack per CPU in this one process (each alone, then all at once), and "
-                "what 4 kB pages that two threads both write cost them");
+    declare_options(a);
     if (!a.parse(argc, argv)) return 0;
-    const std::string path = resolve_preset(a.pos(0));
-    const Config c0 = load_preset(path, a.all("set"));
-    const std::int64_t steps = a.get_int("steps");
-    const auto threads = parse_list(a.get("threads"));
-    const std::int64_t warm = a.get_int("warmup");
-    const bool json = a.has("json");
-    const std::string machine = cpu_model();
-    const std::vector<double> scales = a.has("scale") ? parse_list(a.get("scale")) : std::vector<double>{1.0};
-    const bool scaling = a.has("scale");
-    const double budget = a.get_double("budget");
-    const std::int64_t settle_cap = a.get_int("settle-steps");
-    if (threads.empty() || scales.empty()) throw ConfigError("", 0, "--threads/--scale", "an empty list");
-    if (a.get_int("repeat") < 1) throw ConfigError("", 0, "--repeat", "at least 1 round");
-    if (a.get_int("repeat") > 1 && !a.has("lammps"))
-      throw ConfigError("", 0, "--repeat", "rounds of DECM against LAMMPS: needs --lammps DIR");
-    if (a.get_int("kernel") < 0) throw ConfigError("", 0, "--kernel", "a number of passes, 0 or more");
-    const bool probe = a.has("probe");
-    if (a.get_int("kernel") > 0 && scaling)
-      throw ConfigError("", 0, "--kernel", "times the pack as it is, not with --scale");
-
-    // one thread against one rank: both on one CPU, round k on the k-th in turn
-    const std::vector<int> cpus = process_cpus();
-    const auto cpu_of_round = [&](int round) {
-      return a.has("lammps") && !cpus.empty() ? cpus[static_cast<std::size_t>(round - 1) % cpus.size()] : -1;
-    };
-    std::vector<Result> all;
-    std::vector<double> decm_rate;
-    double rss_per_element = 0;
-    std::size_t largest = 0;
-    World* keep_for_lammps = nullptr;
-    std::unique_ptr<World> w1;
-    for (double s : scales) {
-      const Config c = scaled(c0, s);
-      const auto t0 = Clock::now();
-      auto w = std::make_unique<World>(c);
-      const double n = double(w->size());
-      // settling: to the paper's criterion, or bounded (--settle-steps, or the budget
-      // with --scale: a 576k pack would take hours to settle; the cost per step is what
-      // is measured)
-      std::int64_t cap = settle_cap;
-      if (scaling && cap < 0) cap = std::max<std::int64_t>(20, static_cast<std::int64_t>(budget / n));
-      while (w->phase() == Phase::Settling && (cap < 0 || w->settle_steps() < cap))
-        w->settle(cap < 0 ? 1000 : std::min<std::int64_t>(1000, cap - w->settle_steps()));
-      const bool settled = w->phase() != Phase::Settling;
-      if (!settled) w->state().begin_compression();
-      const double settle_s = since(t0);
-      if (w->size() >= largest) {
-        largest = w->size();
-        rss_per_element = peak_rss_bytes() / n;  // one World alive, before the snapshot's copy
-      }
-      const std::int64_t nsteps = scaling ? std::clamp<std::int64_t>(static_cast<std::int64_t>(budget / n), 20,
-                                                                     std::max<std::int64_t>(steps, 20))
-                                          : steps;
-      const std::int64_t nwarm =
-          scaling ? std::min<std::int64_t>(a.get_int("warmup"), std::max<std::int64_t>(nsteps / 10, 5)) : warm;
-      const std::string snap = scratch_snapshot("");
-      w->save(snap);
-      if (!json)
-        std::printf(
-            "%s%s: %zu elements, %s %lld steps (%.1f s); timing %lld compression steps after %lld warm-up\n"
-            "machine: %s, %d cores\n",
-            c.name.c_str(), scaling ? (" x" + std::to_string(s).substr(0, 4)).c_str() : "", w->size(),
-            settled ? "settled in" : "NOT settled: compression starts after", static_cast<long long>(w->settle_steps()),
-            settle_s, static_cast<long long>(nsteps), static_cast<long long>(nwarm), machine.c_str(),
-            omp_get_num_procs());
-      auto rs = time_threads(c, snap, threads, nsteps, nwarm, probe, cpu_of_round(1));
-      // one copy of the pack per CPU (at least two), as the probe's last timing of this pack
-      const std::vector<CopyRates> copies =
-          probe && !scaling
-              ? time_copies(c, snap, std::max<int>(2, static_cast<int>(process_cpus().size())), nsteps, nwarm)
-              : std::vector<CopyRates>{};
-      std::remove(snap.c_str());
-      for (auto& r : rs) {
-        r.scale = s;
-        r.settled = settled;
-        r.settle_steps = w->settle_steps();
-        if (json)
-          print_json(c, r, machine);
-        else
-          print_human(r, rs.front().rate);
-        all.push_back(r);
-        if (!scaling) decm_rate.push_back(r.rate);
-      }
-      if (!copies.empty()) print_copies(copies, c.name, w->size(), nsteps, json);
-      if (!json) {
-        const Result& r = rs.front();
-        std::printf(
-            "  state: %.0f bytes per element (arrays' capacity); diagnostics: a metrics row %.3g ms (metrics() %.3g, "
-            "faults %.3g) every %lld steps, a frame %.3g ms every %lld steps\n",
-            double(r.state_bytes) / double(r.elements), 1e3 * (r.metrics_call_s + r.faults_call_s),
-            1e3 * r.metrics_call_s, 1e3 * r.faults_call_s, static_cast<long long>(r.metrics_every),
-            1e3 * r.frame_call_s, static_cast<long long>(r.stage_every));
-      }
-      if (probe && s == scales.front()) print_page_probe(kPageRounds, json);
-      std::fflush(stdout);
-      if (!scaling) {
-        w1 = std::move(w);
-        keep_for_lammps = w1.get();
-      }
+    const BenchOptions o = read_options(a);
+    Timings t;
+    for (double s : o.scales) time_pack(o, s, t);
+    if (o.scaling) {
+      print_scaling(o, t);
+      if (!o.csv.empty()) write_scaling_csv(o, t);
     }
-    if (scaling) {
-      if (!json) {
-        std::printf("\nscaling (peak RSS %.0f bytes per element for the largest pack, %zu elements):\n",
-                    rss_per_element, largest);
-        std::printf("%6s %9s %7s %8s %7s %14s %12s %10s\n", "scale", "elements", "threads", "settled", "steps",
-                    "M el-steps/s", "ns/el-step", "bytes/el");
-        for (const auto& r : all)
-          std::printf("%6.2f %9zu %7d %8s %7lld %14.2f %12.2f %10.0f\n", r.scale, r.elements, r.threads,
-                      r.settled ? "yes" : "no", static_cast<long long>(r.steps), r.rate / 1e6, 1e9 / r.rate,
-                      double(r.state_bytes) / double(r.elements));
-      } else {
-        std::printf("{\"largest_elements\":%zu,\"peak_rss_bytes_per_element\":%.1f}\n", largest, rss_per_element);
-      }
-      if (a.has("csv")) {
-        std::ofstream f(a.get("csv"));
-        if (!f) throw std::runtime_error(a.get("csv") + ": cannot write");
-        f << "# decm bench " << a.pos(0) << " --scale " << a.get("scale") << " --threads " << a.get("threads")
-          << " --budget " << a.get("budget") << "; machine: " << machine << ", " << omp_get_num_procs()
-          << " cores; peak RSS per element of the largest pack: " << std::llround(rss_per_element) << " bytes\n";
-        f << "scale,elements,threads,settled,settle_steps,steps,element_steps_per_s,ns_per_element_step,"
-             "neighbour_share,pairs_share,walls_share,integrate_share,diagnostics_share,rebuilds,"
-             "state_bytes_per_element,load_average\n";
-        for (const auto& r : all) {
-          const double tot = r.wall_s + r.diagnostics_s;
-          char row[512];
-          std::snprintf(row, sizeof row, "%g,%zu,%d,%d,%lld,%lld,%.0f,%.2f,%.4f,%.4f,%.4f,%.4f,%.5f,%lld,%.0f,%.2f\n",
-                        r.scale, r.elements, r.threads, r.settled ? 1 : 0, static_cast<long long>(r.settle_steps),
-                        static_cast<long long>(r.steps), r.rate, 1e9 / r.rate, r.prof.neighbour_s / tot,
-                        r.prof.pairs_s / tot, r.prof.walls_s / tot, r.prof.integrate_s / tot, r.diagnostics_s / tot,
-                        static_cast<long long>(r.prof.rebuilds), double(r.state_bytes) / double(r.elements), r.load);
-          f << row;
-        }
-      }
+    if (o.kernel_passes > 0 && t.settled) {
+      const int most = static_cast<int>(*std::max_element(o.threads.begin(), o.threads.end()));
+      time_kernel_paths(*t.settled, o.c0.name, o.kernel_passes, most, o.json);
     }
-    if (const int passes = static_cast<int>(a.get_int("kernel")); passes > 0 && w1) {
-      const int most = static_cast<int>(*std::max_element(threads.begin(), threads.end()));
-      time_kernel_paths(*w1, c0.name, passes, most, json);
-    }
-    if (a.has("lammps") && keep_for_lammps) {
-      // the same elements (unsettled), settled as DECM settled them, then the same steps
-      const World& w = *keep_for_lammps;
-      const Config& c = c0;
-      const World fresh(c);
-      const long long damped = w.state().settle_free_since >= 0 ? w.state().settle_free_since : w.settle_steps();
-      const long long free_steps = w.settle_steps() - damped;
-      const Metrics m0 = w.metrics();
-      write_lammps_input(fresh, a.get("lammps"), damped, free_steps, steps);
-      // round 1: the DECM timings above, then LAMMPS on each thread count; further rounds
-      // (--repeat) time DECM and LAMMPS on one thread count right after each other
-      const int rounds = static_cast<int>(a.get_int("repeat"));
-      std::vector<std::vector<double>> ratios(threads.size());
-      std::vector<std::vector<std::pair<int, double>>> one_cpu_ratios(threads.size());  // (CPU, ratio) of 1 v 1
-      const std::string snap = scratch_snapshot("-r");
-      if (rounds > 1) w.save(snap);
-      for (int round = 1; round <= rounds; ++round) {
-        double round_base = 0;  // this round's rate on the first thread count
-        for (std::size_t q = 0; q < threads.size(); ++q) {
-          const int t = static_cast<int>(threads[q]);
-          double ours = decm_rate[q];
-          if (round > 1) {
-            Result r = time_threads(c, snap, {threads[q]}, steps, warm, probe, cpu_of_round(round)).front();
-            r.settled = w.phase() != Phase::Settling;
-            r.settle_steps = w.settle_steps();
-            if (q == 0) round_base = r.rate;
-            if (json)
-              print_json(c, r, machine);
-            else
-              print_human(r, round_base);
-            ours = r.rate;
-          }
-          const int cpu = t == 1 ? cpu_of_round(round) : -1;
-          LammpsRun lr;
-          // how far apart the cores were for LAMMPS's ranks too (the host may move them
-          // between DECM's timing and LAMMPS's)
-          const double lammps_core_ns = probe && t > 1 ? core_to_core_ns() : std::nan("");
-          {
-            const PinnedTo pin(cpu);  // the rank inherits the CPU
-            lr = run_lammps(a.get("lammps"), t);
-          }
-          const double lammps_core_ns_after = probe && t > 1 ? core_to_core_ns() : std::nan("");
-          const double rate = double(lr.steps) * double(lr.atoms) / lr.loop_s;
-          ratios[q].push_back(ours / rate);
-          if (cpu >= 0) one_cpu_ratios[q].emplace_back(cpu, ours / rate);
-          if (json) {
-            std::printf(
-                "{\"engine\":\"lammps\",\"preset\":\"%s\",\"elements\":%lld,\"threads\":%d,\"steps\":%lld,"
-                "\"wall_s\":%.6f,\"element_steps_per_s\":%.1f,\"decm_over_lammps\":%.3f,"
-                "\"settled_base_over_weight\":%.6f,\"decm_settled_base_over_weight\":%.6f,\"round\":%d,"
-                "\"cpu\":%d,\"core_to_core_ns\":%s,\"core_to_core_after_ns\":%s}\n",
-                c.name.c_str(), lr.atoms, t, lr.steps, lr.loop_s, rate, ours / rate, lr.base_over_weight,
-                m0.base_force_N / m0.weight_N, round, cpu, json_number(lammps_core_ns).c_str(),
-                json_number(lammps_core_ns_after).c_str());
-          } else {
-            std::string where;  // its CPU, or how far apart its cores were
-            if (cpu >= 0) where.append("; both on CPU ").append(std::to_string(cpu));
-            if (const std::string apart = cores_apart(lammps_core_ns, lammps_core_ns_after); !apart.empty())
-              where.append(";").append(apart.substr(1));
-            std::printf(
-                "LAMMPS %d rank%s: %7.2f M element-steps/s; DECM / LAMMPS = %.2f; settled base force / weight: "
-                "LAMMPS %.5f, DECM %.5f%s\n",
-                t, t > 1 ? "s" : "", rate / 1e6, ours / rate, lr.base_over_weight, m0.base_force_N / m0.weight_N,
-                where.c_str());
-          }
-          std::fflush(stdout);
-        }
-      }
-      if (rounds > 1) {
-        std::remove(snap.c_str());
-        if (!json)
-          for (std::size_t q = 0; q < threads.size(); ++q) {
-            std::vector<double> v = ratios[q];
-            std::sort(v.begin(), v.end());
-            const double med = v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-            std::printf("DECM / LAMMPS on %d thread%s over %d rounds: median %.2f (%.2f-%.2f)\n",
-                        static_cast<int>(threads[q]), threads[q] > 1 ? "s" : "", rounds, med, v.front(), v.back());
-            // one against one, CPU by CPU
-            for (int cpu : cpus) {
-              std::vector<double> on;
-              for (const auto& [c_, ratio] : one_cpu_ratios[q])
-                if (c_ == cpu) on.push_back(ratio);
-              if (on.empty() || on.size() == one_cpu_ratios[q].size()) continue;
-              std::sort(on.begin(), on.end());
-              std::printf("  on CPU %d: %zu round%s, %.2f-%.2f\n", cpu, on.size(), on.size() > 1 ? "s" : "", on.front(),
-                          on.back());
-            }
-          }
-      }
-      if (const double conv = a.get_double("compare-m"); conv > 0) print_comparison(w, a.get("lammps"), conv, json);
-    }
+    if (!o.lammps_dir.empty() && t.settled) bench_lammps(o, *t.settled, t.decm_rate);
     return 0;
   });
 }
