@@ -78,8 +78,6 @@ std::string value_text(const toml::node& n) {
 // `decm accuracy` and `decm validate` count it. A critical friction the theory leaves undefined is an empty
 // field there and here; a run with no metrics.csv (it failed to start) or an older one
 // without a column has those fields empty.
-// How quasi-static a run was, from its summary.json (docs/PHYSICS.md, "How quasi-static").
-constexpr const char* kQuasiStaticFields[] = {"ke_ratio_median", "ke_ratio_max", "inertial_number_median"};
 constexpr const char* kWedgeColumns[] = {"h0_m",
                                          "h1_m",
                                          "x_w_m",
@@ -94,6 +92,8 @@ constexpr const char* kWedgeColumns[] = {"h0_m",
                                          "wall_friction_J",
                                          "mub_crit_eq12",
                                          "mub_crit_eq19"};
+// How quasi-static a run was, from its summary.json (docs/PHYSICS.md, "How quasi-static").
+constexpr const char* kQuasiStaticFields[] = {"ke_ratio_median", "ke_ratio_max", "inertial_number_median"};
 
 
 std::string wedge_fields(const std::string& metrics_csv) {

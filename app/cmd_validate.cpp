@@ -25,6 +25,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <numbers>
 #include <memory>
 #include <numeric>
 #include <optional>
@@ -873,7 +874,7 @@ std::string write_report(const std::vector<RunResult>& rs, const std::vector<std
   if (size == Size::Reduced) {
     // the setting as the base preset has it now, not as it had when this was written
     const Config base = load_preset(resolve_preset("classroom-weak-base"));
-    const double dt_multiple = base.time.dt_over_period * 2.0 * 3.141592653589793 / 0.01;
+    const double dt_multiple = base.time.dt_over_period * 2.0 * std::numbers::pi / 0.01;
     md << "Reduced size: the classroom pack (10 layers of 300 discs, 2,995 elements, L0 = 22.8 km, h0 = 0.66 km) "
           "at classroom-weak-base.toml's setting: "
        << (base.time.integrator == "verlet" ? "velocity Verlet" : "the paper's scheme") << " at "
