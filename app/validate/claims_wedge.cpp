@@ -59,7 +59,7 @@ Finding claim_dahlen_taper(const Evidence& e) {
   }
   const double a_peak = critical_taper_deg(sb->bulk_peak, 0.2);
   const double a_res = critical_taper_deg(sb->bulk_residual, 0.2);
-  const double phi_peak = std::atan(sb->bulk_peak) * 180 / kPi, phi_res = std::atan(sb->bulk_residual) * 180 / kPi;
+  const double phi_peak = std::atan(sb->bulk_peak) * 180 / std::numbers::pi, phi_res = std::atan(sb->bulk_residual) * 180 / std::numbers::pi;
   c.measured = "bulk friction peak " + num(sb->bulk_peak) + ", residual " + num(sb->bulk_residual) +
                ". Weak base (mu_b = 0.2): critical taper " + num(a_peak, 1) + " deg (peak), " + num(a_res, 1) +
                " deg (residual) against the measured slope " + pm(weak, 1) +
