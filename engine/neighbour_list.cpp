@@ -83,6 +83,19 @@ void NeighbourList::build(const std::vector<double>& x, const std::vector<double
   shear.swap(next_shear);
   friction_J.swap(next_friction_J);
   damping_J.swap(next_damping_J);
+  index_reach();
+}
+
+void NeighbourList::index_reach() {
+  const auto np = static_cast<std::int64_t>(j.size());
+  const std::int64_t nblocks = (np + kReachBlock - 1) / kReachBlock;
+  block_reach.assign(static_cast<std::size_t>(nblocks) + 1, 0);
+  std::int32_t top = 0;
+  for (std::int64_t b = 0; b < nblocks; ++b) {
+    for (std::int64_t p = b * kReachBlock; p < std::min(np, (b + 1) * kReachBlock); ++p)
+      top = std::max(top, j[static_cast<std::size_t>(p)] + 1);
+    block_reach[static_cast<std::size_t>(b) + 1] = top;
+  }
 }
 
 // The cell grid: CellGrid::build's counting sort, each thread binning its own block,
@@ -307,6 +320,7 @@ void NeighbourList::slots_from_csr(const std::vector<std::int32_t>& si, const st
       sfy[to] = fy[from];
       st[to] = t[from];
     }
+  index_reach();
 }
 
 }  // namespace decm

@@ -40,6 +40,12 @@ struct NeighbourList {
   std::vector<double> x_ref, y_ref;
   double skin = 0;  // [m]
   std::int64_t builds = 0;
+  // block_reach[b]: one past the largest j of the pairs in blocks [0, b) of kReachBlock pairs
+  // (0 for b = 0), so the elements those pairs touch are all below it; b runs to the
+  // number of blocks, a last partial one included. Set by build() and slots_from_csr().
+  static constexpr std::int64_t kReachBlock = 256;
+  std::vector<std::int32_t> block_reach;
+  void index_reach();
 
   std::size_t size() const { return i.size(); }
   double fx(std::size_t p) const { return sfx[static_cast<std::size_t>(slot_i[p])]; }  // force on i [N]

@@ -11,7 +11,10 @@
 // The parallel phases run on the World's scheduler (engine/parallel/scheduler.h): each
 // thread writes only its own pairs' slots, its own wall candidates and its own elements,
 // and every sum has a fixed order (an element's slots in column order, reductions by
-// max), so any thread count gives the same bits.
+// max), so any thread count gives the same bits. Within the forces phase each thread
+// takes its pairs in chunks and sums and updates the elements a chunk completes, while
+// their slots are in its cache (forces_of_thread); the result is that of one pass of
+// each phase after the other.
 #include "engine/world.h"
 
 #include <algorithm>
@@ -37,6 +40,9 @@ double seconds_between(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
 }
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// Pairs per chunk of the forces phase: a chunk's elements are summed and updated while
+// their slots are in the core's cache (sixteen kernel calls, about 1,400 elements).
+constexpr std::int64_t kChunk = 16 * Partition::kBlock;
 
 // Adds the time from its construction to its destruction to a phase's total [s].
 class PhaseTimer {
@@ -84,8 +90,13 @@ void World::Impl::drift() {
   tally.resize(std::max<std::size_t>(tally.size(), static_cast<std::size_t>(sched.threads())));
   int team = 1;
   double& maxd2 = contacts.max_disp2_since_build;
-  sched.run_even(static_cast<std::int64_t>(particles.n), [&](int t, int nt, Range e) {
+  // each thread its elements of the last step's split (their forces are in its caches)
+  const Partition& part = sched.partition();
+  const bool last_split = part.threads() == sched.team();
+  const auto n = static_cast<std::int64_t>(particles.n);
+  sched.run([&](int t, int nt) {
     if (t == 0) team = nt;
+    const Range e = last_split ? part.elements(t) : Range{n * t / nt, n * (t + 1) / nt};
     double m = maxd2;
     integrate_drift(path, a, e.begin, e.end, &m);
     tally[static_cast<std::size_t>(t)].maxd2 = m;
@@ -201,61 +212,119 @@ IntegrateArgs World::Impl::integrate_args(bool check_settled) {
   return a;
 }
 
+namespace {
+// This step's arguments of the forces phase, one for all its threads.
+struct ForcesStep {
+  PairKernelArgs pk;
+  IntegrateArgs ia;
+  WallForceArgs wa;
+  IntegratePath path;
+  const Partition* part;
+  const NeighbourList* pairs;
+  const std::int32_t* cand;  // the wall candidates, in element order
+  double* records;           // the pair kernel's records (pk.packed), or null
+  bool repack;               // the records copied from the arrays first
+  double max_disp2;          // since the last build, before this step's update [m2]
+};
+
+// One thread's share of the forces phase: its pairs in chunks, and after each chunk the
+// wall forces and the update of the elements the chunk completed (a pair (i, j) has
+// i < j, and the pairs are sorted by i: once the pairs up to the next pair's i are in,
+// every element below it has all its slots). Elements from `shared` on get slots from
+// this thread's pairs only, and no other thread's pair reads them: they are updated at
+// once, while their slots are still in this core's cache. Those below `shared` may get
+// slots from the earlier threads' pairs, and those pairs read their records: they wait
+// for the barrier. The same sums in the same order as one pass after all the pairs.
+void forces_of_thread(const ForcesStep& s, Scheduler& sched, World::Impl::ThreadTally& mine,
+                      const std::vector<World::Impl::ThreadTally>& tally, int t) {
+  const Partition& part = *s.part;
+  const Range elements = part.elements(t), my_pairs = part.pairs(t), cand = part.candidates(t);
+  const auto t0 = Clock::now();
+  if (s.repack) {
+    pack_elements(s.pk, s.records, elements.begin, elements.end);
+    sched.barrier();  // every pair may read any element's record
+  }
+  const std::int64_t first_block = (my_pairs.begin + Partition::kBlock - 1) / Partition::kBlock;
+  const std::int64_t shared =
+      t == 0 ? elements.begin
+             : std::clamp<std::int64_t>(s.pairs->block_reach[static_cast<std::size_t>(first_block)], elements.begin,
+                                        elements.end);
+  double excess = -kInf, max_ratio = 0;
+  mine.pairs_s = seconds_between(t0, Clock::now());
+  mine.maxd2 = s.max_disp2;
+  std::int64_t k_done = elements.begin, c_done = cand.begin;
+  // the wall forces of elements [k_done, k_end), and the update of those from `shared` on
+  const auto finish_to = [&](std::int64_t k_end) {
+    const auto a = Clock::now();
+    const std::int64_t c_end =
+        std::lower_bound(s.cand + c_done, s.cand + cand.end, static_cast<std::int32_t>(k_end)) - s.cand;
+    max_ratio = std::max(max_ratio, wall_forces(s.wa, c_done, c_end));
+    c_done = c_end;
+    const auto b = Clock::now();
+    // a contact too deep stops the run after this step: no more elements move on this
+    // thread once it has seen one
+    if (excess <= 0) integrate_update(s.path, s.ia, std::max(k_done, shared), k_end, &mine.maxd2, &mine.runaway);
+    k_done = std::max(k_done, k_end);
+    mine.walls_s += seconds_between(a, b);
+    mine.update_s += seconds_between(b, Clock::now());
+  };
+  const std::int32_t* const pair_i = s.pairs->i.data();
+  for (std::int64_t p = my_pairs.begin; p < my_pairs.end; p += kChunk) {
+    const auto a = Clock::now();
+    const std::int64_t pe = std::min(my_pairs.end, p + kChunk);
+    for (std::int64_t q = p; q < pe; q += Partition::kBlock)
+      excess = std::max(excess, pair_forces(s.pk, q, std::min(pe, q + Partition::kBlock)));
+    mine.pairs_s += seconds_between(a, Clock::now());
+    finish_to(pe < my_pairs.end ? std::min<std::int64_t>(pair_i[pe], elements.end) : elements.end);
+  }
+  finish_to(elements.end);
+  mine.excess = excess;
+  mine.max_ratio = max_ratio;
+  const auto t2 = Clock::now();
+  sched.barrier();  // every slot written and every record read before the elements below `shared` move
+  const auto t3 = Clock::now();
+  double deepest = -kInf;
+  for (const World::Impl::ThreadTally& other : tally) deepest = std::max(deepest, other.excess);
+  if (deepest <= 0) integrate_update(s.path, s.ia, elements.begin, shared, &mine.maxd2, &mine.runaway);
+  const auto t4 = Clock::now();
+  mine.update_s += seconds_between(t3, t4);
+  mine.wait_s = seconds_between(t2, t3);
+  mine.busy_s = seconds_between(t0, t2) + seconds_between(t3, t4);
+}
+}  // namespace
+
 void World::Impl::forces_and_update(bool check_settled) {
   // this step's arguments of the three phases
-  PairKernelArgs pk = pair_kernel_args();
-  std::vector<double, CacheLineAllocator<double>>& packed = contacts.packed;
+  ForcesStep s{};
+  s.pk = pair_kernel_args();
   const bool pack = pair_kernel_reads_packed();
-  if (pack) packed.resize(static_cast<std::size_t>(kPackedStride) * particles.n);
-  pk.packed = pack ? packed.data() : nullptr;
-  const bool repack = pack && !contacts.packed_fresh;  // the records unless the last update or the drift wrote them
-  IntegrateArgs ia = integrate_args(check_settled);
-  if (verlet) ia.records = nullptr;  // Verlet's kick leaves them stale
-  const IntegratePath path = integrate_path();
-  const WallForceArgs wa = walls.force_args(particles, energy, cfg, clock.dt, clock.phase == Phase::Settling);
-  const NeighbourList& pairs = contacts.pairs;
-  double& max_disp2 = contacts.max_disp2_since_build;
+  if (pack) contacts.packed.resize(static_cast<std::size_t>(kPackedStride) * particles.n);
+  s.records = pack ? contacts.packed.data() : nullptr;
+  s.pk.packed = s.records;
+  s.repack = pack && !contacts.packed_fresh;  // the records unless the last update or the drift wrote them
+  s.ia = integrate_args(check_settled);
+  if (verlet) s.ia.records = nullptr;  // Verlet's kick leaves them stale
+  s.path = integrate_path();
+  s.wa = walls.force_args(particles, energy, cfg, clock.dt, clock.phase == Phase::Settling);
+  s.pairs = &contacts.pairs;
+  s.cand = walls.candidates.data();
+  s.max_disp2 = contacts.max_disp2_since_build;
+  static_assert(NeighbourList::kReachBlock == Partition::kBlock);
 
-  sched.split(pairs.i.data(), static_cast<std::int64_t>(pairs.size()), static_cast<std::int64_t>(particles.n),
-              walls.candidates.data(), static_cast<std::int64_t>(walls.candidates.size()));
-  const Partition& part = sched.partition();
-  const int team = part.threads();
+  sched.split(contacts.pairs.i.data(), static_cast<std::int64_t>(contacts.pairs.size()),
+              static_cast<std::int64_t>(particles.n), walls.candidates.data(),
+              static_cast<std::int64_t>(walls.candidates.size()));
+  s.part = &sched.partition();
+  const int team = s.part->threads();
   tally.assign(static_cast<std::size_t>(team), ThreadTally{});
-  Clock::time_point t_start{}, t_pairs{}, t_walls{}, t_wait{}, t_end{};
-  sched.run([&](int t, int) {
-    ThreadTally& mine = tally[static_cast<std::size_t>(t)];
-    const Range elements = part.elements(t), my_pairs = part.pairs(t), cand = part.candidates(t);
-    const auto t0 = Clock::now();
-    if (repack) {
-      pack_elements(pk, packed.data(), elements.begin, elements.end);
-      sched.barrier();  // every pair may read any element's record
-    }
-    // pair forces, in blocks of kernel calls
-    double excess = -kInf;
-    for (std::int64_t p = my_pairs.begin; p < my_pairs.end; p += Partition::kBlock)
-      excess = std::max(excess, pair_forces(pk, p, std::min(my_pairs.end, p + Partition::kBlock)));
-    mine.excess = excess;
-    const auto t1 = Clock::now();
-    // wall forces (they read no pair's slots: before the wait)
-    mine.max_ratio = wall_forces(wa, cand.begin, cand.end);
-    const auto t2 = Clock::now();
-    sched.barrier();  // every slot written before any element sums its slots
-    const auto t3 = Clock::now();
-    // a contact too deep stops the run: no element moves once one is seen
-    double deepest = -kInf;
-    for (const ThreadTally& other : tally) deepest = std::max(deepest, other.excess);
-    mine.maxd2 = max_disp2;
-    if (deepest <= 0) integrate_update(path, ia, elements.begin, elements.end, &mine.maxd2, &mine.runaway);
-    const auto t4 = Clock::now();
-    mine.busy_s = seconds_between(t0, t2) + seconds_between(t3, t4);
-    if (t == 0) t_start = t0, t_pairs = t1, t_walls = t2, t_wait = t3, t_end = t4;
-  });
+  sched.run([&](int t, int) { forces_of_thread(s, sched, tally[static_cast<std::size_t>(t)], tally, t); });
   // the phases as thread 0 saw them; its wait for the other threads counts with the pairs
-  profile.pairs_s += seconds_between(t_start, t_pairs) + seconds_between(t_walls, t_wait);
-  profile.walls_s += seconds_between(t_pairs, t_walls);
-  profile.integrate_s += seconds_between(t_wait, t_end);
+  profile.pairs_s += tally[0].pairs_s + tally[0].wait_s;
+  profile.walls_s += tally[0].walls_s;
+  profile.integrate_s += tally[0].update_s;
   double excess = -kInf, max_ratio = 0;
   int runaway = 0;
+  double& max_disp2 = contacts.max_disp2_since_build;
   busy_s.resize(static_cast<std::size_t>(team));
   for (int t = 0; t < team; ++t) {
     const ThreadTally& mine = tally[static_cast<std::size_t>(t)];
@@ -280,7 +349,7 @@ void World::Impl::forces_and_update(bool check_settled) {
     for (std::size_t k = 0; k < particles.n; ++k) m = std::max(m, settle.force_ratio[k]);
     settle.last_max_force_ratio = m;
   }
-  contacts.packed_fresh = ia.records != nullptr;  // every element's record written by its update
+  contacts.packed_fresh = s.ia.records != nullptr;  // every element's record written by its update
 }
 
 void World::Impl::settle_or_advance(bool checked) {
@@ -362,7 +431,7 @@ void World::begin_compression() {
 
 Phase World::step() {
   impl_->contacts.packed_fresh = false;
-  impl_->sched.host([&] { impl_->step_once(); });
+  impl_->step_once();
   return impl_->clock.phase;
 }
 
@@ -373,13 +442,10 @@ std::int64_t World::run_steps(std::int64_t steps, bool settling_only) {
   Impl& w = *impl_;
   w.contacts.packed_fresh = false;
   std::int64_t done = 0;
-  // the steps on one team (engine/parallel/scheduler.h), not a region each
-  w.sched.host([&] {
-    while (done < steps && w.clock.phase != Phase::Done && (!settling_only || w.clock.phase == Phase::Settling)) {
-      w.step_once();
-      ++done;
-    }
-  });
+  while (done < steps && w.clock.phase != Phase::Done && (!settling_only || w.clock.phase == Phase::Settling)) {
+    w.step_once();
+    ++done;
+  }
   return done;
 }
 

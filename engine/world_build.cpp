@@ -77,7 +77,7 @@ void World::Impl::init(const Config& c, Pack pk) {
   rebuild();
   if (!c.settle.enabled) begin_compression();
   // velocity Verlet needs the forces of the starting state (and makes their half kick)
-  if (verlet) sched.host([&] { forces_and_update(false); });
+  if (verlet) forces_and_update(false);
 }
 
 void World::Impl::rebuild() {

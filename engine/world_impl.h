@@ -62,6 +62,7 @@ struct World::Impl {
   struct alignas(64) ThreadTally {
     double busy_s = 0, excess = 0, maxd2 = 0, max_ratio = 0;
     int runaway = 0;
+    double pairs_s = 0, walls_s = 0, update_s = 0, wait_s = 0;  // the phases as this thread saw them
   };
   std::vector<ThreadTally> tally;
   std::vector<double> busy_s;

@@ -1,10 +1,12 @@
-// engine/parallel/scheduler.h: the World's threads. A phase run on a hosted team must
-// run on every thread, with the scheduler's barrier between its parts; what the hosting
-// code throws must come out of host(); the partition must cover every pair, element and
-// wall candidate once, for any thread count.
+// engine/parallel/scheduler.h: the World's threads. A phase must run on every thread of
+// the team, with the scheduler's barrier between its parts, however the team was resized,
+// copied, left idle or called; the partition must cover every pair, element and wall
+// candidate once, for any thread count.
 #include <omp.h>
 
 #include <catch2/catch.hpp>
+#include <chrono>
+#include <thread>
 #include <numeric>
 #include <stdexcept>
 #include <vector>
@@ -14,51 +16,57 @@
 
 using namespace decm;
 
-TEST_CASE("a hosted team runs each phase on all its threads, the barrier between its parts", "[team]") {
+TEST_CASE("a team runs each phase on all its threads, the barrier between its parts", "[team]") {
   for (const int size : {1, 2, 3}) {
     Scheduler sched(size);
     int team_size = 0;
     std::vector<int> seen(static_cast<std::size_t>(size), 0), other(static_cast<std::size_t>(size), -1);
-    sched.host([&] {
-      for (int round = 1; round <= 50; ++round) {
-        sched.run([&](int me, int nt) {
-          if (me == 0) team_size = nt;
-          seen[static_cast<std::size_t>(me)] = round;
-          sched.barrier();
-          // after the barrier each thread sees the next thread's write of this round
-          other[static_cast<std::size_t>(me)] = seen[static_cast<std::size_t>((me + 1) % nt)];
-        });
-        for (int t = 0; t < team_size; ++t) REQUIRE(other[static_cast<std::size_t>(t)] == round);
-      }
-    });
+    for (int round = 1; round <= 50; ++round) {
+      sched.run([&](int me, int nt) {
+        if (me == 0) team_size = nt;
+        seen[static_cast<std::size_t>(me)] = round;
+        sched.barrier();
+        // after the barrier each thread sees the next thread's write of this round
+        other[static_cast<std::size_t>(me)] = seen[static_cast<std::size_t>((me + 1) % nt)];
+      });
+      for (int t = 0; t < team_size; ++t) REQUIRE(other[static_cast<std::size_t>(t)] == round);
+    }
     CHECK(team_size == size);
-    // outside a host the same call hosts itself
-    int outside = 0;
-    sched.run([&](int me, int nt) {
-      if (me == 0) outside = nt;
-    });
-    CHECK(outside == size);
   }
 }
 
-TEST_CASE("what the hosting code throws comes out of host(), and a team can be hosted again", "[team]") {
+TEST_CASE("a team resized, copied, idle or inside an OpenMP region still runs every thread", "[team]") {
   Scheduler sched(2);
-  int ran = 0;
-  CHECK_THROWS_AS(sched.host([&] {
-    sched.run([&](int me, int) {
-      if (me == 1) ran = 1;
-    });
-    throw std::runtime_error("stop");
-  }),
-                  std::runtime_error);
-  CHECK(ran == 1);
-  int sum = 0;
-  sched.host([&] {
-    std::vector<int> part(2, 0);
-    sched.run([&](int me, int) { part[static_cast<std::size_t>(me)] = me + 1; });
-    sum = part[0] + part[1];
+  std::vector<int> part(4, 0);
+  sched.run([&](int me, int) { part[static_cast<std::size_t>(me)] = me + 1; });
+  CHECK(part[0] + part[1] == 3);
+  // resized between phases: the team is rebuilt
+  sched.set_threads(4);
+  part.assign(4, 0);
+  sched.run([&](int me, int) { part[static_cast<std::size_t>(me)] = me + 1; });
+  CHECK(std::accumulate(part.begin(), part.end(), 0) == 10);
+  // a copy has a team of its own, of the same size
+  Scheduler copy = sched;
+  int copied = 0;
+  copy.run([&](int me, int nt) {
+    if (me == 0) copied = nt;
   });
-  CHECK(sum == 3);
+  CHECK(copied == 4);
+  // idle long enough for the waiting threads to sleep: the next phase wakes them
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  part.assign(4, 0);
+  sched.run([&](int me, int) { part[static_cast<std::size_t>(me)] = me + 1; });
+  CHECK(std::accumulate(part.begin(), part.end(), 0) == 10);
+  // called from inside an OpenMP region the team is still the Scheduler's own
+  int inside = 0;
+#pragma omp parallel num_threads(2)
+  {
+#pragma omp single
+    sched.run([&](int me, int nt) {
+      if (me == 0) inside = nt;
+    });
+  }
+  CHECK(inside == 4);
 }
 
 TEST_CASE("the partition gives every pair, element and wall candidate to one thread", "[team]") {

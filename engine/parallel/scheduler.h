@@ -3,21 +3,21 @@
 // World's thread count; every parallel phase is a run() of it: each thread of the team
 // runs the phase on its own ranges (the step's Partition, or an even split), and run()
 // returns when all have. No path depends on the thread count: a team of one runs the
-// same code without a region, and any thread count gives the same bits (the phases
+// same code on the calling thread, and any thread count gives the same bits (the phases
 // write only their own elements, pairs or slots, and reduce in thread order).
 //
-// Hosting: a phase needs a team of OpenMP threads. host(main) opens one OpenMP region for
-// many phases (World::run's steps) and its threads wait for each phase between two spin
-// barriers (engine/parallel/spin_barrier.h) instead of being forked and joined for it; a
-// run() outside host() hosts itself for that one call. A region inside another OpenMP
-// region gets one thread (OpenMP's nesting), and the team is then one thread.
+// The team: the calling thread is thread 0; threads 1..n-1 are the Scheduler's own,
+// started at its first run() and kept until it is destroyed or resized. Between phases
+// they wait on a barrier that spins briefly and then sleeps (engine/parallel/spin_barrier.h),
+// so an idle World, or a machine with more threads than cores, costs no core. The team
+// does not depend on OpenMP's state: not on its wait policy (libgomp's idle threads spin
+// for about a millisecond between regions, which on a shared machine takes the core
+// from the other processes' threads), nor on whether the caller is inside a region.
 //
 // Thread safety: the thread that steps the World calls everything here; the phases run
 // by run() must not throw.
-#include <omp.h>
-
 #include <algorithm>
-#include <exception>
+#include <thread>
 #include <type_traits>
 #include <vector>
 
@@ -29,25 +29,28 @@ namespace decm {
 class Scheduler {
  public:
   explicit Scheduler(int threads = 1) : size_(std::max(1, threads)) {}
-  Scheduler(const Scheduler& o) : size_(o.size_), split_(o.split_) {}  // the team is not copied: it is rebuilt
+  // the team is not copied: a copy starts its own at its first run()
+  Scheduler(const Scheduler& o) : size_(o.size_), split_(o.split_) {}
   Scheduler& operator=(const Scheduler& o) {
-    size_ = o.size_;
-    split_ = o.split_;
+    if (this != &o) {
+      set_threads(o.size_);
+      split_ = o.split_;
+    }
     return *this;
   }
+  ~Scheduler() { stop(); }
 
-  int threads() const { return size_; }  // asked for
-  void set_threads(int threads) { size_ = std::max(1, threads); }
-  // Threads of the team running now (1 outside host()).
-  int team() const { return n_ > 0 ? n_ : 1; }
+  int threads() const { return size_; }
+  // Only between phases; the team is rebuilt at the next run().
+  void set_threads(int threads) {
+    threads = std::max(1, threads);
+    if (threads != size_) stop();
+    size_ = threads;
+  }
+  // Threads a run() runs on.
+  int team() const { return size_; }
 
-  // Runs main() on the calling thread as thread 0 of a team that serves its run() calls
-  // until main returns. Rethrows what main throws (once the team is dissolved).
-  template <class Main>
-  void host(Main&& main);
-
-  // The step's split for the team running now (Partition::split): inside host(), so that
-  // the run() calls that use it run on that team.
+  // The step's split for the team (Partition::split).
   void split(const std::int32_t* pair_i, std::int64_t pairs, std::int64_t elements, const std::int32_t* cand,
              std::int64_t n_cand) {
     split_.split(team(), pair_i, pairs, elements, cand, n_cand);
@@ -66,84 +69,54 @@ class Scheduler {
   }
   // Inside run(): returns when every thread of the team has called it.
   void barrier() {
-    if (n_ > 1) work_.wait();
+    if (size_ > 1) work_.wait();
   }
 
  private:
   int size_ = 1;
   Partition split_;
-  // the hosted team (n_ = 0: none)
-  int n_ = 0;
+  std::vector<std::thread> workers_;  // threads 1..size_-1 once started
   SpinBarrier go_, done_, work_;
   void (*call_)(const void*, int, int) = nullptr;
   const void* job_ = nullptr;
-  bool quit_ = false;
-};
+  bool quit_ = false;  // written before go_ releases the workers
 
-template <class Main>
-void Scheduler::host(Main&& main) {
-  if (n_ > 0) {  // hosting already
-    main();
-    return;
+  void start() {
+    go_.reset(size_);
+    done_.reset(size_);
+    work_.reset(size_);
+    quit_ = false;
+    for (int me = 1; me < size_; ++me)
+      workers_.emplace_back([this, me] {
+        for (;;) {
+          go_.wait();
+          if (quit_) return;
+          call_(job_, size_, me);
+          done_.wait();
+        }
+      });
   }
-  if (size_ == 1 || omp_in_parallel()) {
-    n_ = 1;
-    try {
-      main();
-    } catch (...) {
-      n_ = 0;
-      throw;
-    }
-    n_ = 0;
-    return;
+  void stop() {
+    if (workers_.empty()) return;
+    quit_ = true;
+    go_.wait();
+    for (std::thread& t : workers_) t.join();
+    workers_.clear();
   }
-  std::exception_ptr error;
-#pragma omp parallel num_threads(size_)
-  {
-#pragma omp single
-    {
-      n_ = omp_get_num_threads();  // the region may have fewer threads than asked for
-      go_.reset(n_);
-      done_.reset(n_);
-      work_.reset(n_);
-      quit_ = false;
-    }
-    if (omp_get_thread_num() == 0) {
-      try {
-        main();
-      } catch (...) {
-        error = std::current_exception();
-      }
-      quit_ = true;
-      go_.wait();
-    } else {
-      for (const int me = omp_get_thread_num();;) {
-        go_.wait();
-        if (quit_) break;
-        call_(job_, n_, me);
-        done_.wait();
-      }
-    }
-  }
-  n_ = 0;
-  if (error) std::rethrow_exception(error);
-}
+};
 
 template <class F>
 void Scheduler::run(F&& f) {
-  if (n_ == 0) {
-    host([&] { run(f); });
-    return;
-  }
-  if (n_ == 1) {
+  if (size_ == 1) {
     f(0, 1);
     return;
   }
+  if (workers_.empty()) start();
   using Fn = std::remove_reference_t<F>;
   job_ = static_cast<const void*>(&f);
   call_ = [](const void* job, int n, int me) { (*static_cast<Fn*>(const_cast<void*>(job)))(me, n); };
   go_.wait();
-  f(0, n_);
+  f(0, size_);
   done_.wait();
 }
 

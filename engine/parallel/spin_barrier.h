@@ -11,6 +11,7 @@
 // while a 64-bit one shares a process-wide counter that every notify writes.
 #include <atomic>
 #include <cstdint>
+#include <thread>
 
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
@@ -38,9 +39,14 @@ class SpinBarrier {
       return;
     }
     // no thread can be a generation ahead: the next one needs this thread's arrival
-    for (int i = 0; i < kSpinsBeforeSleep; ++i) {
+    for (int i = 0; i < kSpinsBeforeYield; ++i) {
       if (gen_.load(std::memory_order_acquire) != gen) return;
       pause();
+    }
+    // a partner that is not running (more threads than cores) gets the core at once
+    for (int i = 0; i < kYieldsBeforeSleep; ++i) {
+      if (gen_.load(std::memory_order_acquire) != gen) return;
+      std::this_thread::yield();
     }
     for (std::uint32_t now = gen_.load(std::memory_order_acquire); now == gen;
          now = gen_.load(std::memory_order_acquire))
@@ -48,10 +54,12 @@ class SpinBarrier {
   }
 
  private:
-  // Pauses a waiting thread spins before it sleeps: several times the waits of a step but
-  // short of a scheduler's time slice, so that a waiter whose partner was preempted gives
-  // its core up.
-  static constexpr int kSpinsBeforeSleep = 4096;
+  // Pauses a waiting thread spins, then yields before it sleeps: the spin covers the
+  // waits of a step on cores of its own; the yields hand the core to a partner that is
+  // runnable but not running; past both (a partner preempted for long, an idle team) the
+  // thread sleeps and gives its core up.
+  static constexpr int kSpinsBeforeYield = 4096;
+  static constexpr int kYieldsBeforeSleep = 64;
   static void pause() {
 #if defined(__x86_64__) || defined(__i386__)
     _mm_pause();
