@@ -1,8 +1,8 @@
 #pragma once
 // World: the DEM of the paper's Appendix A. Owns all element, contact and wall state.
-// One thread drives it (step() is not re-entrant); inside a step the loops run on
-// OpenMP threads in a fixed partition, so the result is bitwise the same for any
-// thread count. Everything else here is const and may be called between steps by the
+// One thread drives it (step() is not re-entrant); inside a step the phases run on
+// the World's own team of threads (engine/parallel/scheduler.h) in a fixed partition,
+// so the result is bitwise the same for any thread count. Everything else here is const and may be called between steps by the
 // thread that steps it.
 #include <array>
 #include <cstdint>

@@ -51,9 +51,15 @@ std::vector<Spec> make_specs(Size size, int seeds, double perturbation, std::int
       size == Size::Tiny ? std::vector<double>{0.2, 0.8} : std::vector<double>{0.2, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0, 1.5};
   for (double b : mub)
     for (int k = 0; k < members; ++k) wedge("mub", 0.5, b, first == 0 ? 0 : k + 1);
+  // the other materials: at full size an ensemble as large as the series' (the paper's
+  // weak, intermediate and strong base), reduced one member at the weak and strong base
+  const std::vector<double> mue_mub =
+      size == Size::Full ? std::vector<double>{0.2, 0.5, 1.0} : std::vector<double>{0.2, 1.0};
+  const int mue_members = size == Size::Full ? members : 1;
   for (double e : {0.2, 0.8})
-    for (double b : {0.2, 1.0}) wedge("mue", e, b, first == 0 ? 0 : 1);
-  wedge("mue10", 10.0, 0.8, first == 0 ? 0 : 1);
+    for (double b : mue_mub)
+      for (int k = 0; k < mue_members; ++k) wedge("mue", e, b, first == 0 ? 0 : k + 1);
+  for (int k = 0; k < mue_members; ++k) wedge("mue10", 10.0, 0.8, first == 0 ? 0 : k + 1);
 
   // Fig. 17: the stepped pack, no perturbation (the steps are the only inhomogeneity).
   Spec st;
