@@ -16,13 +16,17 @@
 //   [vary]
 //   "base.mu,left.mu,backstop.mu" = [0.2, 0.5, 1.0]   # keys joined by commas share a value
 //   "material.mu" = [0.5, 0.8]                        # several entries: every combination
+//   preset = ["mue0.5-mub0.2", "mue0.5-mub1.5"]       # or whole presets (names or paths),
+//                                                     # each in place of the base preset
 //
 // DIR/sweep.csv, one row per run: run, the varied values, then from summary.json status,
 // steps, convergence_m, max_height_m, ans_m, surface_slope_deg, wall_s, then the wedge at
 // the end from the last row of metrics.csv (h0_m, h1_m, x_w_m, x_t_m, mode, faults,
 // pro_thrusts, retro_thrusts, normal_faults, basal/internal/wall_friction_J,
 // mub_crit_eq12, mub_crit_eq19; empty where metrics.csv has none), and mode2_fraction,
-// the fraction of the metrics rows with a mode that are in mode 2.
+// the fraction of the metrics rows with a mode that are in mode 2, and how quasi-static
+// the run was (summary.json's ke_ratio_median, ke_ratio_max, inertial_number_median;
+// empty for a run that stopped before its first pack height of convergence).
 #include <omp.h>
 #include <toml++/toml.h>
 
@@ -49,6 +53,7 @@ namespace fs = std::filesystem;
 
 struct SweepRun {
   std::string name;                    // directory name, e.g. "base.mu=0.2_material.mu=0.5"
+  std::string preset;                  // the base preset, or the varied one
   std::vector<std::string> overrides;  // key=value
   std::vector<std::string> values;     // one per varied entry, for the table
 };
@@ -87,6 +92,8 @@ constexpr const char* kWedgeColumns[] = {"h0_m",
                                          "wall_friction_J",
                                          "mub_crit_eq12",
                                          "mub_crit_eq19"};
+// How quasi-static a run was, from its summary.json (docs/PHYSICS.md, "How quasi-static").
+constexpr const char* kQuasiStaticFields[] = {"ke_ratio_median", "ke_ratio_max", "inertial_number_median"};
 
 
 std::string wedge_fields(const std::string& metrics_csv) {
@@ -140,10 +147,19 @@ int cmd_sweep(int argc, char** argv) {
         throw ConfigError(file, static_cast<int>(v.source().begin.line), key,
                           "unknown key (preset, jobs, threads, steps, set, vary)");
     }
+    // a preset named in the sweep file: relative to the file, else found as the command line finds it
+    const auto find_preset = [&](const std::string& name) {
+      const std::string here = (fs::path(file).parent_path() / name).string();
+      return fs::exists(here) ? here : resolve_preset(name);
+    };
+    const bool vary_preset = t["vary"]["preset"].is_array();
     const auto preset_name = t["preset"].value<std::string>();
-    if (!preset_name) throw ConfigError(file, 0, "preset", "the sweep needs a base preset");
-    std::string preset = (fs::path(file).parent_path() / *preset_name).string();
-    if (!fs::exists(preset)) preset = resolve_preset(*preset_name);
+    if (!preset_name && !vary_preset)
+      throw ConfigError(file, 0, "preset", "the sweep needs a base preset (preset = \"NAME\") or [vary] preset = [...]");
+    if (preset_name && vary_preset)
+      throw ConfigError(file, static_cast<int>(t["preset"].node()->source().begin.line), "preset",
+                        "give a base preset or [vary] preset = [...], not both");
+    const std::string preset = preset_name ? find_preset(*preset_name) : std::string();
     const int jobs = static_cast<int>(t["jobs"].value_or<std::int64_t>(omp_get_num_procs()));
     const int threads = static_cast<int>(t["threads"].value_or<std::int64_t>(1));
     const long long steps = t["steps"].value_or<std::int64_t>(-1);
@@ -152,8 +168,8 @@ int cmd_sweep(int argc, char** argv) {
     if (const auto* arr = t["set"].as_array())
       for (const auto& e : *arr) fixed.push_back(e.value<std::string>().value_or(""));
 
-    // every combination of the [vary] entries, in file order
-    std::vector<SweepRun> runs{SweepRun{}};
+    // every combination of the [vary] entries, in the order of their keys (toml++ keeps a table sorted)
+    std::vector<SweepRun> runs{SweepRun{"", preset, {}, {}}};
     std::vector<std::string> columns;
     if (const auto* vary = t["vary"].as_table()) {
       for (const auto& [k, v] : *vary) {
@@ -169,8 +185,16 @@ int cmd_sweep(int argc, char** argv) {
         for (const auto& r : runs)
           for (const auto& val : *values) {
             SweepRun n = r;
-            const std::string txt = value_text(val);
-            for (const auto& key : keys) n.overrides.push_back(key + "=" + txt);
+            std::string txt = value_text(val);
+            if (keys.front() == "preset") {
+              if (keys.size() != 1 || !val.is_string())
+                throw ConfigError(file, static_cast<int>(val.source().begin.line), std::string(k.str()),
+                                  "preset takes names of presets, alone: preset = [\"table1\", ...]");
+              n.preset = find_preset(txt);
+              txt = fs::path(txt).stem().string();  // the preset's name, for the table and the directory
+            } else {
+              for (const auto& key : keys) n.overrides.push_back(key + "=" + txt);
+            }
             n.values.push_back(txt);
             n.name += (n.name.empty() ? "" : "_") + keys.front() + "=" + txt;
             next.push_back(std::move(n));
@@ -181,11 +205,11 @@ int cmd_sweep(int argc, char** argv) {
     for (auto& r : runs) {
       if (r.name.empty()) r.name = "run";
       r.overrides.insert(r.overrides.begin(), fixed.begin(), fixed.end());
-      load_preset(preset, r.overrides);  // every run's configuration is checked before any starts
+      load_preset(r.preset, r.overrides);  // every run's configuration is checked before any starts
     }
 
     std::vector<BatchRun> batch;
-    for (const auto& r : runs) batch.push_back(BatchRun{r.name, preset, r.overrides, steps});
+    for (const auto& r : runs) batch.push_back(BatchRun{r.name, r.preset, r.overrides, steps});
     const auto t0 = std::chrono::steady_clock::now();
     const int status = run_batch(batch, out, jobs, threads, "sweep");
 
@@ -194,14 +218,18 @@ int cmd_sweep(int argc, char** argv) {
     for (const auto& c : columns) csv << ',' << c;
     csv << ",status,steps,convergence_m,max_height_m,ans_m,surface_slope_deg,wall_s";
     for (const char* c : kWedgeColumns) csv << ',' << c;
-    csv << ",mode2_fraction\n";
+    csv << ",mode2_fraction";
+    for (const char* c : kQuasiStaticFields) csv << ',' << c;
+    csv << '\n';
     for (const auto& r : runs) {
       const std::string s = (fs::path(out) / r.name / "summary.json").string();
       csv << r.name;
       for (const auto& v : r.values) csv << ',' << v;
       for (const char* f : {"status", "steps", "convergence_m", "max_height_m", "ans_m", "surface_slope_deg", "wall_s"})
         csv << ',' << summary_field(s, f);
-      csv << wedge_fields((fs::path(out) / r.name / "metrics.csv").string()) << '\n';
+      csv << wedge_fields((fs::path(out) / r.name / "metrics.csv").string());
+      for (const char* f : kQuasiStaticFields) csv << ',' << summary_field(s, f);
+      csv << '\n';
     }
     std::ofstream(fs::path(out) / "sweep.csv") << csv.str();
     std::printf("%s/sweep.csv: %zu runs in %.1f s\n", out.c_str(), runs.size(),

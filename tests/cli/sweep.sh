@@ -30,6 +30,9 @@ awk -F, 'NR == 1 { for (c = 1; c <= NF; ++c) col[$c] = c; n = NF; next }
     if ($col["basal_friction_J"] !~ /^[0-9.]+e[+-][0-9]+$/ || $col["basal_friction_J"] <= 0) { print "basal work"; bad = 1 }
     if ($col["faults"] !~ /^[0-9]+$/) { print "faults " $col["faults"]; bad = 1 } }
   END { exit bad }' "$WORK/out/sweep.csv" || fail "wedge columns: $(cat "$WORK/out/sweep.csv")"
+# how quasi-static each run was, the last columns, as its summary.json has them
+head -1 "$WORK/out/sweep.csv" | grep -q ",mode2_fraction,ke_ratio_median,ke_ratio_max,inertial_number_median$" ||
+  fail "quasi-static columns: $(head -1 "$WORK/out/sweep.csv")"
 # ... copied from the last row of that run's metrics.csv
 run=base.mu=1_material.mu=0.8
 for c in h0_m h1_m x_w_m mode normal_faults internal_friction_J mub_crit_eq12 mub_crit_eq19; do
@@ -83,4 +86,23 @@ sed -i "s/^jobs = 2\$/jobs = 2\nsteps = $n/" "$WORK/long.toml"
 printf 'preset = "table1"\nvary = 3\nbogus = 1\n' > "$WORK/bad.toml"
 out=$("$DECM" sweep "$WORK/bad.toml" --out "$WORK/bad" 2>&1); code=$?
 [ $code -eq 2 ] && echo "$out" | grep -q "'bogus'" || fail "bad sweep: $code $out"
+# [vary] preset: whole presets in place of the base one, each named by its file's stem
+# (the [vary] entries come in the order of their keys)
+cat > "$WORK/p.toml" <<TOML
+jobs = 2
+steps = 300
+set = ["pack.rows=4", "pack.bottom_row=40"]
+[vary]
+preset = ["classroom-weak-base", "classroom-strong-base"]
+"material.mu" = [0.5]
+TOML
+"$DECM" sweep "$WORK/p.toml" --out "$WORK/pout" 2>/dev/null || fail "sweep over presets"
+head -1 "$WORK/pout/sweep.csv" | grep -q "^run,material.mu,preset,status" || fail "preset sweep header: $(head -1 "$WORK/pout/sweep.csv")"
+grep -A3 "^\[base\]" "$WORK/pout/material.mu=0.5_preset=classroom-strong-base/config.toml" | grep -q "mu = 1.0" \
+  || fail "the strong-base member does not run its own preset"
+grep -A3 "^\[base\]" "$WORK/pout/material.mu=0.5_preset=classroom-weak-base/config.toml" | grep -q "mu = 0.2" \
+  || fail "the weak-base member does not run its own preset"
+printf 'preset = "table1"\n[vary]\npreset = ["table1"]\n' > "$WORK/both.toml"
+"$DECM" sweep "$WORK/both.toml" --out "$WORK/bout" 2> "$WORK/both.err"; rc=$?
+[ $rc -eq 2 ] && grep -q "not both" "$WORK/both.err" || fail "a base preset and [vary] preset: exit $rc, $(cat "$WORK/both.err")"
 echo "sweep: all passed"
