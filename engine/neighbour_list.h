@@ -13,6 +13,8 @@
 
 namespace decm {
 
+class Scheduler;
+
 struct NeighbourList {
   // hot: walked every step
   std::vector<std::int32_t> i, j;  // i < j
@@ -38,6 +40,12 @@ struct NeighbourList {
   std::vector<double> x_ref, y_ref;
   double skin = 0;  // [m]
   std::int64_t builds = 0;
+  // block_reach[b]: one past the largest j of the pairs in blocks [0, b) of kReachBlock pairs
+  // (0 for b = 0), so the elements those pairs touch are all below it; b runs to the
+  // number of blocks, a last partial one included. Set by build() and slots_from_csr().
+  static constexpr std::int64_t kReachBlock = 256;
+  std::vector<std::int32_t> block_reach;
+  void index_reach();
 
   std::size_t size() const { return i.size(); }
   double fx(std::size_t p) const { return sfx[static_cast<std::size_t>(slot_i[p])]; }  // force on i [N]
@@ -54,8 +62,9 @@ struct NeighbourList {
   void slots_from_csr(const std::vector<std::int32_t>& si, const std::vector<std::int32_t>& sj,
                       const std::vector<double>& fx, const std::vector<double>& fy, const std::vector<double>& t);
 
+  // On the scheduler's team (a parallel phase of its own).
   void build(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& r, double skin_m,
-             double ks, double* friction_J_total, double* damping_J_total);
+             double ks, double* friction_J_total, double* damping_J_total, Scheduler& sched);
 
   // bytes held by the scratch arrays below (their capacity), for `decm bench`
   std::size_t scratch_bytes() const;
@@ -78,6 +87,14 @@ struct NeighbourList {
   std::vector<std::int32_t> own;  // [element e] how many new pairs (e, b > e) it has
   std::vector<std::int32_t> next_i, next_j;
   std::vector<double> next_shear, next_friction_J, next_damping_J;
+
+ private:
+  // The phases of build(), for block `me` of `nt` (elements lo..hi).
+  void bin_block(const std::vector<double>& x, const std::vector<double>& y, std::size_t me, std::size_t nt,
+                 std::size_t lo, std::size_t hi, Scheduler& sched);
+  void search_block(const std::vector<double>& r, double skin_m, Block& b, std::size_t lo, std::size_t hi);
+  void size_arrays(std::size_t n);
+  void merge_block(Block& b, std::size_t me, std::size_t nt, std::size_t lo, std::size_t hi, std::size_t old_np);
 };
 
 }  // namespace decm

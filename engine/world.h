@@ -1,8 +1,8 @@
 #pragma once
 // World: the DEM of the paper's Appendix A. Owns all element, contact and wall state.
-// One thread drives it (step() is not re-entrant); inside a step the loops run on
-// OpenMP threads in a fixed partition, so the result is bitwise the same for any
-// thread count. Everything else here is const and may be called between steps by the
+// One thread drives it (step() is not re-entrant); inside a step the phases run on
+// the World's own team of threads (engine/parallel/scheduler.h) in a fixed partition,
+// so the result is bitwise the same for any thread count. Everything else here is const and may be called between steps by the
 // thread that steps it.
 #include <array>
 #include <cstdint>
@@ -14,17 +14,19 @@
 
 #include "engine/config.h"
 #include "engine/frame.h"
+#include "engine/run_clock.h"
+#include "engine/step_profile.h"
 #include "engine/wedge.h"
 
 namespace decm {
+
+struct TestingAccess;
 
 // Raised by step() when the run goes unstable (NaN, runaway speed, overlap beyond the
 // limit); the message says what, when and where. The World is then not to be stepped.
 struct Unstable : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
-
-enum class Phase : std::int32_t { Settling = 0, Compressing = 1, Done = 2 };
 
 // Diagnostics at one instant (a metrics.csv row). Computed on request, never per step.
 struct Metrics {
@@ -75,17 +77,6 @@ struct Metrics {
   double mid_shear_stress_Pa = 0, mid_normal_stress_Pa = 0, bulk_friction = 0;
 };
 
-// Time spent in each phase of step() [s], accumulated since construction or reset:
-// neighbour list (the rebuild test and rebuilds), pair contacts, wall contacts (as
-// thread 0 saw them: each thread evaluates its share of the pairs, then its share of the
-// wall contacts; the wait for the other threads counts with the pairs), integration
-// (velocity Verlet's drift, the sum of each element's forces and the update).
-// Diagnostics are not part of a step.
-struct StepProfile {
-  double neighbour_s = 0, pairs_s = 0, walls_s = 0, integrate_s = 0;
-  std::int64_t steps = 0, rebuilds = 0;
-};
-
 class World {
  public:
   explicit World(const Config& c);  // builds the pack; throws ConfigError if it cannot
@@ -115,21 +106,21 @@ class World {
   Phase step();
   // Runs n steps or until Done. Returns the steps done.
   std::int64_t run(std::int64_t n);
-  // The fewest steps of one run() call in which two threads step in storage of their own
-  // (engine/world_impl.h, ThreadStore): a shorter call pays more to enter and leave it
-  // (0.23 ms with Table 1's pack) than it saves. Its pages are faulted in on the first
-  // such call (about 20 ms for that pack, measured before the half that the thread never
-  // writes was left untouched), so a benchmark warms up with a call this long at least.
-  static constexpr std::int64_t kOwnStoresMinRun = 256;
   // Runs at most n steps while the pack settles (the last one the step that ends
   // settling): run()'s steps, stopped where the phase changes. Returns the steps done.
   std::int64_t settle(std::int64_t n);
 
   Metrics metrics() const;
-  // Keeps the current positions as a reference for uplift and shift over the measure
-  // interval (the runner calls it at each regular metrics row; compression starts with
-  // one). No effect while settling.
-  void keep_measure_reference();
+  // The output cadence: a metrics row every this many compression steps
+  // (output.metrics_every_m of convergence, at least 1).
+  std::int64_t metrics_every_steps() const;
+  // From now on, the World keeps the positions at every output row (each
+  // metrics_every_steps()-th compression step) as references for uplift and neighbour
+  // shift over the measure interval; compression starts with one in any case. `decm run`
+  // and the viewer switch it on. Off by default, and after load(): a World stepped for
+  // itself (tests, benchmarks) keeps only the start's reference, the state its golden
+  // hashes hold.
+  void keep_measure_references(bool on = true);
   // The reference metrics() measures the interval from (nullptr: none yet), and the
   // interval asked for [m] (output.measure_interval_m, or 4 x metrics_every_m).
   const MeasureTracker::Reference* measure_reference() const;
@@ -146,9 +137,25 @@ class World {
   std::vector<double> time_pair_kernel(int threads, int reps, bool private_copies);
 
   // Read-only views for diagnostics and the viewer's element inspector.
-  const std::vector<double>& x() const;
-  const std::vector<double>& y() const;
-  const std::vector<double>& radius() const;
+  const std::vector<double>& x() const;       // [m]
+  const std::vector<double>& y() const;       // [m]
+  const std::vector<double>& radius() const;  // [m]
+  const std::vector<double>& vx() const;      // [m/s]
+  const std::vector<double>& vy() const;      // [m/s]
+  const std::vector<double>& spin() const;    // [rad/s]
+  std::size_t pair_count() const;             // neighbour pairs listed now
+  std::size_t state_bytes() const;            // held by the state's arrays (their capacity)
+  // Settling steps taken with the extra damping (settle.damping), the rest without it.
+  std::int64_t damped_settle_steps() const;
+
+  // Between steps, for initial conditions and comparisons:
+  // element i's velocity [m/s] and spin [rad/s];
+  void set_velocity(std::size_t i, double vx_m_s, double vy_m_s, double spin_rad_s);
+  // every contact's shear spring (pairs and walls) back to zero: a run without history;
+  void clear_shear_history();
+  // the end of settling now, whether or not the pack has settled (no effect once
+  // compressing): compression starts from the state as it is.
+  void begin_compression();
   // contacts of element i: (other element or -1-wall index, normal force, shear force)
   struct ContactInfo {
     std::int32_t other;
@@ -161,12 +168,12 @@ class World {
   static World load(const std::string& path, const Config& c);  // throws std::runtime_error
   std::uint64_t state_hash() const;
 
+  // The state, as its parts (engine/world_impl.h): private to engine/*.cpp; tests and
+  // tools reach the parts through engine/testing.h.
   struct Impl;
-  // The whole state, for tests and diagnostics (engine/world_impl.h). Between steps only.
-  Impl& state() { return *impl_; }
-  const Impl& state() const { return *impl_; }
 
  private:
+  friend struct TestingAccess;
   std::int64_t run_steps(std::int64_t n, bool settling_only);  // run() and settle()
   std::unique_ptr<Impl> impl_;
   explicit World(std::unique_ptr<Impl> p);

@@ -1,265 +1,89 @@
 #pragma once
-// World::Impl: the engine's state and the phases of a step. Private to engine/*.cpp
-// (world.cpp steps it, diagnostics.cpp measures it, snapshot.cpp saves it).
-#include <atomic>
-#include <cmath>
+// World::Impl: the engine's state, as the plain value types it is made of, and the phases
+// of a step. Private to engine/*.cpp (world.cpp steps it, world_build.cpp builds it,
+// diagnostics.cpp measures it, snapshot.cpp saves it); engine/testing.h reaches its
+// parts for tests and tooling.
 #include <cstdint>
-#include <limits>
-#include <memory>
-#include <new>
-#include <string>
-#include <type_traits>
-#include <utility>
 #include <vector>
 
 #include "engine/config.h"
-#include "engine/contact_law.h"
-#include "engine/fields.h"
-#include "engine/frame.h"
-#include "engine/neighbour_list.h"
+#include "engine/contact_table.h"
+#include "engine/energy_ledger.h"
+#include "engine/integrate.h"
+#include "engine/measures.h"
 #include "engine/pair_kernel.h"
+#include "engine/parallel/scheduler.h"
+#include "engine/particles.h"
 #include "engine/rng.h"
-#include "engine/spin_barrier.h"
-#include "engine/wall_contact.h"
+#include "engine/run_clock.h"
+#include "engine/settle_state.h"
+#include "engine/step_profile.h"
+#include "engine/walls.h"
 #include "engine/world.h"
 
 namespace decm {
 
-// The standard allocator aligned to a 64-byte cache line, for an array read a line at a
-// time (the pair kernel's packed element records).
-template <class T>
-struct CacheLineAllocator {
-  using value_type = T;
-  CacheLineAllocator() = default;
-  template <class U>
-  CacheLineAllocator(const CacheLineAllocator<U>&) {}
-  T* allocate(std::size_t k) { return static_cast<T*>(::operator new (k * sizeof(T), std::align_val_t{64})); }
-  void deallocate(T* p, std::size_t) { ::operator delete (p, std::align_val_t{64}); }
-  template <class U>
-  bool operator==(const CacheLineAllocator<U>&) const {
-    return true;
-  }
-};
-
-// An allocator (over A) whose vectors' resize() leaves new elements unwritten (default-
-// initialised, not zeroed), so that the pages of an array that nobody writes are never
-// faulted in: for arrays of which a thread fills only its own range (ThreadStore).
-template <class T, class A = std::allocator<T>>
-struct UnwrittenAllocator : A {
-  using value_type = T;
-  UnwrittenAllocator() = default;
-  template <class U, class B>
-  UnwrittenAllocator(const UnwrittenAllocator<U, B>& o) : A(static_cast<const B&>(o)) {}
-  template <class U>
-  struct rebind {
-    using other = UnwrittenAllocator<U, typename std::allocator_traits<A>::template rebind_alloc<U>>;
-  };
-  template <class U>
-  void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
-    ::new (static_cast<void*>(p)) U;
-  }
-  template <class U, class... Args>
-  void construct(U* p, Args&&... args) {
-    std::allocator_traits<A>::construct(static_cast<A&>(*this), p, std::forward<Args>(args)...);
-  }
-  template <class U, class B>
-  bool operator==(const UnwrittenAllocator<U, B>&) const {
-    return true;
-  }
-};
-
-// One thread's own instance of the arrays a compression step writes (World::Impl::stores):
-// full-size, indexed as the World's own, of which the thread touches only its range (the
-// other pages are never faulted in: with Table 1's pack a two-thread bench's peak RSS
-// was 4.7 MB above one thread's when they were, 3.0-3.2 MB since).
-struct ThreadStore {
-  using Array = std::vector<double, UnwrittenAllocator<double>>;
-  Array x, y, th, vx, vy, w, dx, dy, dth, fx, fy, tq;
-  Array sfx, sfy, st;                                   // slots [q * n + e]
-  Array wall_shear, wall_friction_J;                    // [wall * n + e]
-  Array elem_damping_J, elem_work_J, wall_fx, wall_fy, wall_tq;
-  Array shear, friction_J, damping_J;                   // [pair]
-  std::vector<double, UnwrittenAllocator<double, CacheLineAllocator<double>>> packed;
-  // for the split with the thread before (t - 1 -> t): the elements of this thread that
-  // the earlier thread's pairs read (their records copied to it at each step's start), and
-  // the slots of this thread's elements that the earlier thread's pairs write (copied from
-  // it after its hand-over)
-  std::vector<std::int32_t> ghosts, handed_slots;
+// Overlap limits, fractions of the (smaller) radius: the point where a centre is about
+// to enter the other disc or pass through the wall, past which a contact's geometry is
+// meaningless. A linear spring carries any load at overlap F/kn, so these are not
+// accuracy limits: how rigid the pack stays is measured (max and mean overlap in
+// metrics.csv). The corner of the base and the backstop under a strong base takes
+// contacts to 0.3-0.5 R at 4 x Table 1's kn (docs/validation-notes.md, "Stiffness").
+// Set from the config when the World is built; never saved.
+struct StabilityLimits {
+  double max_overlap = 0.9;      // between elements
+  double wall_overlap = 0.9;     // into a wall
+  double speed_m_s = 0;          // runaway above this [m/s]
+  double backstop_fraction = 0;  // backstop speed / the pack's response speed 2R sqrt(kn/m)
 };
 
 struct World::Impl {
   Config cfg;
-  std::size_t n = 0;
-  // elements, structure of arrays (hot)
-  std::vector<double> x, y, th;     // [m], [rad]
-  std::vector<double> vx, vy, w;    // velocity used for damping [m/s], [rad/s]
-  std::vector<double> dx, dy, dth;  // displacement over the last step [m] (paper scheme)
-  std::vector<double> fx, fy, tq;   // total force [N] and torque [N m] of the last evaluation
-  std::vector<double> r, inv_m, inv_i, mass;
-  // elements (cold)
-  std::vector<double> x0, y0;  // at the start of compression [m]
-  std::vector<std::int32_t> layer;
-  std::vector<NeighbourPair> initial_pairs;  // neighbours at the start of compression (ANS)
-  // walls and their per-element contact history and tallies
-  std::vector<Wall> walls;
-  std::vector<double> wall_shear;       // [wall * n + element] elastic shear force [N]
-  std::vector<double> elem_work_J;      // work done on the element by moving walls / top stress [J]
-  std::vector<double> wall_friction_J;  // [wall * n + element] friction at walls [J]
-  std::vector<double> elem_damping_J;   // wall-contact damping [J]
-  std::vector<double> scratch;          // per-element scratch (force ratios while settling)
-  NeighbourList pairs;
-  // the element state the pair kernel reads, interleaved (PairKernelArgs::packed), when
-  // the kernel path reads it: written by the element kernel as it moves the elements (the
-  // paper's update, Verlet's drift), or else copied from the arrays above at the start of
-  // the force evaluation. Never saved.
-  std::vector<double, CacheLineAllocator<double>> packed;
-  // packed holds the arrays' values: set by the steps that wrote every record, cleared by
-  // any other step and on entering step() or run() (between calls the state may have
-  // been changed through state())
-  bool packed_fresh = false;
-  // Velocity Verlet: the last step's update already made this step's first half kick and
-  // drift (forces_and_update's drift_next). Only within World::run, between two of its
-  // steps: never set between calls, so the state as saved or measured is a whole step's.
-  bool drifted = false;
-  // walls each element may touch before the next rebuild (bit q: wall q), and where the
-  // walls were at that rebuild [m]
-  std::vector<std::uint8_t> wall_mask;
-  std::vector<double> wall_pos_ref;
-  // the elements with a nonzero wall_mask, in index order (derived from wall_mask at
-  // rebuilds and loads, not saved), and their summed wall force [N] and torque [N m] of
-  // the last evaluation (meaningful only where wall_mask is set)
-  std::vector<std::int32_t> wall_cand;
-  std::vector<double> wall_fx, wall_fy, wall_tq;
-  ContactLaw pair_law{};
-  Rng rng;
+  bool verlet = false;              // velocity Verlet (else the paper's scheme)
+  double length0 = 0, height0 = 0;  // the pack as built: L0 and its height [m]
+  StabilityLimits limits;
+  Rng rng;  // the pack's generator, as it was left by the packing (saved)
 
-  // scalars
-  Phase phase = Phase::Settling;
-  bool verlet = false;
-  double dt = 0, speed = 0, length0 = 0, height0 = 0, skin = 0;
-  double time = 0;  // compression time [s]
-  // The backstop's start-up (backstop.ramp_m): its speed rises from 0 to `speed` along a
-  // half cosine over ramp_s [s] (0: a jump to full speed). wall_rate is the moving walls'
-  // speed now over their full speed, set with their positions at each step (derived from
-  // time: not saved).
-  double ramp_s = 0, wall_rate = 1;
-  double foot_radius = 0;  // the backstop's rounded foot (backstop.foot_radius_m) [m]; 0: none
-  Foot foot() const;       // where it is now
-  std::int64_t step = 0, settle_steps = 0, total_steps = 0;
-  double settle_gamma = 0;               // extra damping while settling [1/s]
-  std::int64_t settle_free_since = -1;   // step the extra damping was removed (-1: not yet)
-  double top_stress = 0, top_y = 0;      // shear box [Pa], [m]
-  double friction_J = 0, damping_J = 0;  // folded tallies of vanished pairs [J]
-  double energy0_J = 0;                  // mechanical energy at the start of compression [J]
-  // Overlap limits, fractions of the (smaller) radius: the point where a centre is about
-  // to enter the other disc or pass through the wall, past which a contact's geometry is
-  // meaningless. A linear spring carries any load at overlap F/kn, so these are not
-  // accuracy limits: how rigid the pack stays is measured (max and mean overlap in
-  // metrics.csv). The corner of the base and the backstop under a strong base takes
-  // contacts to 0.3-0.5 R at 4 x Table 1's kn (docs/validation-notes.md, "Stiffness").
-  double max_overlap_limit = 0.9;   // between elements
-  double wall_overlap_limit = 0.9;  // into a wall
-  double speed_limit = 0;           // runaway above this [m/s]
-  double backstop_fraction = 0;     // backstop speed / the pack's response speed 2R sqrt(kn/m)
-  double last_max_force_ratio = 0;
-  double max_disp_since_build = 0;
+  RunClock clock;
+  Particles particles;
+  ParticleOrigins origins;
+  ContactTable contacts;
+  Walls walls;
+  EnergyLedger energy;
+  SettleState settle;
+  Measures measures;
   StepProfile profile;
-  // The pair blocks each thread evaluates: thread t takes the fraction pair_share[t] of
-  // them, adapted after every step towards equal time for each thread's pairs and walls
-  // (which half of the pack is deeper, and so costs more per pair, is not known ahead;
-  // a core another program is using gets less). Which thread evaluates a pair changes no
-  // bit of its result. Not saved: it is relearnt in a few steps.
-  std::vector<double> pair_share;
-  // What each thread of the last step's region hands back, a cache line each (no line
-  // written by two cores): its time at its pairs, walls and elements [s] (0: not part of
-  // the shared split), its pairs' largest overlap excess [m], and its share of the step's maxima
-  // and runaway flag, combined in thread order after the region.
+
+  // The threads a step runs on (engine/parallel/scheduler.h), and what each thread of the
+  // last parallel phase hands back, a cache line each: its time at work [s], its pairs'
+  // largest overlap excess [m], and its share of the step's maxima and runaway flag,
+  // combined in thread order after the phase. Never saved.
+  mutable Scheduler sched;
   struct alignas(64) ThreadTally {
     double busy_s = 0, excess = 0, maxd2 = 0, max_ratio = 0;
     int runaway = 0;
+    double pairs_s = 0, walls_s = 0, update_s = 0, wait_s = 0;  // the phases as this thread saw them
   };
   std::vector<ThreadTally> tally;
-  SpinBarrier team_barrier;  // the region's barriers (engine/spin_barrier.h says why)
-  // The hand-over between the pair phase of thread t and the update of the later threads
-  // (forces_and_update): thread t's pairs that write into a later thread's elements are
-  // the last of its range (the pairs are sorted by i, and j - i is at most pair_gap),
-  // from block tail_block[t] on. It evaluates them first, then stores their largest
-  // excess and the region's number here; a later thread updates its elements once it
-  // has seen every earlier thread's hand-over, instead of all waiting at a barrier.
-  struct alignas(64) Handoff {
-    std::atomic<std::uint32_t> seq{0};  // (wraps: compared for equality with this region's)
-    double excess = 0;
-  };
-  std::vector<Handoff> handoff;
-  std::vector<std::int64_t> tail_block;
-  std::uint32_t region_seq = 0;
-  std::int64_t pair_gap = 0, pair_gap_builds = -1, pair_gap_pairs = -1;  // of the list of that build
-  // This step's split, derived from pair_share at its start (members only so that a step
-  // allocates nothing): each thread's first pair block, element and wall candidate, the
-  // team's end last. block_start is kept from step to step (a boundary moves only by a
-  // whole block or more).
-  std::vector<std::int64_t> block_start, elem_start, cand_start;
-  // Pair blocks (of 256 pairs) per chunk of a compression step: each chunk's pairs are
-  // followed by the walls and the update of the elements they complete, while their slots
-  // and records are in the core's caches (8 blocks: some 700 elements of Table 1's pack,
-  // about 300 kB). Any value gives the same bits (tests vary it).
-  std::int64_t chunk_blocks = 8;
-  MeasureTracker measure;  // positions at past metrics rows (diagnostics, saved)
-  // Each thread's own storage for a compression step (ThreadStore). With two threads, a
-  // 4 kB page that both write costs each of them, when the host places the virtual cores
-  // far apart, even when no cache line holds both threads' data (docs/PERFORMANCE.md,
-  // "Pages both threads touch"); the World's arrays put such pages at every split and at
-  // every junction between two arrays. So within a World::run of 256 steps or more on two
-  // threads, between rebuilds that come at least 8 steps apart, thread 1 steps its
-  // elements and pairs in stores[1] (thread 0 in the World's own arrays): entered with a
-  // copy of its ranges, handed the split's records and slots at each step, the elements
-  // and pairs that a move of the split hands to the other thread copied across, and
-  // copied back before anything else reads the arrays (the end of the run, a step of
-  // another kind, an error's message). A rebuild parks them (park_stores): it gets the
-  // positions and the pairs' arrays back and the store keeps the rest, so that the entry
-  // after it copies in only the new list's pairs and the slots. Never saved; the same bits
-  // as without them (tests/test_world.cpp).
-  std::vector<std::unique_ptr<ThreadStore>> stores;
-  bool stores_live = false;     // stores[t >= 1] hold their threads' ranges (the World's are stale there)
-  bool stores_parked = false;   // they hold those of the arrays indexed by element only (park_stores)
-  bool stores_allowed = false;  // within a long enough World::run on a hosted team (run_steps sets it)
-  std::int64_t build_step = -1, build_interval = -1;  // the last rebuild's step, and the steps between the last two
-  // entries, those of them from parked stores, and moves of the split while live or parked (for tests)
-  std::int64_t stores_entered = 0, stores_reentered = 0, stores_moved = 0;
+  std::vector<double> busy_s;
 
-  // The backstop's time [s]: the time a backstop at full speed from the start would have
-  // taken to reach today's convergence, so that convergence = speed * backstop_time()
-  // (= time without a ramp, to the bit).
-  double backstop_time() const;
-  double convergence() const { return speed * backstop_time(); }  // [m]
-
-  // phases of a step (world.cpp)
+  // building (world_build.cpp)
   void init(const Config& c);
   void init(const Config& c, struct Pack pk);
-  void place_walls();
   void begin_compression();
   void rebuild();
-  void refresh_wall_candidates();
-  bool needs_rebuild() const;
-  void drift();  // velocity Verlet: kick half, drift
-  // The pair kernel's arguments on this World's arrays (the packed records not set).
+
+  // the phases of a step (world.cpp), in the order step_once() runs them
+  Phase step_once();
+  void drift();                                // velocity Verlet: first half kick and drift
+  void move_walls(bool settling);              // the walls where they are at this step's forces
+  bool needs_rebuild() const;                  // the neighbour list must be rebuilt
+  void forces_and_update(bool check_settled);  // pair forces, wall forces, update
+  void settle_or_advance(bool checked);        // the phase after the step: settled? done?
+  // The phases' arguments on this World's arrays (pair_kernel_args: the records not set).
   PairKernelArgs pair_kernel_args();
-  // pair contacts, wall contacts, then the sum and update of every element, in one
-  // parallel region (engine/team.h), the pairs handed over to the update without a barrier
-  // drift_next (velocity Verlet, compression): the update also makes the next step's first
-  // half kick and drift (ElementKernelArgs::drift_next), and sets drifted.
-  void forces_and_update(bool check_settled, bool drift_next = false);
-  void rebalance_pairs();  // pair_share from tally's busy_s
-  // stores: copy thread t's ranges in (entering) or back (leaving), on the team
-  void enter_stores();
-  void leave_stores();
-  // Before a rebuild: thread t's ranges of the pairs' arrays and of the positions back in
-  // the World's; the rest stays in the stores until the next entry (stores_parked).
-  void park_stores();
-  bool split_lists();  // the stores' hand-over lists for this step's split (false: a tail reaches too far)
-  // another_follows: the caller steps again at once (World::run), so that Verlet's drift
-  // of that step may be made in this one's update.
-  Phase step_once(bool another_follows = false);
+  IntegrateArgs integrate_args(bool check_settled);
+  IntegratePath integrate_path() const;
 
   // bytes held by the state's arrays (their capacity), for `decm bench`
   std::size_t bytes() const;
@@ -269,6 +93,7 @@ struct World::Impl {
   double mechanical_energy() const;  // kinetic + potential + elastic [J]
   double measure_interval() const;   // [m]
   const MeasureTracker::Reference* measure_reference() const;
+  void keep_measure_reference();  // the positions now, as the reference of this step
 };
 
 }  // namespace decm

@@ -43,13 +43,13 @@ TEST_CASE("head-on impact of two discs: duration and restitution of the spring-d
     c.time.integrator = integ;
     const double R = 38, m = element_mass(c, R);
     World w(c, pack_of({{0, 500, R}, {2 * R + 0.5, 500, R}}));
-    auto& s = w.state();
+    auto& s = testing::particles(w);
     s.vx[0] = 1.0;
     s.vx[1] = -1.0;
     std::int64_t in_contact = 0;
     for (int k = 0; k < 4000; ++k) {
       w.step();
-      if (s.pairs.size() > 0 && s.pairs.fx(0) != 0.0) ++in_contact;
+      if (testing::contacts(w).pairs.size() > 0 && testing::contacts(w).pairs.fx(0) != 0.0) ++in_contact;
     }
     const double e = (s.vx[1] - s.vx[0]) / 2.0;
     const double c_pair = 2 * c.material.damping * std::sqrt(c.material.kn_N_m * m);
@@ -70,7 +70,7 @@ TEST_CASE("impact on the base: duration and restitution with the wall's dashpot"
     c.time.integrator = integ;
     const double R = 38, m = element_mass(c, R);
     World w(c, pack_of({{0, R + 0.5, R}}));
-    auto& s = w.state();
+    auto& s = testing::particles(w);
     s.vy[0] = -1.0;
     std::int64_t in_contact = 0;
     for (int k = 0; k < 4000; ++k) {
@@ -95,7 +95,7 @@ TEST_CASE("oblique impact that slides: tangential impulse is mu times the normal
   c.base.mu = 0.1;
   const double R = 38;
   World w(c, pack_of({{0, R + 0.2, R}}));
-  auto& s = w.state();
+  auto& s = testing::particles(w);
   const double vn0 = 1.0, vt0 = 2.0;
   s.vy[0] = -vn0;
   s.vx[0] = vt0;
@@ -115,7 +115,7 @@ TEST_CASE("oblique impact that sticks: the shear spring throws the contact point
   c.time.integrator = "verlet";
   const double R = 38;
   World w(c, pack_of({{0, R + 0.2, R}}));
-  auto& s = w.state();
+  auto& s = testing::particles(w);
   const double vn0 = 1.0, u0 = 0.3;
   s.vy[0] = -vn0;
   s.vx[0] = u0;
@@ -139,7 +139,7 @@ TEST_CASE("a disc launched without spin rolls at 2/3 of its speed after v0/(3 mu
     const double R = 38, m = element_mass(c, R);
     const double eq = R - m * 9.8 / c.material.kn_N_m;  // resting height
     World w(c, pack_of({{0, eq, R}}));
-    auto& s = w.state();
+    auto& s = testing::particles(w);
     const double v0 = 2.0;
     s.vx[0] = v0;
     const double t_roll = v0 / (3 * 0.3 * 9.8);
@@ -170,7 +170,7 @@ TEST_CASE("momentum is conserved in a free cloud of colliding discs", "[physics]
       p.layer.push_back(0);
     }
   World w(c, p);
-  auto& s = w.state();
+  auto& s = testing::particles(w);
   for (std::size_t k = 0; k < s.n; ++k) {
     s.vx[k] = 4 * (rng.uniform() - 0.5);
     s.vy[k] = 4 * (rng.uniform() - 0.5);
@@ -212,7 +212,7 @@ TEST_CASE("energy with no damping and no friction: Verlet holds it, the paper's 
     const double R = 38, m = element_mass(c, R), k = c.material.kn_N_m;
     const double eq = R - m * 9.8 / k;
     World w(c, pack_of({{0, eq - 0.001, R}}));
-    auto& s = w.state();
+    auto& s = testing::particles(w);
     auto e_osc = [&] { return 0.5 * m * s.vy[0] * s.vy[0] + 0.5 * k * (s.y[0] - eq) * (s.y[0] - eq); };
     const double e0 = e_osc();
     const int steps = 20000;
@@ -247,7 +247,7 @@ TEST_CASE("free cloud energy: frictionless and undamped, Verlet drifts by less t
       p.layer.push_back(0);
     }
   World w(c, p);
-  auto& s = w.state();
+  auto& s = testing::particles(w);
   for (std::size_t k = 0; k < s.n; ++k) {
     s.vx[k] = 2 * (rng.uniform() - 0.5);
     s.vy[k] = 2 * (rng.uniform() - 0.5);

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <numbers>
 
-#include "engine/world_impl.h"
 #include "tests/scenes.h"
 
 using namespace decm;
@@ -85,10 +84,10 @@ TEST_CASE("the kinetic-energy ratio is the kinetic energy over the potential ene
   c.time.gravity_m_s2 = 9.8;
   c.time.integrator = "verlet";
   World w(c, pack_of({{100, 100, 38}}));
-  w.state().vy[0] = 10.0;
+  testing::particles(w).vy[0] = 10.0;
   w.run(200);
   const Metrics m = w.metrics();
-  const double vy = w.state().vy[0], rise = w.y()[0] - 100.0;
+  const double vy = testing::particles(w).vy[0], rise = w.y()[0] - 100.0;
   REQUIRE(rise > 0);
   CHECK(m.ke_ratio == Approx(0.5 * vy * vy / (9.8 * rise)).epsilon(1e-9));
   // one disc touching nothing, in flight: all of its motion counts
@@ -101,7 +100,7 @@ TEST_CASE("the fluctuating kinetic energy is that of the motion relative to the 
   c.time.gravity_m_s2 = 9.8;
   // two discs touching, raised 10 m above where compression started
   World w(c, pack_of({{100, 100, 38}, {175.9, 100, 38}}));
-  auto& s = w.state();
+  auto& s = testing::particles(w);
   s.y[0] += 10.0, s.y[1] += 10.0;
   const double m = s.mass[0], pe = 2 * m * 9.8 * 10.0;
   SECTION("moving together: no fluctuation") {

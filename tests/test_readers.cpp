@@ -13,6 +13,7 @@
 
 #include "engine/preset.h"
 #include "engine/stages.h"
+#include "engine/testing.h"
 #include "engine/toml_file.h"
 #include "engine/world.h"
 #include "tests/scenes.h"
@@ -119,48 +120,55 @@ TEST_CASE("a snapshot whose state does not fit its config is refused, naming wha
   // settled and compressing: pairs, wall contacts, measure references
   const auto compressing = [&] {
     World w(c);
+    w.keep_measure_references();
     for (int k = 0; k < 100 && w.phase() == Phase::Settling; ++k) w.run(500);
     w.run(200);
-    w.keep_measure_reference();
     return w;
   };
   const World good = compressing();
   REQUIRE(good.phase() == Phase::Compressing);
-  REQUIRE(!good.state().measure.references().empty());
+  REQUIRE(!testing::measures(good).tracker.references().empty());
   good.save(p);
   CHECK(World::load(p, c).state_hash() == good.state_hash());
-  // a state changed through state() and saved (so with a true checksum) must be refused
+  // a state changed through engine/testing.h and saved (so with a true checksum) must be
+  // refused
   const auto refused = [&](auto&& change, const char* why) {
     World w = compressing();
-    change(w.state());
+    change(w);
     w.save(p);
     CHECK_THROWS_WITH(World::load(p, c), Catch::Contains(p) && Catch::Contains(why));
   };
-  using S = World::Impl;
-  refused([](S& s) { s.n -= 2; }, "elements, the config makes");
-  refused([](S& s) { s.vx.pop_back(); }, "an element array holds");
-  refused([](S& s) { s.walls.pop_back(); }, "walls, the config makes");
-  refused([](S& s) { s.wall_shear.pop_back(); }, "a wall array's length");
-  refused([](S& s) { s.wall_mask[0] |= std::uint8_t{1} << s.walls.size(); }, "a wall there is not");
+  using testing::contacts, testing::measures, testing::particles, testing::walls;
+  refused([](World& w) { particles(w).n -= 2; }, "elements, the config makes");
+  refused([](World& w) { particles(w).vx.pop_back(); }, "an element array holds");
+  refused([](World& w) { walls(w).list.pop_back(); }, "walls, the config makes");
+  refused([](World& w) { walls(w).shear.pop_back(); }, "a wall array's length");
+  refused([](World& w) { walls(w).mask[0] |= std::uint8_t{1} << walls(w).list.size(); }, "a wall there is not");
   refused(
-      [](S& s) {
+      [](World& w) {
         const unsigned char two = 2;  // neither false nor true
-        std::memcpy(&s.walls[0].vertical, &two, 1);
+        std::memcpy(&walls(w).list[0].vertical, &two, 1);
       },
       "wall 0 is not the one the config places");
-  refused([](S& s) { s.walls[1].kind = WallDraw::TopPlate; }, "wall 1 is not the one");
-  refused([](S& s) { s.pairs.j[0] = static_cast<std::int32_t>(s.n); }, "a neighbour pair's elements are out of range");
+  refused([](World& w) { walls(w).list[1].kind = WallDraw::TopPlate; }, "wall 1 is not the one");
+  refused([](World& w) { contacts(w).pairs.j[0] = static_cast<std::int32_t>(w.size()); },
+          "a neighbour pair's elements are out of range");
   refused(
-      [](S& s) {
-        std::swap(s.pairs.i[0], s.pairs.i[1]);
-        std::swap(s.pairs.j[0], s.pairs.j[1]);
+      [](World& w) {
+        NeighbourList& l = contacts(w).pairs;
+        std::swap(l.i[0], l.i[1]);
+        std::swap(l.j[0], l.j[1]);
       },
       "not in order");
-  refused([](S& s) { s.pairs.inc[0] ^= 1; }, "incidence does not fit its pairs");
-  refused([](S& s) { s.pairs.shear.pop_back(); }, "arrays differ in length");
-  refused([](S& s) { s.initial_pairs.push_back({0, static_cast<std::int32_t>(s.n), 0.0f}); }, "initial neighbour pair");
-  refused([](S& s) { s.measure.references().back().x.pop_back(); }, "a measure reference's length");
-  refused([](S& s) { s.phase = static_cast<Phase>(7); }, "unknown phase 7");
+  refused([](World& w) { contacts(w).pairs.inc[0] ^= 1; }, "incidence does not fit its pairs");
+  refused([](World& w) { contacts(w).pairs.shear.pop_back(); }, "arrays differ in length");
+  refused(
+      [](World& w) {
+        measures(w).initial_pairs.push_back({0, static_cast<std::int32_t>(w.size()), 0.0f});
+      },
+      "initial neighbour pair");
+  refused([](World& w) { measures(w).tracker.references().back().x.pop_back(); }, "a measure reference's length");
+  refused([](World& w) { testing::set_phase(w, static_cast<Phase>(7)); }, "unknown phase 7");
   std::filesystem::remove(p);
 }
 

@@ -20,9 +20,9 @@ double spin_growth(double fraction, int steps) {
   c.time.dt_over_period = 0.01;
   World w(c);
   while (w.phase() == Phase::Settling) w.step();
-  auto& s = w.state();
-  s.dt = fraction * stability_limit_s(c);
-  for (auto& wall : s.walls) wall.speed = 0.0;  // a pile at rest: nothing drives it but the spins
+  testing::set_dt(w, fraction * stability_limit_s(c));
+  for (auto& wall : testing::walls(w).list) wall.speed = 0.0;  // a pile at rest: nothing drives it but the spins
+  Particles& s = testing::particles(w);
   std::uint64_t seed = 12345;
   auto uniform = [&seed] {  // a small LCG: the same start on every machine
     seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;

@@ -279,7 +279,7 @@ TEST_CASE("a block sliding on the base dissipates mu m g times the slid distance
   const double R = 38, m = element_mass(c, R);
   const double eq = R - m * 9.8 / c.material.kn_N_m;  // resting height
   World w(c, pack_of({{0, eq, R}}));
-  auto& s = w.state();
+  auto& s = testing::particles(w);
   s.inv_i[0] = 1e-30;  // a block: practically no rotation, so it slides until it stops
   const double v0 = 2.0;
   s.vx[0] = v0;
@@ -325,12 +325,13 @@ TEST_CASE("friction split of a short compression: base, pairs and other walls su
   // With mu = 0 the Coulomb cap is 0: the shear spring holds minus the dashpot force and
   // the tally, Coulomb work minus the energy the spring stored, is then minus what the
   // walls' springs hold now (telescoping), a few 1e-5 of the total here
-  const auto& st = w0.state();
+  const Walls& st = testing::walls(w0);
+  const std::size_t n = w0.size();
   double stored = 0;
-  for (std::size_t q = 0; q < st.walls.size(); ++q)
-    if (st.walls[q].kind != WallDraw::Base)
-      for (std::size_t k = 0; k < st.n; ++k)
-        stored += 0.5 * st.wall_shear[q * st.n + k] * st.wall_shear[q * st.n + k] / c0.material.ks_N_m;
+  for (std::size_t q = 0; q < st.list.size(); ++q)
+    if (st.list[q].kind != WallDraw::Base)
+      for (std::size_t k = 0; k < n; ++k)
+        stored += 0.5 * st.shear[q * n + k] * st.shear[q * n + k] / c0.material.ks_N_m;
   INFO("walls " << m0.wall_friction_J << " stored " << stored << " total " << m0.friction_dissipation_J);
   CHECK(m0.wall_friction_J == Approx(-stored).margin(1e-9 * m0.friction_dissipation_J));
   CHECK(std::abs(m0.wall_friction_J) < 1e-4 * m0.friction_dissipation_J);
@@ -344,13 +345,14 @@ TEST_CASE("metrics measure uplift from the reference one interval back, and a sn
   c.output.metrics_every_m = 20;
   c.output.measure_interval_m = 80;
   World w(c);
+  w.keep_measure_references();
   while (w.phase() == Phase::Settling) w.step();
   const std::int64_t every = 400;  // 20 m / 0.05 m per step
+  REQUIRE(w.metrics_every_steps() == every);
   const auto advance = [&](World& wd, int rows, std::vector<Metrics>& out) {
     for (int k = 0; k < rows; ++k) {
       wd.run(every);
       out.push_back(wd.metrics());
-      wd.keep_measure_reference();
     }
   };
   std::vector<Metrics> a;
@@ -363,6 +365,7 @@ TEST_CASE("metrics measure uplift from the reference one interval back, and a sn
   w.save(snap);
   advance(w, 4, a);
   World r = World::load(snap, c);
+  r.keep_measure_references();
   std::vector<Metrics> b;
   advance(r, 4, b);
   for (int k = 0; k < 4; ++k) {

@@ -10,8 +10,10 @@
 #include <map>
 #include <set>
 
+#include "engine/pair_kernel.h"
+#include "engine/parallel/scheduler.h"
 #include "engine/preset.h"
-#include "engine/world_impl.h"
+#include "engine/testing.h"
 #include "tests/scenes.h"
 
 using namespace decm;
@@ -61,10 +63,8 @@ TEST_CASE("the same state hash for 1 and 2 threads", "[world][determinism]") {
 
 TEST_CASE("velocity Verlet: one run of N steps, N single steps and uneven runs end in the same bits",
           "[world][determinism]") {
-  // World::run makes each step's first half kick and drift in the update of the step
-  // before; step() and the last step of a run do not, so that between calls the state is
-  // a whole step's. Any difference in the fused pass, or a drift made twice or not at all
-  // at a call's end, changes the bits.
+  // run(n) and step() run the same step, and each step makes its own first half kick and
+  // drift: a drift made twice or not at all at a call's end changes the bits.
   Config c = small_wedge(5, 80);
   c.motion.step_m = 0.05;
   c.time.integrator = "verlet";
@@ -98,76 +98,6 @@ TEST_CASE("velocity Verlet: one run of N steps, N single steps and uneven runs e
   }
   REQUIRE(set_pair_kernel(""));
   std::filesystem::remove(snap);
-  omp_set_num_threads(omp_get_num_procs());
-}
-
-TEST_CASE("a compression step in chunks of any size gives the bits of one pass", "[world][determinism]") {
-  // forces_and_update updates the elements a chunk of pairs completes right after the
-  // chunk: an element moved before all its pairs are in, or a pair reading a moved
-  // element, changes the bits
-  for (const char* integ : {"paper", "verlet"}) {
-    Config c = small_wedge(6, 300);  // about 4,800 pairs: 19 blocks, 9-10 chunks of 1 per thread
-    c.motion.step_m = 0.05;
-    c.time.integrator = integ;
-    omp_set_num_threads(2);
-    World settled(c);
-    while (settled.phase() == Phase::Settling) settled.step();
-    const auto snap =
-        (std::filesystem::temp_directory_path() / ("decm-test-chunks-" + std::to_string(getpid()) + ".bin")).string();
-    settled.save(snap);
-    std::set<std::uint64_t> hashes;
-    for (int threads : {1, 2})
-      for (std::int64_t chunk : {1, 3, 8, 1000000}) {
-        omp_set_num_threads(threads);
-        World w = World::load(snap, c);
-        w.state().chunk_blocks = chunk;
-        w.run(1500);
-        INFO(integ << ", " << threads << " threads, chunks of " << chunk << " blocks");
-        CHECK(w.state().pairs.size() > 16 * 256);
-        hashes.insert(w.state_hash());
-      }
-    CHECK(hashes.size() == 1);
-    std::filesystem::remove(snap);
-  }
-  omp_set_num_threads(omp_get_num_procs());
-}
-
-TEST_CASE("the second thread stepping in stores of its own gives the bits of one thread", "[world][determinism]") {
-  // Within World::run on two threads, between rebuilds, thread 1 steps in its own copies
-  // of the arrays a step writes (World::Impl::stores), handed the split's records and
-  // slots at each step, the split's moves copying what changes thread, a rebuild parking
-  // them. A record or slot missed at the split, or a range copied short, changes the bits.
-  for (const char* integ : {"paper", "verlet"}) {
-    Config c = small_wedge(6, 300);  // about 4,800 pairs
-    c.time.integrator = integ;
-    omp_set_num_threads(2);
-    World settled(c);
-    while (settled.phase() == Phase::Settling) settled.settle(200);
-    const auto snap =
-        (std::filesystem::temp_directory_path() / ("decm-test-stores-" + std::to_string(getpid()) + ".bin")).string();
-    settled.save(snap);
-    omp_set_num_threads(1);
-    World one = World::load(snap, c);
-    one.run(3000);
-    omp_set_num_threads(2);
-    World two = World::load(snap, c);
-    two.run(3000);
-    // a run in uneven calls: the stores left at each call's end, some calls too short for them
-    World calls = World::load(snap, c);
-    for (const std::int64_t n : {700, 1, 300, 99, 1400, 500}) calls.run(n);
-    INFO(integ << ": " << two.state().stores_entered << " entries (" << two.state().stores_reentered
-                << " after a rebuild parked them), " << two.state().stores_moved << " moves of the split, "
-                << two.state().profile.rebuilds << " rebuilds");
-    CHECK(two.state().stores_entered > 1);
-    CHECK(two.state().stores_reentered > 0);
-    CHECK(two.state().stores_moved > 0);
-    CHECK_FALSE(two.state().stores_live);
-    CHECK(two.state_hash() == one.state_hash());
-    CHECK(calls.step_count() == one.step_count());
-    CHECK(calls.state_hash() == one.state_hash());
-    CHECK(two.metrics().kinetic_energy_J == one.metrics().kinetic_energy_J);
-    std::filesystem::remove(snap);
-  }
   omp_set_num_threads(omp_get_num_procs());
 }
 
@@ -236,22 +166,23 @@ TEST_CASE("a rebuild of the neighbour list is the same for 1 and 2 threads and a
           "[world][neighbours][determinism]") {
   // pairs slide (tallies), vanish and appear between two builds
   World w = compressed_classroom_pack();
-  auto& s = w.state();
-  const NeighbourList old = s.pairs;
+  const Particles& s = testing::particles(w);
+  const ContactTable& table = testing::contacts(w);
+  const NeighbourList old = table.pairs;
   w.run(3000);
   const std::size_t n = s.n;
   std::vector<NeighbourList> built;
   std::vector<std::pair<double, double>> totals;
   std::vector<std::vector<std::uint8_t>> masks;
   for (int threads : {1, 2}) {
-    omp_set_num_threads(threads);
+    Scheduler sched(threads);
     built.push_back(old);
     totals.emplace_back(0.5, 0.25);
-    built.back().build(s.x, s.y, s.r, s.skin, s.pair_law.ks, &totals.back().first, &totals.back().second);
-    s.rebuild();
-    masks.push_back(s.wall_mask);
+    built.back().build(s.x, s.y, s.r, table.skin, table.law.ks, &totals.back().first, &totals.back().second, sched);
+    testing::set_threads(w, threads);
+    testing::rebuild(w);
+    masks.push_back(testing::walls(w).mask);
   }
-  omp_set_num_threads(omp_get_num_procs());
   const NeighbourList &l1 = built[0], &l2 = built[1];
   CHECK(l1.i == l2.i);
   CHECK(l1.j == l2.j);
@@ -283,7 +214,7 @@ TEST_CASE("a rebuild of the neighbour list is the same for 1 and 2 threads and a
   std::vector<std::pair<std::int32_t, std::int32_t>> expect;
   for_each_close_pair(
       std::span<const double>(s.x), std::span<const double>(s.y), l1.grid.cell,
-      [&](std::size_t a, std::size_t b) { return s.r[a] + s.r[b] + s.skin; },
+      [&](std::size_t a, std::size_t b) { return s.r[a] + s.r[b] + table.skin; },
       [&](std::size_t a, std::size_t b, double) {
         expect.emplace_back(static_cast<std::int32_t>(a), static_cast<std::int32_t>(b));
       });
@@ -299,7 +230,7 @@ TEST_CASE("a rebuild of the neighbour list is the same for 1 and 2 threads and a
   for (std::size_t o = 0; o < old.size(); ++o) {
     const auto it = now.find({old.i[o], old.j[o]});
     if (it == now.end()) {
-      friction += old.friction_J[o] + 0.5 * old.shear[o] * old.shear[o] * (1.0 / s.pair_law.ks);
+      friction += old.friction_J[o] + 0.5 * old.shear[o] * old.shear[o] * (1.0 / table.law.ks);
       damping += old.damping_J[o];
       ++gone;
     } else {
@@ -362,18 +293,17 @@ TEST_CASE("the neighbour list's skin changes no bit of the motion, only how ofte
   std::vector<World> worlds;
   for (const double skin_r : {0.25, 1.25}) {
     World& w = worlds.emplace_back(c);
-    auto& s = w.state();
-    s.skin = skin_r * c.pack.radius_m;
-    s.rebuild();
+    testing::contacts(w).skin = skin_r * c.pack.radius_m;
+    testing::rebuild(w);
     while (w.phase() == Phase::Settling) w.step();
     w.run(2000);
   }
   omp_set_num_threads(omp_get_num_procs());
-  const auto &a = worlds[0].state(), &b = worlds[1].state();
-  INFO("rebuilds " << a.pairs.builds << " and " << b.pairs.builds << ", pairs " << a.pairs.size() << " and "
-                   << b.pairs.size());
-  CHECK(a.pairs.builds > 2 * b.pairs.builds);  // the narrow skin is rebuilt far more often
-  CHECK(a.pairs.size() < b.pairs.size());      // the wide one lists more pairs
+  const NeighbourList &la = testing::contacts(worlds[0]).pairs, &lb = testing::contacts(worlds[1]).pairs;
+  const Particles &a = testing::particles(worlds[0]), &b = testing::particles(worlds[1]);
+  INFO("rebuilds " << la.builds << " and " << lb.builds << ", pairs " << la.size() << " and " << lb.size());
+  CHECK(la.builds > 2 * lb.builds);  // the narrow skin is rebuilt far more often
+  CHECK(la.size() < lb.size());      // the wide one lists more pairs
   CHECK(worlds[0].settle_steps() == worlds[1].settle_steps());
   CHECK(a.x == b.x);
   CHECK(a.y == b.y);
@@ -478,10 +408,12 @@ TEST_CASE("metrics and frames are the same bits for 1 and 2 threads; a frame's f
   // over 4,096 pairs: metrics() and the frame take their OpenMP paths; contacts at the
   // walls and a wedge
   World w = compressed_classroom_pack();
-  w.keep_measure_reference();
+  w.keep_measure_references();
   w.run(500);
-  const World::Impl& s = w.state();
-  REQUIRE(s.pairs.size() >= 4096);
+  const Particles& s = testing::particles(w);
+  const ContactTable& table = testing::contacts(w);
+  const Walls& walls = testing::walls(w);
+  REQUIRE(table.pairs.size() >= 4096);
   omp_set_num_threads(1);
   const Metrics m1 = w.metrics();
   const auto f1 = w.make_frame();
@@ -513,26 +445,26 @@ TEST_CASE("metrics and frames are the same bits for 1 and 2 threads; a frame's f
   CHECK(f1->x == f2->x);
   // the force on an element: |force| of each of its pairs, added in pair order
   std::vector<float> force(w.size(), 0.0f);
-  for (std::size_t p = 0; p < s.pairs.size(); ++p) {
-    const auto fm = static_cast<float>(std::hypot(s.pairs.fx(p), s.pairs.fy(p)));
-    force[static_cast<std::size_t>(s.pairs.i[p])] += fm;
-    force[static_cast<std::size_t>(s.pairs.j[p])] += fm;
+  for (std::size_t p = 0; p < table.pairs.size(); ++p) {
+    const auto fm = static_cast<float>(std::hypot(table.pairs.fx(p), table.pairs.fy(p)));
+    force[static_cast<std::size_t>(table.pairs.i[p])] += fm;
+    force[static_cast<std::size_t>(table.pairs.j[p])] += fm;
   }
   // and each wall's contact: its spring's normal and shear force
   for (std::size_t k = 0; k < w.size(); ++k)
-    for (std::size_t q = 0; q < s.walls.size(); ++q) {
-      const Wall& wa = s.walls[q];
+    for (std::size_t q = 0; q < walls.list.size(); ++q) {
+      const Wall& wa = walls.list[q];
       const double d = wa.side * ((wa.vertical ? s.x[k] : s.y[k]) - wa.pos);
-      if (s.wall_mask[k] != 0 && d < s.r[k])
-        force[k] += static_cast<float>(std::hypot(wa.law.kn * (s.r[k] - d), s.wall_shear[q * w.size() + k]));
+      if (walls.mask[k] != 0 && d < s.r[k])
+        force[k] += static_cast<float>(std::hypot(wa.law.kn * (s.r[k] - d), walls.shear[q * w.size() + k]));
     }
   CHECK(f2->force == force);
   // ANS: the mean over the initial neighbour pairs of |separation now - then|, in pair order
   double sum = 0;
-  for (const auto& p : s.initial_pairs)
+  for (const auto& p : testing::measures(w).initial_pairs)
     sum += std::abs(std::hypot(s.x[static_cast<std::size_t>(p.j)] - s.x[static_cast<std::size_t>(p.i)],
                                s.y[static_cast<std::size_t>(p.j)] - s.y[static_cast<std::size_t>(p.i)]) -
                     double(p.d0));
-  CHECK(m2.ans_m == Approx(sum / double(s.initial_pairs.size())).epsilon(1e-12));
+  CHECK(m2.ans_m == Approx(sum / double(testing::measures(w).initial_pairs.size())).epsilon(1e-12));
   CHECK(m2.ans_m > 0);
 }
