@@ -31,8 +31,8 @@ struct WallState {
 };
 WallState wall_state(const Wall& wa, const Foot& foot, const Particles& e, std::size_t k) {
   const std::vector<double>&x = e.x, &y = e.y, &r = e.r;
-  if ((wa.kind == WallDraw::Base || wa.kind == WallDraw::Backstop) && foot.holds(x[k], y[k])) {
-    const WallGeometry g = wa.kind == WallDraw::Backstop ? foot_contact(foot, x[k], y[k], r[k]) : WallGeometry{};
+  if ((wa.kind == WallKind::Base || wa.kind == WallKind::Backstop) && foot.holds(x[k], y[k])) {
+    const WallGeometry g = wa.kind == WallKind::Backstop ? foot_contact(foot, x[k], y[k], r[k]) : WallGeometry{};
     if (!g.touching) return {};
     return {r[k] - g.dist, wa.law.kn * (r[k] - g.dist)};
   }
@@ -143,8 +143,8 @@ void add_wall_terms(const Particles& e, const Walls& walls, bool settling, Sched
       s.max_ov = std::max(s.max_ov, ov / r[k]);
       s.sum_ov += ov / r[k];
       s.el += sc.wall_el[k];
-      if (wq.kind == WallDraw::Base) s.base_f += sc.wall_fn[k];
-      if (wq.kind == WallDraw::Backstop || wq.kind == WallDraw::UpperWall) s.back_f += sc.wall_fn[k];
+      if (wq.kind == WallKind::Base) s.base_f += sc.wall_fn[k];
+      if (wq.kind == WallKind::Backstop || wq.kind == WallKind::UpperWall) s.back_f += sc.wall_fn[k];
     }
   }
 }
@@ -163,7 +163,7 @@ void add_energy_tallies(const ContactTable& c, const EnergyLedger& led, const Wa
   for (std::size_t q = 0; q < walls.list.size(); ++q) {
     double t = 0;
     for (std::size_t k = 0; k < n; ++k) t += led.wall_friction_J[q * n + k];
-    (walls.list[q].kind == WallDraw::Base ? basal : other_walls) += t;
+    (walls.list[q].kind == WallKind::Base ? basal : other_walls) += t;
   }
   m.basal_friction_J = basal;
   m.internal_friction_J = internal;
@@ -179,7 +179,7 @@ void add_shear_box_stresses(const Particles& e, const ContactTable& c, const Wal
                             double convergence, double length0, Metrics& m) {
   double ym = cut_y;
   for (const auto& wa : walls.list)
-    if (wa.kind == WallDraw::UpperWall) ym = wa.lo;  // the cut as placed
+    if (wa.kind == WallKind::UpperWall) ym = wa.lo;  // the cut as placed
   double sx = 0, sy = 0;
   for (std::size_t p = 0; p < c.pairs.size(); ++p) {
     const auto a = static_cast<std::size_t>(c.pairs.i[p]), b = static_cast<std::size_t>(c.pairs.j[p]);
@@ -226,7 +226,7 @@ void add_wedge_terms(const World::Impl& s, const MetricsScratch& sc, const std::
   const double R = cfg.pack.radius_m;
   double xb = s.length0;
   for (const auto& wa : s.walls.list)
-    if (wa.kind == WallDraw::Backstop || wa.kind == WallDraw::UpperWall) xb = wa.pos;
+    if (wa.kind == WallKind::Backstop || wa.kind == WallKind::UpperWall) xb = wa.pos;
   const WedgeShape ws = wedge_shape(surface_profile(e.x, e.y, e.r, touching, xb, R), height0, R, xb);
   m.toe_x_m = ws.toe_x_m;
   m.surface_slope_deg = ws.alpha_deg;

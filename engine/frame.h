@@ -6,15 +6,20 @@
 #include <string>
 #include <vector>
 
+#include "engine/wall_kind.h"
+
 namespace decm {
 
-// A straight rigid wall as drawn: the base, the left wall, the backstop, the shear
-// box's walls. Coordinates in metres, y up, base at y = 0.
-struct WallDraw {
-  enum Kind : std::int32_t { Base = 0, Left = 1, Backstop = 2, UpperWall = 3, TopPlate = 4, Fixed = 5 };
-  std::int32_t kind = Fixed;
+// A straight rigid wall at one instant: the base, the left wall, the backstop, the shear
+// box's walls and top plate. Its plane from end to end, as far as the wall reaches: an end
+// the wall does not have is at infinity (the base runs from x = -inf to +inf). What of it
+// is drawn, and how the backstop's foot is drawn, is the renderer's (render/walls.h).
+// Coordinates in metres, y up, base at y = 0. Stage files hold it as raw bytes.
+struct WallSegment {
+  WallKind kind = WallKind::Fixed;
   float x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // m
 };
+static_assert(sizeof(WallSegment) == 20);
 
 // Per-element fields that renderers colour by. A field that was not computed is empty.
 struct Frame {
@@ -28,7 +33,11 @@ struct Frame {
   double height0_m = 0;       // initial pack height [m]
   double backstop_x_m = 0;    // current backstop position [m]
   bool settling = false;      // true while the pack relaxes before compression
-  std::vector<WallDraw> walls;
+  std::vector<WallSegment> walls;
+  // the backstop's rounded foot (backstop.foot_radius_m): a quarter circle of this radius
+  // centred at (foot_x_m, foot_radius_m), joining the base to the backstop's plane, which
+  // starts above it; 0 for a sharp corner (and in stage files before format 3)
+  double foot_radius_m = 0, foot_x_m = 0;
 
   // elements (structure of arrays, all of size n)
   std::vector<float> x, y;          // centre [m]
@@ -42,6 +51,7 @@ struct Frame {
   std::vector<float> shift;   // recent neighbour shift over the interval [m]
   std::vector<float> uplift;  // vertical displacement over the interval [m]
   std::vector<float> speed;   // |v| [m/s]
+  std::vector<float> vx, vy;  // velocity [m/s] (empty in stage files before format 3)
   std::vector<float> force;   // sum of |contact force| over its pairs and walls [N]
 
   std::size_t size() const { return x.size(); }

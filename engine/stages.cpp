@@ -15,13 +15,19 @@ namespace decm {
 
 namespace {
 constexpr char kMagic[8] = {'D', 'E', 'C', 'M', 'S', 'T', 'G', '1'};
-constexpr std::uint32_t kVersion = 2;                // 2: a checksum after the header and after every record
+// 2: a checksum after the header and after every record; 3: the walls as far as they
+// reach, the backstop's foot, and each element's velocity
+constexpr std::uint32_t kVersion = 3;
 constexpr std::uint32_t kRecordMagic = 0x45475453u;  // "STGE"
 constexpr std::size_t kMaxWalls = 8;
 constexpr std::uint64_t kFixedHeaderBytes = 8 + 4 + 4 + 4;  // magic, version, n, meta bytes
 
+// per element: x, y, theta, speed, force; from format 3 also vx, vy
+std::uint64_t element_fields(std::uint32_t version) { return version >= 3 ? 7 : 5; }
+
 std::uint64_t record_bytes_for(std::size_t n, std::uint32_t version) {
-  return 4 + 4 + 8 + 8 + 8 + 8 + 4 + kMaxWalls * sizeof(WallDraw) + 5 * 4 * std::uint64_t(n) + (version >= 2 ? 8 : 0);
+  return 4 + 4 + 8 + 8 + 8 + 8 + 4 + kMaxWalls * sizeof(WallSegment) + (version >= 3 ? 8 : 0) +
+         element_fields(version) * 4 * std::uint64_t(n) + (version >= 2 ? 8 : 0);
 }
 
 // What a stage header and a frame share: the run's name, frictions and sizes, and the
@@ -96,12 +102,14 @@ std::string record_bytes(const Frame& f, std::size_t n) {
   put(b, f.time_s);
   put(b, f.convergence_m);
   put(b, f.backstop_x_m);
-  WallDraw walls[kMaxWalls] = {};
+  WallSegment walls[kMaxWalls] = {};
   const auto nw = static_cast<std::uint32_t>(std::min(f.walls.size(), kMaxWalls));
   for (std::uint32_t w = 0; w < nw; ++w) walls[w] = f.walls[w];
   put(b, nw);
   b.append(reinterpret_cast<const char*>(walls), sizeof walls);
-  for (const auto* v : {&f.x, &f.y, &f.theta, &f.speed, &f.force}) {
+  put(b, static_cast<float>(f.foot_radius_m));
+  put(b, static_cast<float>(f.foot_x_m));
+  for (const auto* v : {&f.x, &f.y, &f.theta, &f.speed, &f.force, &f.vx, &f.vy}) {
     if (v->size() == n)
       put_vec(b, *v);
     else
@@ -255,15 +263,26 @@ Frame StageReader::read_record(std::FILE* f, std::uint64_t k, std::string& rec, 
   if (index_only) return fr;
   const std::size_t n = header_.size();
   std::uint32_t nw = 0;
-  WallDraw walls[kMaxWalls];
+  WallSegment walls[kMaxWalls];
   c.get(nw);
   std::memcpy(walls, c.p, sizeof walls);
   c.p += sizeof walls;
+  if (version_ >= 3) {
+    float foot_r = 0, foot_x = 0;
+    c.get(foot_r);
+    c.get(foot_x);
+    fr.foot_radius_m = foot_r;
+    fr.foot_x_m = foot_x;
+  }
   c.get_vec(fr.x, n);
   c.get_vec(fr.y, n);
   c.get_vec(fr.theta, n);
   c.get_vec(fr.speed, n);
   c.get_vec(fr.force, n);
+  if (version_ >= 3) {
+    c.get_vec(fr.vx, n);
+    c.get_vec(fr.vy, n);
+  }
   fr.walls.assign(walls, walls + std::min<std::size_t>(nw, kMaxWalls));
   copy_run_fields(header_, fr);
   return fr;

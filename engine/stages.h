@@ -3,15 +3,20 @@
 // DIR/stages.bin; renderers, movies and figures read them back after the fact and
 // compute shift and uplift between any two stages with engine/fields.h.
 //
-// Layout (little-endian, version 2):
+// Layout (little-endian, version 3):
 //   header: "DECMSTG1", u32 version, u32 n, u32 meta_bytes, meta (JSON text: title,
 //           mu_e, mu_b, length0_m, height0_m, preset), then n x f32 r, n x f32 x0,
 //           n x f32 y0, n x i32 layer, u64 xxh3 of the header's bytes before it
 //   record: u32 magic 'STGE', u32 record_bytes, i64 step, f64 time_s, f64 convergence_m,
-//           f64 backstop_x_m, u32 nwalls, 8 x WallDraw, n x f32 each of x, y, theta,
-//           speed, force, u64 xxh3 of the record's bytes before it
-// Version 1 is the same without the two checksums; it is still read (unchecked), and a
-// run resumed on such a file writes the records it keeps again in version 2.
+//           f64 backstop_x_m, u32 nwalls, 8 x WallSegment (engine/frame.h: i32 kind,
+//           f32 x0, y0, x1, y1, an end at infinity where the wall has none), f32
+//           foot_radius_m, f32 foot_x_m, n x f32 each of x, y, theta, speed, force, vx,
+//           vy, u64 xxh3 of the record's bytes before it
+// Version 2 has no foot and no vx, vy, and its walls are as drawn (cut at the picture's
+// top and the pack's length, the foot as five Fixed segments); version 1 is version 2
+// without the two checksums. Both are still read (version 1 unchecked), and a run
+// resumed on such a file writes the records it keeps again in version 3 (with zero
+// velocities: the old records have speeds only).
 // Every record has the same size, so stage k is at a known offset. The reader checks
 // every record when it opens the file and names the first damaged one; a last record cut
 // short by a crash is left out and counted in tail_bytes() (and truncated away on
@@ -46,7 +51,8 @@ class StageWriter {
   ~StageWriter();
   StageWriter(const StageWriter&) = delete;
   StageWriter& operator=(const StageWriter&) = delete;
-  void append(const Frame& f);  // uses f.step, time, convergence, backstop, walls, x, y, theta, speed, force
+  // Uses f.step, time, convergence, backstop, walls, foot, x, y, theta, speed, force, vx, vy.
+  void append(const Frame& f);
   void flush();
 
  private:
@@ -64,8 +70,8 @@ class StageReader {
   std::size_t count() const { return steps_.size(); }
   const std::vector<std::int64_t>& steps() const { return steps_; }
   const std::vector<double>& convergence() const { return convergence_; }
-  // Frame of stage k with x, y, theta, speed, force, walls and the header's fields
-  // (r, x0, y0, layer, title, ...). shift and uplift are left empty.
+  // Frame of stage k with x, y, theta, speed, force, vx, vy, walls, foot and the
+  // header's fields (r, x0, y0, layer, title, ...). shift and uplift are left empty.
   Frame read(std::size_t k) const;
   // Index of the stage whose convergence is closest to c [m].
   std::size_t nearest(double convergence_m) const;

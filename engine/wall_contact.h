@@ -20,7 +20,7 @@ namespace decm {
 // members that are always zero: a copy made member by member (the shear box's upper
 // wall from the lower) would otherwise leave those bytes as whatever the heap held.
 struct Wall {
-  WallDraw::Kind kind = WallDraw::Fixed;
+  WallKind kind = WallKind::Fixed;
   bool vertical = false;  // plane x = pos (true) or y = pos (false)
   std::uint8_t zero_after_vertical[3] = {};
   double pos = 0;    // current plane coordinate [m]
@@ -70,8 +70,8 @@ inline WallGeometry foot_contact(const Foot& foot, double x, double y, double r)
 // The contact with wall `wa` (a plane, possibly ending at lo/hi, where the element meets
 // the end as a point). The foot replaces the base and the backstop's plane in its quadrant.
 inline WallGeometry wall_contact(const Wall& wa, const Foot& foot, double x, double y, double r) {
-  if ((wa.kind == WallDraw::Base || wa.kind == WallDraw::Backstop) && foot.holds(x, y))
-    return wa.kind == WallDraw::Backstop ? foot_contact(foot, x, y, r) : WallGeometry{};
+  if ((wa.kind == WallKind::Base || wa.kind == WallKind::Backstop) && foot.holds(x, y))
+    return wa.kind == WallKind::Backstop ? foot_contact(foot, x, y, r) : WallGeometry{};
   const double along = wa.vertical ? y : x;
   const double across = wa.vertical ? x : y;
   const double dist_plane = wa.side * (across - wa.pos);

@@ -24,9 +24,9 @@ double wall_forces(const WallForceArgs& a, std::int64_t c, std::int64_t c_end) {
       double& s = a.shear[qk];
       // the backstop's rounded foot holds this element: the arc replaces the base and the
       // backstop's plane (engine/wall_contact.h)
-      const bool on_foot = a.foot.holds(xk, yk) && (wa.kind == WallDraw::Base || wa.kind == WallDraw::Backstop);
+      const bool on_foot = a.foot.holds(xk, yk) && (wa.kind == WallKind::Base || wa.kind == WallKind::Backstop);
       const WallGeometry arc =
-          on_foot && wa.kind == WallDraw::Backstop ? foot_contact(a.foot, xk, yk, rk) : WallGeometry{};
+          on_foot && wa.kind == WallKind::Backstop ? foot_contact(a.foot, xk, yk, rk) : WallGeometry{};
       if (on_foot ? !arc.touching : dist_plane >= rk) {  // clear of the wall: most elements
         if (s != 0.0) {
           a.friction_J[qk] += 0.5 * s * s * a.ks_inv;

@@ -15,7 +15,7 @@ namespace decm {
 
 void Walls::place(const Config& cfg, std::size_t n, double length0, double height0, double speed) {
   list.clear();
-  const auto wall = [&](WallDraw::Kind kind, bool vertical, double pos, int side, const WallConfig& wc) {
+  const auto wall = [&](WallKind kind, bool vertical, double pos, int side, const WallConfig& wc) {
     Wall wa;
     wa.kind = kind;
     wa.vertical = vertical;
@@ -24,8 +24,8 @@ void Walls::place(const Config& cfg, std::size_t n, double length0, double heigh
     wa.law = law_for(cfg, wc.mu, wc.cohesion_N);
     return wa;
   };
-  if (cfg.base.enabled) list.push_back(wall(WallDraw::Base, false, 0.0, +1, cfg.base));
-  if (cfg.left.enabled) list.push_back(wall(WallDraw::Left, true, 0.0, +1, cfg.left));
+  if (cfg.base.enabled) list.push_back(wall(WallKind::Base, false, 0.0, +1, cfg.base));
+  if (cfg.left.enabled) list.push_back(wall(WallKind::Left, true, 0.0, +1, cfg.left));
   if (cfg.backstop.enabled) {
     if (cfg.shear_box.enabled) {
       // Cut the right wall at the top of a row, not through one: an element straddling
@@ -34,17 +34,17 @@ void Walls::place(const Config& cfg, std::size_t n, double length0, double heigh
       const double R = cfg.pack.radius_m, dy_row = R * std::sqrt(3.0);
       const double row = std::round((cfg.shear_box.split_height * height0 - 2.0 * R) / dy_row);
       const double split = 2.0 * R + std::max(0.0, row) * dy_row;
-      Wall lower = wall(WallDraw::Fixed, true, length0, -1, cfg.backstop);
+      Wall lower = wall(WallKind::Fixed, true, length0, -1, cfg.backstop);
       lower.hi = split;
       list.push_back(lower);
       Wall upper = lower;
-      upper.kind = WallDraw::UpperWall;
+      upper.kind = WallKind::UpperWall;
       upper.lo = split;
       upper.hi = std::numeric_limits<double>::infinity();
       upper.speed = -speed;
       list.push_back(upper);
     } else {
-      Wall bs = wall(WallDraw::Backstop, true, length0, -1, cfg.backstop);
+      Wall bs = wall(WallKind::Backstop, true, length0, -1, cfg.backstop);
       bs.speed = -speed;
       list.push_back(bs);
     }
@@ -81,7 +81,7 @@ void Walls::find_candidates(const Particles& p, double skin, Scheduler& sched) {
         const double across = wa.vertical ? p.x[k] : p.y[k];
         const double reach = p.r[k] + skin;
         // the backstop's foot: elements that may reach the arc before the next rebuild
-        const bool near_foot = wa.kind == WallDraw::Backstop && foot_radius > 0 &&
+        const bool near_foot = wa.kind == WallKind::Backstop && foot_radius > 0 &&
                                p.x[k] > wa.pos - foot_radius - reach && p.y[k] < foot_radius + reach;
         if (wa.side * (across - wa.pos) < reach || near_foot) m |= static_cast<std::uint8_t>(1u << q);
       }
@@ -101,7 +101,7 @@ Foot Walls::foot() const {
   Foot f;
   if (foot_radius > 0)
     for (const Wall& wa : list)
-      if (wa.kind == WallDraw::Backstop) f = Foot{foot_radius, wa.pos - foot_radius};
+      if (wa.kind == WallKind::Backstop) f = Foot{foot_radius, wa.pos - foot_radius};
   return f;
 }
 

@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <numbers>
 
 #include "engine/world_impl.h"
 
@@ -30,42 +29,31 @@ std::shared_ptr<Frame> World::make_frame() const {
   f->height0_m = s.height0;
   f->settling = s.clock.phase == Phase::Settling;
   f->backstop_x_m = s.length0;
-  const double top = s.height0 * 1.5 + 4.0 * s.cfg.pack.radius_m;
+  // each wall as far as it reaches; the picture's choice of how much to draw is render/'s
   for (const auto& wa : s.walls.list) {
-    WallDraw d;
+    WallSegment d;
     d.kind = wa.kind;
+    const auto pos = static_cast<float>(wa.pos), lo = static_cast<float>(wa.lo), hi = static_cast<float>(wa.hi);
     if (wa.vertical) {
-      d.x0 = d.x1 = static_cast<float>(wa.pos);
-      d.y0 = static_cast<float>(std::max(wa.lo, 0.0));
-      d.y1 = static_cast<float>(std::min(wa.hi, top));
-      if (wa.kind == WallDraw::Backstop || wa.kind == WallDraw::UpperWall) f->backstop_x_m = wa.pos;
+      d.x0 = d.x1 = pos;
+      d.y0 = lo;
+      d.y1 = hi;
+      if (wa.kind == WallKind::Backstop || wa.kind == WallKind::UpperWall) f->backstop_x_m = wa.pos;
     } else {
-      d.y0 = d.y1 = static_cast<float>(wa.pos);
-      d.x0 = static_cast<float>(std::max(wa.lo, 0.0));
-      d.x1 = static_cast<float>(std::min(wa.hi, s.length0));
+      d.y0 = d.y1 = pos;
+      d.x0 = lo;
+      d.x1 = hi;
     }
     f->walls.push_back(d);
   }
   if (const Foot ft = s.walls.foot(); ft.radius > 0) {
-    // the rounded foot as a polyline; the backstop's plane starts above it
-    for (auto& d : f->walls)
-      if (d.kind == WallDraw::Backstop) d.y0 = static_cast<float>(ft.radius);
-    constexpr int kSegments = 5;
-    for (int i = 0; i < kSegments; ++i) {
-      const double a0 = -0.5 * std::numbers::pi * (1.0 - double(i) / kSegments);
-      const double a1 = -0.5 * std::numbers::pi * (1.0 - double(i + 1) / kSegments);
-      WallDraw d;
-      d.kind = WallDraw::Fixed;
-      d.x0 = static_cast<float>(ft.x + ft.radius * std::cos(a0));
-      d.y0 = static_cast<float>(ft.radius + ft.radius * std::sin(a0));
-      d.x1 = static_cast<float>(ft.x + ft.radius * std::cos(a1));
-      d.y1 = static_cast<float>(ft.radius + ft.radius * std::sin(a1));
-      f->walls.push_back(d);
-    }
+    f->foot_radius_m = ft.radius;
+    f->foot_x_m = ft.x;
   }
   if (s.walls.top_stress_Pa > 0) {
-    WallDraw d;
-    d.kind = WallDraw::TopPlate;
+    // the shear box's top stress acts on the elements above this line, across the box
+    WallSegment d;
+    d.kind = WallKind::TopPlate;
     d.x0 = 0;
     d.x1 = static_cast<float>(s.length0);
     d.y0 = d.y1 = static_cast<float>(s.walls.top_y_m);
@@ -79,6 +67,8 @@ std::shared_ptr<Frame> World::make_frame() const {
   f->x0.resize(n);
   f->y0.resize(n);
   f->speed.resize(n);
+  f->vx.resize(n);
+  f->vy.resize(n);
   f->force.resize(n);
   f->layer = s.origins.layer;
   // On the World's threads (a frame is made at every stage of a run). The force on an
@@ -106,6 +96,8 @@ std::shared_ptr<Frame> World::make_frame() const {
       f->x0[k] = static_cast<float>(s.origins.x0[k]);
       f->y0[k] = static_cast<float>(s.origins.y0[k]);
       f->speed[k] = static_cast<float>(std::hypot(s.particles.vx[k], s.particles.vy[k]));
+      f->vx[k] = static_cast<float>(s.particles.vx[k]);
+      f->vy[k] = static_cast<float>(s.particles.vy[k]);
       float sum = 0.0f;
       if (have_incidence)
         for (auto e = s.contacts.pairs.inc_start[k]; e < s.contacts.pairs.inc_start[k + 1]; ++e)

@@ -34,6 +34,7 @@ file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/render/shaders.h
 
 add_library(decm_render STATIC
   colour.cpp
+  walls.cpp
   renderer.cpp
   text.cpp
   offscreen.cpp

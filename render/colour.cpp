@@ -7,6 +7,7 @@
 
 #include "render/layout.h"
 #include "render/renderer.h"
+#include "render/walls.h"
 
 namespace decm::render {
 
@@ -229,8 +230,8 @@ WorldBox frame_box(const Frame& f, bool wedge_only) {
     xmax = std::max(xmax, double(f.x[i] + f.r[i]));
   }
   rmean = n ? rmean / double(n) : 1;
-  for (const auto& w : f.walls) {
-    if (w.kind == WallDraw::Base) continue;  // the base may be drawn long
+  for (const auto& w : drawn_walls(f)) {
+    if (w.kind == WallKind::Base) continue;  // the base may be drawn long
     xmin = std::min<double>(xmin, std::min(w.x0, w.x1));
     xmax = std::max<double>(xmax, std::max(w.x0, w.x1));
   }

@@ -12,6 +12,7 @@
 #include "render/renderer.h"
 #include "render/shaders.h"
 #include "render/text.h"
+#include "render/walls.h"
 
 namespace decm::render {
 
@@ -367,20 +368,20 @@ void Renderer::draw_panel(const Frame& f, const View& v, const DrawOptions& o, i
 
   begin_overlay(fb_w, fb_h);
   // walls: the frame's, or the usual three if the frame has none
-  std::vector<WallDraw> walls = f.walls;
+  std::vector<WallSegment> walls = drawn_walls(f);
   if (walls.empty()) {
     double top = f.height0_m;
     for (std::size_t i = 0; i < n; ++i) top = std::max(top, double(f.y[i] + f.r[i]));
     const double l = f.length0_m > 0 ? f.length0_m : f.backstop_x_m;
-    walls.push_back({WallDraw::Base, 0, 0, float(std::max(l, f.backstop_x_m)), 0});
-    walls.push_back({WallDraw::Left, 0, 0, 0, float(f.height0_m)});
-    if (f.backstop_x_m > 0) walls.push_back({WallDraw::Backstop, float(f.backstop_x_m), 0, float(f.backstop_x_m), float(top)});
+    walls.push_back({WallKind::Base, 0, 0, float(std::max(l, f.backstop_x_m)), 0});
+    walls.push_back({WallKind::Left, 0, 0, 0, float(f.height0_m)});
+    if (f.backstop_x_m > 0) walls.push_back({WallKind::Backstop, float(f.backstop_x_m), 0, float(f.backstop_x_m), float(top)});
   }
   // the backstop is drawn at least as tall as the wedge against it
   // (the surface of the pack, not elements thrown up above it)
   const double top_m = frame_box(f, false).y1;
   for (auto& w : walls)
-    if (w.kind == WallDraw::Backstop) {
+    if (w.kind == WallKind::Backstop) {
       if (w.y1 >= w.y0) w.y1 = std::max(w.y1, float(top_m));
       else w.y0 = std::max(w.y0, float(top_m));
     }
@@ -388,7 +389,7 @@ void Renderer::draw_panel(const Frame& f, const View& v, const DrawOptions& o, i
   for (const auto& w : walls) {
     float width = 2.0f * ui;
     float c = 0.1f;
-    if (w.kind == WallDraw::Backstop) {
+    if (w.kind == WallKind::Backstop) {
       width = 4.0f * ui;
       c = 0.0f;
       backstop_top = std::max<double>(w.y0, w.y1);
@@ -399,7 +400,7 @@ void Renderer::draw_panel(const Frame& f, const View& v, const DrawOptions& o, i
     line(X(w.x0), Y(std::min<double>(w.y0, y_top)), X(w.x1), Y(std::min<double>(w.y1, y_top)), width, c, c, c);
   }
   bool shear_box = false;
-  for (const auto& w : walls) shear_box |= w.kind == WallDraw::UpperWall || w.kind == WallDraw::TopPlate;
+  for (const auto& w : walls) shear_box |= w.kind == WallKind::UpperWall || w.kind == WallKind::TopPlate;
   // shortening line (Figs 4, 12, 13): from the backstop to where it started
   if (o.shortening_line && f.convergence_m > 0 && !shear_box) {
     const double yl = 0.5 * (f.height0_m > 0 ? f.height0_m : backstop_top);

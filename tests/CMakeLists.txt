@@ -18,6 +18,7 @@ add_executable(decm_tests
   test_wedge.cpp
   test_stability.cpp
   test_team.cpp
+  test_frame_walls.cpp
   test_quasi_static.cpp
   test_corner.cpp
   test_golden.cpp

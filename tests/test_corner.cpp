@@ -19,11 +19,11 @@ constexpr double kR = 38.0, kLength = 2000.0;
 
 TEST_CASE("the foot's arc meets the base and the backstop's plane without a jump", "[corner]") {
   Wall base, backstop;
-  base.kind = WallDraw::Base;
+  base.kind = WallKind::Base;
   base.vertical = false;
   base.pos = 0;
   base.side = +1;
-  backstop.kind = WallDraw::Backstop;
+  backstop.kind = WallKind::Backstop;
   backstop.vertical = true;
   backstop.pos = kLength;
   backstop.side = -1;

@@ -150,7 +150,7 @@ TEST_CASE("a snapshot whose state does not fit its config is refused, naming wha
         std::memcpy(&walls(w).list[0].vertical, &two, 1);
       },
       "wall 0 is not the one the config places");
-  refused([](World& w) { walls(w).list[1].kind = WallDraw::TopPlate; }, "wall 1 is not the one");
+  refused([](World& w) { walls(w).list[1].kind = WallKind::TopPlate; }, "wall 1 is not the one");
   refused([](World& w) { contacts(w).pairs.j[0] = static_cast<std::int32_t>(w.size()); },
           "a neighbour pair's elements are out of range");
   refused(

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <string>
 
 #include <unistd.h>
@@ -13,6 +14,7 @@
 #include "engine/stages.h"
 #include "render/headless.h"
 #include "render/movie.h"
+#include "render/walls.h"
 
 using namespace decm;
 using render::ColourMode;
@@ -223,6 +225,47 @@ TEST_CASE("each colour mode on a hand-made stage file") {
   CHECK_FALSE(render::colour_scale(nf, o).has_field);
   fw.render(nf, o, v);
   std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("walls as far as they reach are drawn beside the pack, the foot as a polyline") {
+  const float inf = std::numeric_limits<float>::infinity();
+  Frame f;
+  f.length0_m = 10000;
+  f.height0_m = 1000;
+  f.r = {40, 50};
+  f.backstop_x_m = 9000;
+  f.walls = {{WallKind::Base, -inf, 0, inf, 0}, {WallKind::Left, 0, -inf, 0, inf},
+             {WallKind::Backstop, 9000, -inf, 9000, inf}};
+  const auto d = render::drawn_walls(f);
+  REQUIRE(d.size() == 3);
+  const float top = 1.5f * 1000 + 4 * 50;
+  CHECK(d[0].x0 == 0.0f);
+  CHECK(d[0].x1 == 10000.0f);
+  CHECK(d[1].y0 == 0.0f);
+  CHECK(d[1].y1 == top);
+  CHECK(d[2].y0 == 0.0f);
+  CHECK(d[2].y1 == top);
+  // cut once, cut the same again (stage files before format 3 hold the walls drawn)
+  Frame g = f;
+  g.walls = d;
+  const auto again = render::drawn_walls(g);
+  REQUIRE(again.size() == d.size());
+  for (std::size_t q = 0; q < d.size(); ++q) CHECK((again[q].y1 == d[q].y1 && again[q].x1 == d[q].x1));
+  // a rounded foot: the backstop's plane above it, the quarter circle from the base to it
+  f.foot_radius_m = 100;
+  f.foot_x_m = 8900;
+  const auto e = render::drawn_walls(f);
+  REQUIRE(e.size() == 3 + render::kFootSegments);
+  CHECK(e[2].y0 == 100.0f);
+  const WallSegment &first = e[3], &last = e.back();
+  CHECK(first.x0 == Approx(8900).margin(1e-3));
+  CHECK(first.y0 == Approx(0).margin(1e-3));
+  CHECK(last.x1 == Approx(9000).margin(1e-3));
+  CHECK(last.y1 == Approx(100).margin(1e-3));
+  for (std::size_t q = 4; q < e.size(); ++q) {
+    CHECK(e[q].x0 == Approx(e[q - 1].x1));
+    CHECK(e[q].y0 == Approx(e[q - 1].y1));
+  }
 }
 
 TEST_CASE("title, scale bar and colour bar draw text and marks where expected") {

@@ -51,8 +51,8 @@ fs::path make_run(const std::string& name, double mu_b, int nstages = 6) {
       g.step = s * 1000;
       g.convergence_m = 200.0 * s;
       g.backstop_x_m = L - g.convergence_m;
-      g.walls = {{WallDraw::Base, 0, 0, float(L), 0}, {WallDraw::Left, 0, 0, 0, 600},
-                 {WallDraw::Backstop, float(g.backstop_x_m), 0, float(g.backstop_x_m), 800}};
+      g.walls = {{WallKind::Base, 0, 0, float(L), 0}, {WallKind::Left, 0, 0, 0, 600},
+                 {WallKind::Backstop, float(g.backstop_x_m), 0, float(g.backstop_x_m), 800}};
       g.x = g.x0;
       g.y = g.y0;
       double top = 0;

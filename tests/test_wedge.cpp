@@ -329,7 +329,7 @@ TEST_CASE("friction split of a short compression: base, pairs and other walls su
   const std::size_t n = w0.size();
   double stored = 0;
   for (std::size_t q = 0; q < st.list.size(); ++q)
-    if (st.list[q].kind != WallDraw::Base)
+    if (st.list[q].kind != WallKind::Base)
       for (std::size_t k = 0; k < n; ++k)
         stored += 0.5 * st.shear[q * n + k] * st.shear[q * n + k] / c0.material.ks_N_m;
   INFO("walls " << m0.wall_friction_J << " stored " << stored << " total " << m0.friction_dissipation_J);

@@ -22,8 +22,8 @@ def main():
     R = float(sys.argv[2]) if len(sys.argv) > 2 else 38.0
     data = open(path, "rb").read()
     assert data[:8] == b"DECMSTG1", "not a stage file"
-    _version, n, meta_bytes = struct.unpack_from("<III", data, 8)
-    off = 20 + meta_bytes + 16 * n  # r, x0, y0 (f32), layer (i32)
+    version, n, meta_bytes = struct.unpack_from("<III", data, 8)
+    off = 20 + meta_bytes + 16 * n + (8 if version >= 2 else 0)  # r, x0, y0 (f32), layer (i32), checksum
     magic, rb = struct.unpack_from("<II", data, off)
     nrec = (len(data) - off) // rb
     prev = None
@@ -34,7 +34,8 @@ def main():
         step, _t, conv, bx = struct.unpack_from("<qddd", data, base + 8)
         if conv0 is None:
             conv0 = bx + conv  # L0: backstop position plus convergence
-        fields = base + rb - 20 * n
+        # x, y, theta, speed, force (f32 each) after the walls (and, from format 3, the foot)
+        fields = base + 4 + 4 + 8 * 4 + 4 + 8 * 20 + (8 if version >= 3 else 0)
         x = array("f", data[fields:fields + 4 * n])
         y = array("f", data[fields + 4 * n:fields + 8 * n])
         speed = array("f", data[fields + 12 * n:fields + 16 * n])

@@ -21,7 +21,8 @@ import struct, sys
 b = open(sys.argv[1], 'rb').read()
 ver, n, mb = struct.unpack_from('<III', b, 8)
 head = 20 + mb + 16 * n + (8 if ver >= 2 else 0)
-rec = 4 + 4 + 8 * 4 + 4 + 8 * 20 + 20 * n + (8 if ver >= 2 else 0)
+fields = 7 if ver >= 3 else 5  # per element: x, y, theta, speed, force (format 3: vx, vy)
+rec = 4 + 4 + 8 * 4 + 4 + 8 * 20 + (8 if ver >= 3 else 0) + 4 * fields * n + (8 if ver >= 2 else 0)
 print(head + int(sys.argv[2]) * rec)
 PY
 }
@@ -78,21 +79,43 @@ cp -r "$WORK/a" "$WORK/gone"; rm "$WORK/gone/metrics.csv"
 out=$("$DECM" info "$WORK/gone"); [ $? -eq 1 ] && echo "$out" | grep "metrics.csv" | grep -q "DAMAGED.*missing" || fail "info, missing: $out"
 echo "ok: info names each damaged file"
 
-# 4. format 1 (no checksums) is still read; a run resumed on it goes on in format 2 and
-# ends with the stage file an uninterrupted run writes
+# 4. format 1 (no checksums, no foot, no velocities) is still read; a run resumed on it
+# goes on in format 3 and ends with the positions, rotations, speeds and forces of the
+# stage file an uninterrupted run writes (the kept records have no velocities to give)
 to_v1() {
   py "$1" <<'PY'
 import struct, sys
 p = sys.argv[1]; b = open(p, 'rb').read()
 ver, n, mb = struct.unpack_from('<III', b, 8)
-assert ver == 2
+assert ver == 3
 head = 20 + mb + 16 * n
-rec = 4 + 4 + 8 * 4 + 4 + 8 * 20 + 20 * n
+walls = 4 + 4 + 8 * 4 + 4 + 8 * 20      # magic, size, step .. backstop, nwalls, walls
+rec3 = walls + 8 + 28 * n + 8           # + foot, 7 fields, checksum
+rec1 = walls + 20 * n                   # 5 fields
 out = bytearray(b[:head]); struct.pack_into('<I', out, 8, 1)
 k = head + 8
-while k + rec + 8 <= len(b):
-    r = bytearray(b[k:k + rec]); struct.pack_into('<I', r, 4, rec); out += r; k += rec + 8
+while k + rec3 <= len(b):
+    r = bytearray(b[k:k + walls]) + b[k + walls + 8:k + walls + 8 + 20 * n]
+    struct.pack_into('<I', r, 4, rec1); out += r; k += rec3
 open(p, 'wb').write(out)
+PY
+}
+same_elements() {  # same_elements A B: every record's x, y, theta, speed and force equal
+  py "$1" "$2" <<'PY'
+import struct, sys
+def records(p):
+    b = open(p, 'rb').read()
+    ver, n, mb = struct.unpack_from('<III', b, 8)
+    assert ver == 3, ver
+    k = 20 + mb + 16 * n + 8
+    out = []
+    while k < len(b):
+        size = struct.unpack_from('<I', b, k + 4)[0]
+        at = k + 4 + 4 + 8 * 4 + 4 + 8 * 20 + 8
+        out.append(b[at:at + 20 * n]); k += size
+    return out
+a, c = records(sys.argv[1]), records(sys.argv[2])
+sys.exit(0 if a == c and a else 1)
 PY
 }
 cp -r "$WORK/a" "$WORK/v1"; to_v1 "$WORK/v1/stages.bin"
@@ -101,7 +124,7 @@ echo "$out" | grep -q "3 records" || fail "format 1: $out"
 "$DECM" render "$WORK/v1" --size 64x0 --stages -1 --out "$WORK/v1pics" > /dev/null 2>&1 || fail "render of a format 1 stage file"
 "$DECM" run table1-paper "${SMALL[@]}" --steps 3200 --out "$WORK/v1" --resume --quiet || fail "resume on a format 1 stage file"
 "$DECM" run table1-paper "${SMALL[@]}" --steps 3200 --out "$WORK/straight" --quiet || fail "straight run"
-cmp -s "$WORK/v1/stages.bin" "$WORK/straight/stages.bin" || fail "format 1 resumed: stages.bin differs from a straight run's"
-"$DECM" info "$WORK/v1" | grep stages.bin | grep -q "format 2" || fail "resumed format 1 file is not format 2"
-echo "ok: format 1 read, and written again as format 2 on resume"
+same_elements "$WORK/v1/stages.bin" "$WORK/straight/stages.bin" || fail "format 1 resumed: its elements differ from a straight run's"
+"$DECM" info "$WORK/v1" | grep stages.bin | grep -q "format 3" || fail "resumed format 1 file is not format 3"
+echo "ok: format 1 read, and written again as format 3 on resume"
 echo "integrity: all passed"
