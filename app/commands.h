@@ -10,6 +10,7 @@ int cmd_sweep(int argc, char** argv);
 int cmd_validate(int argc, char** argv);
 int cmd_accuracy(int argc, char** argv);
 int cmd_render(int argc, char** argv);
+int cmd_export(int argc, char** argv);
 int cmd_movie(int argc, char** argv);
 int cmd_figure(int argc, char** argv);
 int cmd_view(int argc, char** argv);

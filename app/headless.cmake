@@ -1,6 +1,7 @@
 # Renderer-backed commands (render, movie, figure, accuracy: it draws its chart). Owned by the render work.
 target_sources(decm PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/cmd_render.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/cmd_export.cpp
   ${CMAKE_CURRENT_LIST_DIR}/cmd_movie.cpp
   ${CMAKE_CURRENT_LIST_DIR}/cmd_figure.cpp
   ${CMAKE_CURRENT_LIST_DIR}/cmd_accuracy.cpp

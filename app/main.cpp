@@ -34,6 +34,7 @@ constexpr Command kCommands[] = {
     {"validate", decm::app::cmd_validate, "measure the paper's claims in reduced or full runs: docs/VALIDATION.md"},
     {"accuracy", decm::app::cmd_accuracy, "speed against error: settings x perturbed packs against a reference"},
     {"render", decm::app::cmd_render, "render stored stages of a run to PNG"},
+    {"export", decm::app::cmd_export, "write a run's stages as VTU (ParaView, OVITO) or CSV"},
     {"movie", decm::app::cmd_movie, "make an H.264 MP4 of a run"},
     {"figure", decm::app::cmd_figure, "regenerate a figure of the paper from runs"},
     {"view", decm::app::cmd_view, "the live viewer (GLFW + Dear ImGui)"},

@@ -3,7 +3,7 @@
 # has a checksum (render, movie and figure name the file and the record), a stage file
 # cut short is reported, `decm info RUN_DIR` checks every file of a run (exit 1 when one
 # is damaged); stage files of format 1 (no checksums) are still read, and a run resumed
-# on one writes it again in format 2.
+# on one writes it again in format 3.
 source "$(dirname "$0")/common.sh"
 "$DECM" run table1-paper "${SMALL[@]}" --steps 1600 --out "$WORK/a" --quiet || fail "run"
 out=$("$DECM" info "$WORK/a") || fail "info on a sound run: exit $?: $out"
