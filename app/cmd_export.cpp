@@ -1,12 +1,14 @@
-// `decm export RUN_DIR --format vtu|csv --out DIR`: a run's stages for the programs this
-// field analyses particle runs in. VTU (VTK's XML unstructured grid, one vertex cell per
-// element, read by ParaView, OVITO and VTK) with a ParaView collection (.pvd) that
-// orders the stages by convergence; or CSV, one table per stage and an index.
+// `decm export RUN_DIR --format vtu|csv|lammps-dump --out DIR`: a run's stages for the
+// programs this field analyses particle runs in. VTU (VTK's XML unstructured grid, one
+// vertex cell per element, read by ParaView, OVITO and VTK) with a ParaView collection
+// (.pvd) that orders the stages by convergence; CSV, one table per stage and an index;
+// or one LAMMPS text dump of all the stages (LAMMPS's read_dump and rerun, OVITO).
 //
 // Per element and stage: position, radius, rotation, velocity and speed, the sum of its
 // contact forces, layer, initial position (the initial height is its y), and the
 // neighbour shift and uplift over --interval of convergence (zero at the first stage).
 // Stage files before format 3 hold speeds only: their velocities are written as NaN.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -125,15 +127,37 @@ void write_csv(const Frame& f, const std::string& path) {
   write_or_throw(o, path);
 }
 
+// One snapshot of a LAMMPS text dump (dump custom): the box holding every element, the
+// ids from 1, type 1, z = 0 and the columns LAMMPS's read_dump and OVITO take by name.
+void write_dump_snapshot(const Frame& f, std::ofstream& o) {
+  double x0 = 0, x1 = f.length0_m, y1 = f.height0_m;
+  for (std::size_t k = 0; k < f.size(); ++k) {
+    x0 = std::min(x0, double(f.x[k] - f.r[k]));
+    x1 = std::max(x1, double(f.x[k] + f.r[k]));
+    y1 = std::max(y1, double(f.y[k] + f.r[k]));
+  }
+  char b[160];
+  std::snprintf(b, sizeof b, "ITEM: TIMESTEP\n%lld\nITEM: NUMBER OF ATOMS\n%zu\nITEM: BOX BOUNDS ff ff pp\n%.9g %.9g\n%.9g %.9g\n",
+                static_cast<long long>(f.step), f.size(), x0, x1, 0.0, y1);
+  o << b << "-1 1\n"
+    << "ITEM: ATOMS id type x y z radius vx vy vz theta contact_force layer initial_x initial_height "
+       "neighbour_shift uplift\n";
+  for (std::size_t k = 0; k < f.size(); ++k)
+    o << k + 1 << " 1 " << num(f.x[k]) << ' ' << num(f.y[k]) << " 0 " << num(f.r[k]) << ' ' << num(f.vx[k]) << ' '
+      << num(f.vy[k]) << " 0 " << num(f.theta[k]) << ' ' << num(f.force[k]) << ' ' << f.layer[k] << ' '
+      << num(f.x0[k]) << ' ' << num(f.y0[k]) << ' ' << num(f.shift[k]) << ' ' << num(f.uplift[k]) << '\n';
+}
+
 }  // namespace
 
 int cmd_export(int argc, char** argv) {
   return guarded("export", [&] {
     Args a("export", "RUN_DIR --format vtu|csv --out DIR [options]",
            "Writes a run's stages (RUN_DIR/stages.bin) for ParaView, OVITO and other readers: VTU files with a\n"
-           "ParaView collection DIR/stages.pvd ordered by convergence [km], or CSV tables with DIR/index.csv.");
+           "ParaView collection DIR/stages.pvd ordered by convergence [km], CSV tables with DIR/index.csv, or a\n"
+           "LAMMPS text dump DIR/stages.dump (timesteps: the steps).");
     a.positional("RUN_DIR", "a directory written by decm run");
-    a.option("format", "F", "vtu or csv", "vtu")
+    a.option("format", "F", "vtu, csv or lammps-dump", "vtu")
         .option("out", "DIR", "where the files go (made if missing; files of the same names are replaced)")
         .option("interval", "I", "shift/uplift interval: metres (1824, 1.8km) or steps (100000steps); default the run's output.shift_interval_m, else 1824")
         .option("stages", "a:b:step", "stage indices, inclusive, negative from the end (default all)")
@@ -141,22 +165,28 @@ int cmd_export(int argc, char** argv) {
     if (!a.parse(argc, argv)) return 0;
     if (!a.has("out")) throw UsageError("decm export: --out DIR is required");
     const std::string format = a.get("format");
-    if (format != "vtu" && format != "csv") throw UsageError("--format " + format + ": vtu or csv");
+    if (format != "vtu" && format != "csv" && format != "lammps-dump")
+      throw UsageError("--format " + format + ": vtu, csv or lammps-dump");
     auto stages = open_stages(a.pos(0));
     const double interval = interval_option(a, *stages, a.pos(0));
     const auto ks = a.has("at") ? stages_at_km(a.get("at"), *stages) : parse_stage_range(a.get("stages"), stages->count());
     const std::string out = a.get("out");
     std::filesystem::create_directories(out);
-    const std::string index_path = out + (format == "vtu" ? "/stages.pvd" : "/index.csv");
+    const std::string index_path =
+        out + (format == "vtu" ? "/stages.pvd" : format == "csv" ? "/index.csv" : "/stages.dump");
     std::ofstream index(index_path);
     if (!index) throw std::runtime_error(index_path + ": cannot create");
     if (format == "vtu")
       index << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\" byte_order=\"LittleEndian\">\n"
                "  <Collection>\n";
-    else
+    else if (format == "csv")
       index << "stage,step,time_s,convergence_m,file\n";
     for (std::size_t k : ks) {
       const Frame f = export_frame(*stages, k, interval);
+      if (format == "lammps-dump") {
+        write_dump_snapshot(f, index);
+        continue;
+      }
       char name[32];
       std::snprintf(name, sizeof name, "stage_%04zu.%s", k, format.c_str());
       if (format == "vtu") {

@@ -1,5 +1,5 @@
 # Command-line tests: they run the real `decm` on small scenes (bad input and exit codes,
-# the hard cases of docs/PERFORMANCE.md, LAMMPS side by side (skipped without lmp),
+# the hard cases of docs/PERFORMANCE.md, LAMMPS side by side (skipped without lmp), exports,
 # resume identity, outputs). Each is a bash script in tests/cli/.
 foreach(t accuracy bad_input resume never_lose integrity run_outputs sweep validate faults hard_cases lammps binding export)
   add_test(NAME cli.${t} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/${t}.sh)

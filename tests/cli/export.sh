@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# decm export: a run's stages as VTU with a ParaView collection, and as CSV, read back by
-# VTK's own reader (Debian's python3-vtk9) and by Python's csv module, and compared with
-# the stage file as tools/decm_stages.py reads it (numpy; checksums with python3-xxhash).
+# decm export: a run's stages as VTU with a ParaView collection, as CSV and as a LAMMPS
+# dump, read back by VTK's own reader (Debian's python3-vtk9), Python's csv module and
+# LAMMPS itself (read_dump), and compared with the stage file as tools/decm_stages.py
+# reads it (numpy; checksums with python3-xxhash).
 # VTK has no reader for the .pvd collection (ParaView's vtkPVDReader): its XML is parsed
 # here and every file it names is opened with VTK.
 source "$(dirname "$0")/common.sh"
@@ -71,5 +72,34 @@ with open(os.path.join(csv_dir, "index.csv")) as f:
     index = list(csv.DictReader(f))
 assert [int(row["step"]) for row in index] == [st[k]["step"] for k in range(len(st))]
 print(f"ok: {len(st)} stages of {st.n} elements read back by VTK and csv, equal to the stage file")
+PY
+# the LAMMPS dump, read by LAMMPS itself (read_dump of the last snapshot, written back)
+command -v lmp > /dev/null || fail "needs LAMMPS (lmp; .ci/setup installs Debian's lammps)"
+"$DECM" export "$WORK/a" --format lammps-dump --out "$WORK/dump" > /dev/null || fail "export lammps-dump"
+[ "$(grep -c '^ITEM: TIMESTEP' "$WORK/dump/stages.dump")" = 3 ] || fail "the dump does not hold the 3 stages"
+last=$(grep -A1 '^ITEM: TIMESTEP' "$WORK/dump/stages.dump" | tail -1)
+cat > "$WORK/dump/in.check" <<IN
+units si
+dimension 2
+atom_style sphere
+boundary f f p
+region box block -1 1 -1 1 -1 1
+create_box 1 box
+read_dump $WORK/dump/stages.dump $last x y vx vy add keep box yes
+write_dump all custom $WORK/dump/back.dump id x y vx vy modify sort id format float %.9g
+IN
+(cd "$WORK/dump" && lmp -in in.check -log none -screen none) || fail "LAMMPS does not read the dump"
+PYTHONPATH="$(dirname "$0")/../../tools" $PY - "$WORK/a/stages.bin" "$WORK/dump/back.dump" <<'PY' || fail "LAMMPS's read-back"
+import sys
+import numpy as np
+import decm_stages
+st = decm_stages.StageFile(sys.argv[1])
+s = st[-1]
+lines = open(sys.argv[2]).read().split("\n")
+rows = np.array([[float(v) for v in l.split()] for l in lines[lines.index("ITEM: ATOMS id x y vx vy") + 1:] if l])
+assert len(rows) == st.n and np.array_equal(rows[:, 0], np.arange(1, st.n + 1))
+for col, name in ((1, "x"), (2, "y"), (3, "vx"), (4, "vy")):
+    assert np.array_equal(rows[:, col].astype(np.float32), s[name]), name
+print(f"ok: LAMMPS's read_dump gives the last stage's {st.n} positions and velocities")
 PY
 echo "export: all passed"

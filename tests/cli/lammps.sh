@@ -2,7 +2,7 @@
 # decm bench --lammps on a tiny pack: LAMMPS's input is accepted, the settled base force
 # agrees, and over 20 m of compression from DECM's settled pack LAMMPS stays within a
 # third of the RMS displacement of DECM's positions. Skipped when LAMMPS (`lmp`) is not
-# installed (it is not part of CI).
+# installed (.ci/setup installs Debian's lammps).
 source "$(dirname "$0")/common.sh"
 command -v lmp > /dev/null || { echo "skip: no lmp (apt-get install lammps)"; exit 0; }
 out=$("$DECM" bench table1-paper "${SMALL[@]}" --steps 100 --threads 1 --lammps "$WORK/lmp" --compare-m 20 --json 2>&1) ||
