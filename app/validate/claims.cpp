@@ -67,10 +67,43 @@ std::string num(double v, int prec) {
   return b;
 }
 
+double se_of(const Stat& s) { return s.n >= 2 ? s.sd / std::sqrt(double(s.n)) : kNaN; }
+
 std::string pm(const Stat& s, int prec) {
   if (s.n == 0) return "n/a";
-  if (s.n == 1) return num(s.mean, prec);
-  return num(s.mean, prec) + " ± " + num(s.sd, prec);
+  if (s.n == 1) return num(s.mean, prec) + " (1)";
+  return num(s.mean, prec) + " ± " + num(se_of(s), prec) + " (" + std::to_string(s.n) + ")";
+}
+
+namespace {
+Side side_with(double d, double se) {
+  if (!std::isfinite(d) || !std::isfinite(se)) return Side::NotResolved;
+  if (d > 2 * se) return Side::Above;
+  if (d < -2 * se) return Side::Below;
+  return Side::NotResolved;
+}
+}  // namespace
+
+Side side_of(const Stat& a, double v) {
+  if (a.n < kMinMembers) return Side::NotResolved;
+  return side_with(a.mean - v, se_of(a));
+}
+
+Side side_of(const Stat& a, const Stat& b) {
+  if (a.n < kMinMembers || b.n < kMinMembers) return Side::NotResolved;
+  return side_with(a.mean - b.mean, std::hypot(se_of(a), se_of(b)));
+}
+
+Band band_of(const Stat& a, double lo, double hi) {
+  if (a.n < kMinMembers || !std::isfinite(a.mean) || !std::isfinite(se_of(a))) return Band::NotResolved;
+  const double l = a.mean - 2 * se_of(a), h = a.mean + 2 * se_of(a);
+  if (l >= lo && h <= hi) return Band::Inside;
+  if (h < lo || l > hi) return Band::Outside;
+  return Band::NotResolved;
+}
+
+const char* verdict_of(bool agrees, bool disagrees) {
+  return agrees && !disagrees ? "agrees" : disagrees && !agrees ? "disagrees" : "not resolved";
 }
 
 double finite_or(double v, double d) { return std::isfinite(v) ? v : d; }
@@ -117,17 +150,20 @@ Evidence::Evidence(const std::vector<RunResult>& rs) : runs(rs) {
   }
 }
 
-void Finding::judge_band(double v, double lo, double hi, double lo2, double hi2, const std::string& what,
-                         const std::string& unit) {
-  auto range = [&](double a, double b) { return num(a, 1) + "-" + num(b, 1) + unit; };
-  if (v >= lo && v <= hi) {
-    verdict = "agrees";
-  } else if (v >= lo2 && v <= hi2) {
-    verdict = "partly";
-    why = what + " is outside " + range(lo, hi) + " but within " + range(lo2, hi2);
-  } else {
-    verdict = "disagrees";
-    why = what + " is outside " + range(lo2, hi2);
+void Finding::judge_band(const Stat& s, double lo, double hi, const std::string& what, const std::string& unit) {
+  const std::string range = num(lo, 2) + "-" + num(hi, 2) + unit;
+  switch (band_of(s, lo, hi)) {
+    case Band::Inside: verdict = "agrees"; break;
+    case Band::Outside:
+      verdict = "disagrees";
+      why = what + " ± 2 SE lies outside " + range;
+      break;
+    case Band::NotResolved:
+      verdict = "not resolved";
+      why = s.n < kMinMembers ? what + " is over " + std::to_string(s.n) + " members, fewer than " +
+                                    std::to_string(kMinMembers)
+                              : what + " ± 2 SE straddles an end of " + range;
+      break;
   }
 }
 

@@ -9,23 +9,24 @@
 
 namespace decm::app::validate {
 
-// C4: the mean slope over the second half of the strong-base runs, 15-25 deg to agree,
-// 10-30 deg for partly.
+// C4: the slope over the second half of the strong-base runs: mean ± 2 SE within 15-25
+// deg to agree, wholly outside to disagree.
 Finding claim_strong_slope(const Evidence& e) {
   const auto strong = strong_bases(e.runs);
   const Stat sl = over(strong, [](const RunResult& r) { return r.slope_late_deg; });
   const Stat smax = over(strong, [](const RunResult& r) { return r.slope_max_deg; });
   Finding c;
   c.measured = "surface slope over the second half of the run, mu_b >= 0.8, mu_e = 0.5, all members: " + pm(sl, 1) +
-               " deg (n = " + std::to_string(sl.n) + "); largest row value " + pm(smax, 1) + " deg";
+               " deg; largest row value " + pm(smax, 1) + " deg";
   if (sl.n == 0)
     c.verdict = "not measured";
   else
-    c.judge_band(sl.mean, 15, 25, 10, 30, "the slope", " deg");
+    c.judge_band(sl, 15, 25, "the slope", " deg");
   return c;
 }
 
-// C5: the exponent p of h1 ~ c^p on strong bases, 0.4-0.6 to agree, 0.3-0.7 for partly.
+// C5: the exponent p of h1 ~ c^p on strong bases: mean ± 2 SE within 0.4-0.6 to agree,
+// wholly outside to disagree.
 Finding claim_height_law(const Evidence& e) {
   const auto strong = strong_bases(e.runs);
   const Stat p = over(strong, [](const RunResult& r) { return r.height_exponent; });
@@ -33,18 +34,19 @@ Finding claim_height_law(const Evidence& e) {
   const Stat K = over(strong, [](const RunResult& r) { return r.sqrt_K; });
   Finding h;
   h.measured = "h1 = max height - h0 against convergence c, mu_b >= 0.8: exponent p of h1 ~ c^p " + pm(p) +
-               " (n = " + std::to_string(p.n) + "); fit h1 = K sqrt(c): K = " + pm(K, 1) + " m^0.5, R^2 = " + pm(r2);
+               "; fit h1 = K sqrt(c): K = " + pm(K, 1) + " m^0.5, R^2 = " + pm(r2);
   if (p.n == 0) {
     h.verdict = "not measured";
     h.why = "the wedge never stood a radius above the pack";
   } else {
-    h.judge_band(p.mean, 0.4, 0.6, 0.3, 0.7, "the exponent", "");
+    h.judge_band(p, 0.4, 0.6, "the exponent", "");
   }
   return h;
 }
 
-// C10: the weak-base slope within 3 deg of the critical taper for the peak and residual
-// bulk friction, and the strong-base slope at most 3 deg above the peak friction angle.
+// C10: the weak-base slope (mean ± 2 SE) within 3 deg of the critical taper for the peak
+// and residual bulk friction, and the strong-base slope not resolved above the peak
+// friction angle + 3 deg; disagrees when either is resolved the other way.
 Finding claim_dahlen_taper(const Evidence& e) {
   Finding c;
   const RunResult* sb = nullptr;
@@ -67,11 +69,13 @@ Finding claim_dahlen_taper(const Evidence& e) {
                "the friction angle " +
                num(phi_res, 1) + "-" + num(phi_peak, 1) + " deg) against " + pm(st, 1) + " deg";
   const double lo = std::min(a_peak, a_res) - 3, hi = std::max(a_peak, a_res) + 3;
-  const bool w = std::isfinite(weak.mean) && weak.mean >= lo && weak.mean <= hi;
-  const bool s = std::isfinite(st.mean) && st.mean <= phi_peak + 3;
-  c.verdict = w && s ? "agrees" : (w || s) ? "partly" : "disagrees";
-  if (!w) c.why = "the weak-base slope is not within 3 deg of the critical taper range. ";
-  if (!s) c.why += "the strong-base slope exceeds the friction angle by more than 3 deg.";
+  const Band w = band_of(weak, lo, hi);
+  const Side s = side_of(st, phi_peak + 3);
+  c.verdict = verdict_of(w == Band::Inside && s == Side::Below, w == Band::Outside || s == Side::Above);
+  if (w == Band::Outside) c.why = "the weak-base slope ± 2 SE lies outside 3 deg of the critical taper range. ";
+  if (w == Band::NotResolved) c.why = "the weak-base slope ± 2 SE straddles the critical taper range's ends (or too few members). ";
+  if (s == Side::Above) c.why += "the strong-base slope exceeds the friction angle by more than 3 deg.";
+  if (s == Side::NotResolved) c.why += "the strong-base slope is within 2 SE of the friction angle + 3 deg.";
   return c;
 }
 

@@ -52,7 +52,14 @@ void write_heading(std::ostringstream& md, const ReportContext& ctx) {
 
 void write_claims(std::ostringstream& md, const std::vector<RunResult>& rs) {
   const Evidence evidence(rs);
-  md << "## Claims\n\n| # | Claim | Paper | Measured | Verdict | Why it differs |\n|---|---|---|---|---|---|\n";
+  md << "## Claims\n\nEvery number is mean ± standard error (members). **The rule**, fixed before the runs: an "
+        "effect (a difference, or a mean against the paper's value or band) is resolved when it exceeds twice its "
+        "standard error and every mean in it is over at least "
+     << kMinMembers
+     << " members. A claim **agrees** when its effect is resolved in the paper's direction or inside the paper's "
+        "band, **disagrees** when it is resolved against it or wholly outside the band, and is **not resolved** "
+        "otherwise. Each claim's threshold is in its row and in `app/validate/claims*.cpp`.\n\n"
+     << "| # | Claim | Paper | Measured | Verdict | Why it differs |\n|---|---|---|---|---|---|\n";
   for (const Claim& c : claims()) {
     const Finding f = c.judge(evidence);
     md << "| " << c.id << " | " << c.claim << " | " << c.figure << " | " << f.measured << " | **" << f.verdict

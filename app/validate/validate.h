@@ -29,9 +29,23 @@ struct Stat {
   int n = 0;
 };
 Stat stat_of(const std::vector<double>& v);
+double se_of(const Stat& s);  // standard error of the mean, sd / sqrt(n) (NaN for n < 2)
 std::string num(double v, int prec = 2);  // "n/a" when not finite
-// "m ± sd" (the sample standard deviation over the ensemble; n members)
+// "m ± se (n)": the mean, its standard error and the members it is over
 std::string pm(const Stat& s, int prec = 2);
+
+// The rule every verdict follows, fixed before the runs: an effect is resolved when it
+// is larger than twice its standard error and every mean in it is over at least
+// kMinMembers members. A claim agrees when its effect is resolved in the paper's
+// direction, disagrees when it is resolved against it, and is "not resolved" otherwise.
+constexpr int kMinMembers = 4;
+enum class Side { Above, Below, NotResolved };
+Side side_of(const Stat& a, double v);        // mean a against a fixed value v
+Side side_of(const Stat& a, const Stat& b);   // a - b against 0, SE sqrt(se_a^2 + se_b^2)
+// A band: inside when mean ± 2 SE lies in [lo, hi], outside when it lies wholly out of it.
+enum class Band { Inside, Outside, NotResolved };
+Band band_of(const Stat& a, double lo, double hi);
+const char* verdict_of(bool agrees, bool disagrees);  // "agrees", "disagrees" or "not resolved"
 double finite_or(double v, double d);
 std::string g(double v);  // shortest text of a value, as preset overrides take it
 
@@ -114,10 +128,9 @@ Stat over(const std::vector<const RunResult*>& ms, const std::function<double(co
 // What a claim's measurement found: the Measured, Verdict and Why cells of the report.
 struct Finding {
   std::string measured, verdict, why;
-  // A value the paper gives as a band: agrees inside [lo, hi], partly inside the wider
-  // [lo2, hi2], else disagrees; `what` names the value in the reason ("the slope").
-  void judge_band(double v, double lo, double hi, double lo2, double hi2, const std::string& what,
-                  const std::string& unit);
+  // A value the paper gives as a band [lo, hi] (band_of): agrees inside, disagrees
+  // outside, else not resolved; `what` names the value in the reason ("the slope").
+  void judge_band(const Stat& s, double lo, double hi, const std::string& what, const std::string& unit);
 };
 
 // One claim of the paper: what it says and where, and the function that measures it in

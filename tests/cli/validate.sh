@@ -9,7 +9,7 @@ V=(validate --tiny --out "$WORK/v" --report "$WORK/V.md" --jobs 2)
 [ -s "$WORK/V.md" ] || fail "no report"
 for c in C1 C2 C3 C4 C5 C6 C7 C8 C9 C10 C11 C12; do
   row=$(grep "^| $c |" "$WORK/V.md") || fail "claim $c missing from the report"
-  echo "$row" | grep -Eq '\*\*(agrees|partly|disagrees|not measured)\*\*' || fail "claim $c has no verdict: $row"
+  echo "$row" | grep -Eq '\*\*(agrees|disagrees|not resolved|not measured)\*\*' || fail "claim $c has no verdict: $row"
 done
 # numbers finite: no nan or inf anywhere, and the claims that need no other engineer's
 # columns measured (no n/a in their Measured cell)
