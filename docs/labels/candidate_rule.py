@@ -1,6 +1,6 @@
 """A candidate mode rule against the labels by eye, tuned on them (README.md, "A candidate").
 
-    python3 docs/labels/candidate_rule.py RUNS_DIR
+    python3 docs/labels/candidate_rule.py RUNS_DIR [LABELS.csv]
 
 Per labelled stage: the column uplift of the engine's rule (elements rising more than
 R/4 over the measure interval, 2R columns, the same area threshold), smoothed over h0;
@@ -13,7 +13,8 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..', 'tools'))
 import decm_stages
 runs = sys.argv[1] if len(sys.argv) > 1 else 'runs/validate-full'
-labels = list(csv.DictReader(open(os.path.join(os.path.dirname(os.path.abspath(__file__)), 'modes.csv'))))
+labels_file = sys.argv[2] if len(sys.argv) > 2 else 'modes.csv'
+labels = list(csv.DictReader(open(os.path.join(os.path.dirname(os.path.abspath(__file__)), labels_file))))
 R = 38.0
 cache = {}; mcache = {}
 feat = []
@@ -38,10 +39,10 @@ for row in labels:
     feat.append((row['label'], (xp - toe) / h0, (bx - xp) / h0, A >= 0.25 * h0 * D))
 for f1 in (1, 1.5, 2, 2.5, 3):
     for f2 in (1, 2, 3):
-        t = {l: {1: 0, 2: 0, 0: 0} for l in ('1', '2', 'm')}
+        t = {l: {1: 0, 2: 0, 0: 0} for l in ('1', '2', 'm', '0')}
         for lab, behind_toe, from_back, ok in feat:
             front, rear = behind_toe < f1, from_back < f2
             mode = 0 if not ok else (1 if front and not rear else 2 if rear and not front else 0)
             t[lab][mode] += 1
         good = t['1'][1] + t['2'][2]; wrong = t['1'][2] + t['2'][1]
-        print(f"front < {f1} h0 behind the toe, rear < {f2} h0 of the backstop: labelled 1: {t['1']}, 2: {t['2']}, m: {t['m']}; right {good}/46, other mode {wrong}")
+        print(f"front < {f1} h0 behind the toe, rear < {f2} h0 of the backstop: labelled 1: {t['1']}, 2: {t['2']}, m: {t['m']}; right {good}/{sum(t['1'].values()) + sum(t['2'].values())}, other mode {wrong}")

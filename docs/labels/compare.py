@@ -1,6 +1,6 @@
 """The engine's mode classifier against the labels by eye (README.md).
 
-    python3 docs/labels/compare.py RUNS_DIR [--markdown]
+    python3 docs/labels/compare.py RUNS_DIR [--markdown] [--labels modes_heldout.csv]
 
 RUNS_DIR holds the runs of modes.csv (`decm validate --full --seeds 4 --out RUNS_DIR`).
 For each labelled stage it takes the `mode` of the metrics.csv row at the stage's
@@ -24,8 +24,9 @@ def main(argv):
         print(__doc__)
         return 2
     runs_dir, markdown = argv[1], "--markdown" in argv
+    labels_file = argv[argv.index("--labels") + 1] if "--labels" in argv else "modes.csv"
     here = os.path.dirname(os.path.abspath(__file__))
-    with open(os.path.join(here, "modes.csv")) as f:
+    with open(os.path.join(here, labels_file)) as f:
         labels = list(csv.DictReader(f))
     names = {"1": "frontal (1)", "2": "underthrusting (2)", "m": "mixed", "0": "none (0)"}
     cols = [1, 2, 0]
