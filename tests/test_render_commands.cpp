@@ -134,22 +134,37 @@ TEST_CASE("decm render writes one PNG per stage at the asked size") {
   fs::remove_all(dir);
 }
 
-TEST_CASE("decm movie makes an MP4 with one frame per stage") {
+namespace {
+// frames, width and height of an MP4 as ffprobe counts them: "W,H,N"
+std::string probe(const fs::path& mp4) {
+  const std::string cmd = "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+                          "stream=width,height,nb_read_frames -of csv=p=0 '" + mp4.string() + "'";
+  FILE* p = popen(cmd.c_str(), "r");
+  REQUIRE(p);
+  char buf[128] = {};
+  const std::size_t got = std::fread(buf, 1, sizeof buf - 1, p);
+  pclose(p);
+  return std::string(buf, got);
+}
+}  // namespace
+
+TEST_CASE("decm movie: one frame per stage, or frames between them for a duration, at 16:9") {
   if (render::MoviePipe::find_ffmpeg().empty()) {
     WARN("ffmpeg not installed: skipped");
     return;
   }
   const auto dir = make_run("movie", 0.5);
   const auto mp4 = dir / "m.mp4";
-  REQUIRE(run_decm("movie " + dir.string() + " --mode uplift --interval 200 --size 321x181 --fps 5 --out " + mp4.string()) == 0);
-  const std::string cmd = "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
-                          "stream=nb_read_frames,width,height -of csv=p=0 '" + mp4.string() + "'";
-  FILE* p = popen(cmd.c_str(), "r");
-  REQUIRE(p);
-  char buf[128] = {};
-  const std::size_t got = std::fread(buf, 1, sizeof buf - 1, p);
-  pclose(p);
-  CHECK(std::string(buf, got).find("322,182,6") != std::string::npos);  // odd size rounded up
+  // one frame per stage (six stages), the whole model, an odd size rounded up
+  REQUIRE(run_decm("movie " + dir.string() + " --mode uplift --interval 200 --size 321x181 --fps 5 --duration 0 --whole --out " +
+                   mp4.string()) == 0);
+  CHECK(probe(mp4).find("322,182,6") != std::string::npos);
+  // the default: 16:9 and at least --duration seconds, the frames between the stages
+  // interpolated (five intervals, ceil(2 s x 10 fps / 5) = 4 frames each, and the last)
+  REQUIRE(run_decm("movie " + dir.string() + " --size 320x0 --fps 10 --duration 2 --out " + mp4.string()) == 0);
+  CHECK(probe(mp4).find("320,180,21") != std::string::npos);
+  CHECK(run_decm("movie " + dir.string() + " --whole --wedge --out " + mp4.string()) == 2);
+  CHECK(run_decm("movie " + dir.string() + " --duration -1 --out " + mp4.string()) == 2);
   // a missing ffmpeg is a clear failure, not a crash
   setenv("DECM_FFMPEG", "/nonexistent", 1);
   CHECK(run_decm("movie " + dir.string() + " --out " + (dir / "y.mp4").string()) == 1);
