@@ -152,7 +152,7 @@ int fig_final_stages(const std::string& name, int argc, char** argv) {
          "Final stages of several runs stacked, one panel per run sorted by basal friction,\n"
          "labelled by μb, with the line right of the backstop showing the shortening (Figs 4, 12, 13).");
   a.positional("RUN_DIR...", "run directories (one panel each)");
-  declare_draw_options(a);
+  declare_draw_options(a, "height", "500", "greys");
   a.option("out", "FILE.png", "the figure", name + ".png")
       .option("width", "PX", "figure width", "1800")
       .option("interval", "I", "shift/uplift interval: metres (1824, 1.8km) or steps (100000steps); default the run's output.shift_interval_m, else 1824")
@@ -182,7 +182,7 @@ int fig_stages(const std::string& name, const std::string& mode, const std::stri
          "Stages of one run stacked and labelled by convergence (Figs 5, 6, 7, 9, 10, 14, 15, 17, 18).");
   a.positional("RUN_DIR", "a run directory");
   // Fig. 7's 91 m interval moves elements far less than 500 m: saturate at 50 m there
-  declare_draw_options(a, mode, name == "fig7" ? "50" : "500");
+  declare_draw_options(a, mode, name == "fig7" ? "50" : "500", "greys");
   a.option("out", "FILE.png", "the figure", name + ".png")
       .option("width", "PX", "figure width", "1800")
       .option("interval", "I", interval.empty() ? "shift/uplift interval: metres (1824, 1.8km) or steps (100000steps); default the run's output.shift_interval_m, else 1824" : "shift/uplift interval: metres or steps", interval)

@@ -36,7 +36,7 @@ int cmd_view(int argc, char** argv) {
         .option("size", "WxH", "window size in screen pixels", "1280x800")
         .option("ui-scale", "S", "text and widget size (classroom: 1.5-2)", "1")
         .option("mode", "M", "colour by: height, shift, uplift, velocity or force (keys 1-5)", "height")
-        .option("colormap", "NAME", "greys (the paper's) or viridis", "greys")
+        .option("colormap", "NAME", "greys (the paper's), viridis or diverging", "greys")
         .option("wedge", "", "zoom to the wedge next to the backstop")
         .option("paused", "", "start paused")
         .option("no-vsync", "", "do not wait for the display's refresh")
@@ -63,7 +63,7 @@ int cmd_view(int argc, char** argv) {
     if (!render::parse_mode(a.get("mode"), o.mode))
       throw UsageError("decm view: --mode '" + a.get("mode") + "' is not one of height, shift, uplift, velocity, force");
     if (!render::parse_colormap(a.get("colormap"), o.cmap))
-      throw UsageError("decm view: --colormap '" + a.get("colormap") + "' is not greys or viridis");
+      throw UsageError("decm view: --colormap '" + a.get("colormap") + "' is not greys, viridis or diverging");
     o.wedge_only = a.has("wedge");
     o.quit_after_s = a.get_double("quit-after");
     const std::string size = a.get("size");

@@ -246,9 +246,13 @@ Frame stage_frame(const StageReader& r, std::size_t k, const render::DrawOptions
   return now;
 }
 
-void declare_draw_options(Args& a, const std::string& default_mode, const std::string& default_saturation) {
+void declare_draw_options(Args& a, const std::string& default_mode, const std::string& default_saturation,
+                          const std::string& default_colormap) {
   a.option("mode", "M", "colour by: height, shift, uplift, velocity or force", default_mode)
-      .option("colormap", "NAME", "greys (the paper's) or viridis", "greys")
+      .option("colormap", "NAME",
+              "greys (the paper's), viridis, diverging (uplift blue-white-red), or auto (diverging for uplift, "
+              "else greys)",
+              default_colormap)
       .option("bands", "N", "initial-height bands (0 = one per layer, 2 = the halves of Fig. 15)", "0")
       .option("saturation", "M", "shift/uplift shading saturates at this many metres", default_saturation)
       .option("force-max", "N", "force shading saturates at this many newtons (default: the 99th percentile)")
@@ -260,8 +264,10 @@ render::DrawOptions draw_options(const Args& a) {
   render::DrawOptions o;
   if (!render::parse_mode(a.get("mode"), o.mode))
     throw UsageError("--mode: '" + a.get("mode") + "' is not one of height, shift, uplift, velocity, force");
-  if (!render::parse_colormap(a.get("colormap"), o.cmap))
-    throw UsageError("--colormap: '" + a.get("colormap") + "' is not greys or viridis");
+  if (a.get("colormap") == "auto")
+    o.cmap = o.mode == render::ColourMode::Uplift ? render::Colormap::Diverging : render::Colormap::Greys;
+  else if (!render::parse_colormap(a.get("colormap"), o.cmap))
+    throw UsageError("--colormap: '" + a.get("colormap") + "' is not greys, viridis, diverging or auto");
   o.height_bands = static_cast<int>(a.get_int("bands"));
   if (o.height_bands < 0 || o.height_bands > 1000) throw UsageError("--bands must be 0..1000");
   o.shift_saturation_m = o.uplift_saturation_m = a.get_double("saturation");

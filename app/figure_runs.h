@@ -57,7 +57,10 @@ Frame stage_frame(const StageReader& r, std::size_t k, const render::DrawOptions
 
 // Declares and reads the drawing options shared by render, movie and figure:
 // --mode --colormap --bands --saturation --no-title --no-bars.
-void declare_draw_options(Args& a, const std::string& default_mode = "height", const std::string& default_saturation = "500");
+// The colour map defaults to `auto` (uplift diverging, else the paper's greys); the
+// paper's figures pass "greys".
+void declare_draw_options(Args& a, const std::string& default_mode = "height", const std::string& default_saturation = "500",
+                          const std::string& default_colormap = "auto");
 render::DrawOptions draw_options(const Args& a);
 
 // Writes text to a file; throws std::runtime_error naming the file.

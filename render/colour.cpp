@@ -34,6 +34,10 @@ bool parse_colormap(const std::string& s, Colormap& out) {
     out = Colormap::Viridis;
     return true;
   }
+  if (s == "diverging") {
+    out = Colormap::Diverging;
+    return true;
+  }
   return false;
 }
 
@@ -48,7 +52,9 @@ const char* mode_name(ColourMode m) {
   return "?";
 }
 
-const char* colormap_name(Colormap c) { return c == Colormap::Viridis ? "viridis" : "greys"; }
+const char* colormap_name(Colormap c) {
+  return c == Colormap::Viridis ? "viridis" : c == Colormap::Diverging ? "diverging" : "greys";
+}
 
 namespace {
 // viridis (matplotlib, CC0) sampled at t = 0, 0.1, ..., 1; linear in between.
@@ -75,6 +81,15 @@ Rgb grey(double v) {
   return {g, g, g};
 }
 
+// The diverging map at t in -1..1: blue, white at 0, red (the ends of ColorBrewer's RdBu).
+constexpr Rgb kDown = {0.13f, 0.40f, 0.67f}, kZero = {0.97f, 0.97f, 0.97f}, kUp = {0.70f, 0.09f, 0.17f};
+Rgb diverging(double t) {
+  t = std::clamp(t, -1.0, 1.0);
+  const Rgb& end = t < 0 ? kDown : kUp;
+  const auto a = static_cast<float>(std::abs(t));
+  return {kZero.r + a * (end.r - kZero.r), kZero.g + a * (end.g - kZero.g), kZero.b + a * (end.b - kZero.b)};
+}
+
 double percentile(std::vector<float> v, double q) {
   if (v.empty()) return 0;
   const auto k = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1));
@@ -97,6 +112,7 @@ const std::vector<float>* field_of(const Frame& f, ColourMode m) {
 Rgb colormap_at(Colormap c, double t) {
   t = std::clamp(t, 0.0, 1.0);
   if (c == Colormap::Greys) return grey(kGreyZero * (1 - t));
+  if (c == Colormap::Diverging) return diverging(t);
   const double u = t * 10;
   const auto k = std::min<std::size_t>(9, static_cast<std::size_t>(u));
   const double a = u - static_cast<double>(k);
@@ -175,6 +191,7 @@ Rgb element_colour(const Frame& f, std::size_t i, const DrawOptions& o, const Co
     case ColourMode::Uplift: {
       const double t = f.uplift[i] / s.max;  // -1 .. 1
       if (o.cmap == Colormap::Viridis) return colormap_at(o.cmap, 0.5 + 0.5 * t);
+      if (o.cmap == Colormap::Diverging) return diverging(t);
       // dark up, light down
       if (t >= 0) return grey(kGreyZero * (1 - std::min(t, 1.0)));
       return grey(kGreyZero + (0.97 - kGreyZero) * std::min(-t, 1.0));

@@ -487,7 +487,9 @@ void Renderer::draw_panel(const Frame& f, const View& v, const DrawOptions& o, i
           break;
         }
         case ColourMode::Uplift:
-          caption = o.cmap == Colormap::Greys ? "uplift [m] (dark up, light down)" : "uplift [m]";
+          caption = o.cmap == Colormap::Greys       ? "uplift [m] (dark up, light down)"
+                    : o.cmap == Colormap::Diverging ? "uplift [m] (red up, blue down)"
+                                                    : "uplift [m]";
           ticks = {{0, "\u2264" + fmt(-mx, 0)}, {0.25, fmt(-mx / 2, 0)}, {0.5, "0"}, {0.75, fmt(mx / 2, 0)}, {1, "\u2265" + fmt(mx, 0)}};
           break;
         case ColourMode::Velocity:

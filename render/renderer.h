@@ -19,12 +19,15 @@ namespace decm::render {
 // What the discs are coloured by. CLI names: height shift uplift velocity force.
 enum class ColourMode { Height, Shift, Uplift, Velocity, Force };
 // The paper's greys, or a perceptually uniform map (viridis).
-enum class Colormap { Greys, Viridis };
+// Greys: the paper's. Viridis: sequential, colour-blind safe. Diverging: uplift blue
+// (down) through white (zero, distinct from the pack's grey) to red (up); the other
+// fields take its white-to-red half, the height bands the greys.
+enum class Colormap { Greys, Viridis, Diverging };
 
 bool parse_mode(const std::string& s, ColourMode& out);       // false if unknown
 bool parse_colormap(const std::string& s, Colormap& out);     // false if unknown
 const char* mode_name(ColourMode m);                          // "height", ...
-const char* colormap_name(Colormap c);                        // "greys", "viridis"
+const char* colormap_name(Colormap c);                        // "greys", "viridis", "diverging"
 
 // A view of the world: the world point at the centre of the viewport and the scale.
 // Plain value; any thread.

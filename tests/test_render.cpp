@@ -92,6 +92,8 @@ TEST_CASE("mode and colour-map names parse both ways") {
   CHECK(c == render::Colormap::Viridis);
   CHECK(render::parse_colormap("greys", c));
   CHECK(c == render::Colormap::Greys);
+  CHECK(render::parse_colormap("diverging", c));
+  CHECK(std::string(render::colormap_name(c)) == "diverging");
   CHECK_FALSE(render::parse_colormap("jet", c));
 }
 
@@ -191,7 +193,7 @@ TEST_CASE("each colour mode on a hand-made stage file") {
   const int w = fw.width(), h = fw.height();
   const render::View v = plain_view(w, h);
   for (auto mode : {ColourMode::Height, ColourMode::Shift, ColourMode::Uplift, ColourMode::Velocity, ColourMode::Force})
-    for (auto cmap : {render::Colormap::Greys, render::Colormap::Viridis}) {
+    for (auto cmap : {render::Colormap::Greys, render::Colormap::Viridis, render::Colormap::Diverging}) {
       INFO(render::mode_name(mode) << " " << render::colormap_name(cmap));
       render::DrawOptions o;
       o.mode = mode;
@@ -218,6 +220,15 @@ TEST_CASE("each colour mode on a hand-made stage file") {
   CHECK(render::element_colour(s, 0, o).r == Approx(render::element_colour(s, 1, o).r));
   CHECK(render::element_colour(s, 1, o).r > render::element_colour(s, 2, o).r);
   CHECK(render::element_colour(s, 3, o).r == Approx(0).margin(1e-6));  // saturated: black
+  // the diverging map: up red, down blue, zero white, not the pack's grey
+  o.mode = ColourMode::Uplift;
+  o.cmap = render::Colormap::Diverging;
+  const auto up = render::element_colour(now, 3, o), down = render::element_colour(now, 2, o),
+             zero = render::element_colour(now, 0, o);
+  CHECK((up.r > up.b && up.r > 0.5f));
+  CHECK((down.b > down.r && down.b > 0.5f));
+  CHECK((zero.r > 0.9f && zero.g > 0.9f && zero.b > 0.9f));
+  o.cmap = render::Colormap::Greys;
   // a field that was not computed is drawn, not crashed on
   o.mode = ColourMode::Force;
   Frame nf = now;

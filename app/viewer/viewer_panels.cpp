@@ -142,9 +142,9 @@ void Viewer::run_controls() {
   if (ImGui::Combo("##mode", &mode, mode_names, 5)) draw_.mode = static_cast<render::ColourMode>(mode);
   ImGui::SameLine();
   int cmap = static_cast<int>(draw_.cmap);
-  static const char* cmap_names[] = {"greys", "viridis"};
+  static const char* cmap_names[] = {"greys", "viridis", "diverging"};
   ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x * 0.5f);
-  if (ImGui::Combo("##cmap", &cmap, cmap_names, 2)) draw_.cmap = static_cast<render::Colormap>(cmap);
+  if (ImGui::Combo("##cmap", &cmap, cmap_names, 3)) draw_.cmap = static_cast<render::Colormap>(cmap);
   ImGui::SameLine();
   bool wedge = !runs_.empty() && runs_[0].wedge_only;
   if (ImGui::Checkbox("wedge", &wedge))
