@@ -1,8 +1,8 @@
 // decm validate: runs reduced-size (or, with --full, the paper's full-size) versions of
 // the experiments of Burbidge & Braun (2002), measures each of the paper's claims in
-// them and writes docs/VALIDATION.md: for every claim the figure it comes from, what we
-// measured (ensemble mean and spread where the claim is statistical), and whether it
-// agrees. The runs go through app/batch (several single-threaded runs side by side,
+// them and writes a report (docs/VALIDATION.md at full size, the record): for every claim
+// the figure it comes from, what we measured (mean ± standard error over the ensemble),
+// and whether it agrees. The runs go through app/batch (several single-threaded runs side by side,
 // finished runs skipped, interrupted ones resumed), so a second call only re-measures.
 //
 // Sizes:
@@ -11,7 +11,7 @@
 //   reduced   (default) the classroom pack, 10 layers of 300 discs, at
 //             classroom-weak-base.toml's time step and speed, shortened by 40 %.
 //   --full    the paper's presets (mueE-mubB, fig17-stepped, fig18-mue10-mub0.8,
-//             fig3-shear-box), one run each unless --seeds is given.
+//             fig3-shear-box), four perturbed packs each by default (--seeds).
 //
 // The parts live in app/validate/: the runs (specs.cpp), what each run measures
 // (measure.cpp), the claims as a table of small functions (claims.cpp, claims_*.cpp)
@@ -96,19 +96,21 @@ int cmd_validate(int argc, char** argv) {
     Args a("validate", "[--full | --tiny] [--out DIR] [--report FILE]",
            "Runs reduced-size (default), full-size (--full) or tiny (--tiny, for CI) versions of the paper's\n"
            "experiments, several at once, skipping finished runs and resuming interrupted ones, measures each\n"
-           "claim of the paper and writes a Markdown report (docs/VALIDATION.md by default).");
+           "claim of the paper and writes a Markdown report (docs/VALIDATION.md for --full, the record;\n"
+           "docs/VALIDATION-reduced.md for the reduced size).");
     a.option("full", "", "the paper's full-size presets")
         .option("tiny", "", "a few seconds of tiny runs (for the CI test; numbers meaningless)")
         .option("out", "DIR", "where the runs go (default runs/validate-SIZE)")
-        .option("report", "FILE", "the report to write", "docs/VALIDATION.md")
+        .option("report", "FILE",
+                "the report to write (default docs/VALIDATION.md with --full, docs/VALIDATION-reduced.md for the "
+                "reduced size, runs/validate-tiny/VALIDATION.md with --tiny)")
         .option("notes", "FILE",
-                "Markdown appended as the report's discussion (default: docs/validation-notes.md "
-                "for the reduced size, when it exists)")
+                "Markdown appended as the report's discussion (default: docs/validation-full-notes.md with --full, "
+                "docs/validation-reduced-notes.md for the reduced size, when it exists)")
         .option("jobs", "J", "runs at once (default: cores; 1 with --full)")
         .option("threads", "T", "engine threads per run (default 1; cores with --full)")
         .option("seeds", "N",
-                "ensemble members per mu_b at mu_e = 0.5 (default 3; 1 with --full: the presets as "
-                "they are)")
+                "ensemble members per experiment (default 3; 4 with --full; 1: the presets as they are)")
         .option("perturbation", "F", "pack.perturbation of the ensemble members, fraction of R", "0.01")
         .option("steps", "N", "stop every run after N compression steps (to try --full briefly)")
         .option("only", "TEXT", "only the runs whose name contains TEXT (e.g. mue0.5-mub0.5)")
@@ -117,10 +119,14 @@ int cmd_validate(int argc, char** argv) {
     if (a.has("full") && a.has("tiny")) throw UsageError("decm validate: --full and --tiny exclude each other");
     const Size size = a.has("full") ? Size::Full : a.has("tiny") ? Size::Tiny : Size::Reduced;
     const std::string out = a.has("out") ? a.get("out") : std::string("runs/validate-") + size_name(size);
+    const std::string report_path = a.has("report")        ? a.get("report")
+                                    : size == Size::Full    ? std::string("docs/VALIDATION.md")
+                                    : size == Size::Reduced ? std::string("docs/VALIDATION-reduced.md")
+                                                            : out + "/VALIDATION.md";
     const int cores = omp_get_num_procs();
     const int jobs = a.has("jobs") ? static_cast<int>(a.get_int("jobs")) : (size == Size::Full ? 1 : cores);
     const int threads = a.has("threads") ? static_cast<int>(a.get_int("threads")) : (size == Size::Full ? cores : 1);
-    const int seeds = a.has("seeds") ? static_cast<int>(a.get_int("seeds")) : (size == Size::Full ? 1 : 3);
+    const int seeds = a.has("seeds") ? static_cast<int>(a.get_int("seeds")) : (size == Size::Full ? 4 : 3);
     const double perturbation = a.get_double("perturbation");
     const std::int64_t steps = a.has("steps") ? a.get_int("steps") : -1;
     if (jobs < 1 || threads < 1 || seeds < 1)
@@ -129,8 +135,10 @@ int cmd_validate(int argc, char** argv) {
     if (!(perturbation > 0 && perturbation <= 0.5))
       throw UsageError("decm validate: --perturbation must be in (0, 0.5]");
     std::string notes_path = a.get("notes");
-    if (!a.has("notes") && size == Size::Reduced && fs::exists("docs/validation-notes.md"))
-      notes_path = "docs/validation-notes.md";
+    const char* default_notes = size == Size::Full      ? "docs/validation-full-notes.md"
+                                : size == Size::Reduced ? "docs/validation-reduced-notes.md"
+                                                        : "";
+    if (!a.has("notes") && *default_notes && fs::exists(default_notes)) notes_path = default_notes;
     const std::string notes = read_notes(notes_path);
     std::string command = "decm validate";
     for (int k = 0; k < argc; ++k) command += std::string(" ") + argv[k];
@@ -163,9 +171,9 @@ int cmd_validate(int argc, char** argv) {
     const std::vector<RunResult> results = measure_runs(specs, batch, out, measure_only, ctx.missing);
     ctx.load1 = load_text();
     const std::string report = write_report(results, ctx);
-    if (const auto dir = fs::path(a.get("report")).parent_path(); !dir.empty()) fs::create_directories(dir);
-    write_text_file(a.get("report"), report);
-    std::printf("%s: %zu runs measured, %.1f s\n", a.get("report").c_str(), results.size(), batch_wall);
+    if (const auto dir = fs::path(report_path).parent_path(); !dir.empty()) fs::create_directories(dir);
+    write_text_file(report_path, report);
+    std::printf("%s: %zu runs measured, %.1f s\n", report_path.c_str(), results.size(), batch_wall);
     return status;
   });
 }

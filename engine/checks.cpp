@@ -32,7 +32,7 @@ std::string overlap_cause(const World::Impl& w, std::size_t k) {
   }
   for (const Wall& wa : w.walls.list)
     if (wa.vertical && wa.speed != 0 && std::abs(w.particles.x[k] - wa.pos) < 4.0 * R && w.particles.y[k] < 3.0 * R) {
-      // Two ways in (docs/validation-notes.md, "Stiffness"): the load of the underthrust
+      // Two ways in (docs/PHYSICS.md, "The corner"): the load of the underthrust
       // sheet, which a stiffer contact carries at a proportionally smaller overlap, and a
       // bottom row welded to the base (mu_b far above mu_e), which only a crush can shorten.
       if (w.walls.foot_radius > 0 && c.base.mu >= 10.0)

@@ -28,7 +28,7 @@ namespace decm {
 // meaningless. A linear spring carries any load at overlap F/kn, so these are not
 // accuracy limits: how rigid the pack stays is measured (max and mean overlap in
 // metrics.csv). The corner of the base and the backstop under a strong base takes
-// contacts to 0.3-0.5 R at 4 x Table 1's kn (docs/validation-notes.md, "Stiffness").
+// contacts to 0.3-0.5 R at 4 x Table 1's kn (docs/PHYSICS.md, "The corner").
 // Set from the config when the World is built; never saved.
 struct StabilityLimits {
   double max_overlap = 0.9;      // between elements
