@@ -1,11 +1,8 @@
 // decm sweep: a base preset and the keys to vary; several runs go at once, finished
 // runs are skipped, interrupted ones resumed, and one table of per-run results is
-// written. Measured on 2 cores: three runs of 238 elements (30,000 steps each) took
-// 1.1 s as single-threaded runs side by side against 2.9 s one after another on two
-// threads. Two table1-paper runs of 8,993 elements (settling and 6,000 steps): 5.0-5.1 s
-// side by side, one thread each, against 6.7-6.8 s one after another on two threads
-// (2026-12-17; side by side as threads of one process, before the runs became processes
-// of their own, 7.3-8.3 s). Hence jobs = cores, threads = 1 by default.
+// written. Runs side by side on one thread each finish sooner than one after another on
+// all threads, and as processes sooner than as threads of one (docs/PERFORMANCE.md,
+// "One process or two"): hence jobs = cores, threads = 1 by default.
 //
 // SWEEP.toml:
 //   preset = "table1"                     # base preset (name or path, relative to this file)
