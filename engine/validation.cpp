@@ -14,7 +14,6 @@ namespace decm {
 
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kPi = 3.14159265358979323846;
 }  // namespace
 
 PowerFit fit_power(const std::vector<double>& x, const std::vector<double>& y) {

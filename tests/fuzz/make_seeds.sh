@@ -29,10 +29,10 @@ for p in "$repo"/presets/*.toml; do
 done
 
 # the TOML targets' dictionary: TOML's pieces (toml.dict) and the schema's keys, read from
-# its table in engine/preset.cpp, with their leaves and sections
+# its table in engine/preset_schema.cpp, with their leaves and sections
 {
   cat "$here/toml.dict"
-  grep -oE '^ *\{"[a-zA-Z_.0-9]+",' "$repo/engine/preset.cpp" | grep -oE '[a-zA-Z_.0-9]+' | while read -r k; do
+  grep -oE '^ *\{"[a-zA-Z_.0-9]+",' "$repo/engine/preset_schema.cpp" | grep -oE '[a-zA-Z_.0-9]+' | while read -r k; do
     echo "key_${k//./_}=\"$k\""
     if [ "${k#*.}" != "$k" ]; then
       echo "leaf_${k//./_}=\"${k#*.}\""
