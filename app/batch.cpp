@@ -76,6 +76,14 @@ std::string summary_field(const std::string& path, const std::string& key) {
   }
 }
 
+bool run_finished(const BatchRun& r, const std::string& out_dir) {
+  const std::string summary = (fs::path(out_dir) / r.name / "summary.json").string();
+  const std::string was = summary_field(summary, "status");
+  const bool enough =
+      was == "stopped" && r.max_steps >= 0 && std::atoll(summary_field(summary, "steps").c_str()) >= r.max_steps;
+  return was == "done" || enough;
+}
+
 int run_batch(std::vector<BatchRun>& runs, const std::string& out_dir, int jobs, int threads, const char* who) {
   fs::create_directories(out_dir);
   g_batch_stop.store(false);
@@ -89,11 +97,7 @@ int run_batch(std::vector<BatchRun>& runs, const std::string& out_dir, int jobs,
       for (std::size_t k; (k = next++) < runs.size() && !g_batch_stop.load();) {
         BatchRun& r = runs[k];
         const std::string dir = (fs::path(out_dir) / r.name).string();
-        const std::string summary = dir + "/summary.json";
-        const std::string was = summary_field(summary, "status");
-        const bool enough =
-            was == "stopped" && r.max_steps >= 0 && std::atoll(summary_field(summary, "steps").c_str()) >= r.max_steps;
-        if (was == "done" || enough) {
+        if (run_finished(r, out_dir)) {
           r.status = 0;
           r.skipped = true;
           continue;

@@ -24,6 +24,10 @@ struct BatchRun {
 // the progress lines on stderr.
 int run_batch(std::vector<BatchRun>& runs, const std::string& out_dir, int jobs, int threads, const char* who);
 
+// Whether run r in out_dir/<name> is finished: its summary.json says "done", or
+// "stopped" at or beyond the steps asked (run_batch skips it).
+bool run_finished(const BatchRun& r, const std::string& out_dir);
+
 // The value of "key" in a run's summary.json as text ("" when absent, null, or the file
 // is missing or damaged).
 std::string summary_field(const std::string& path, const std::string& key);

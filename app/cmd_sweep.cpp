@@ -25,18 +25,21 @@
 // the run was (summary.json's ke_ratio_median, ke_ratio_max, inertial_number_median;
 // empty for a run that stopped before its first pack height of convergence).
 #include <omp.h>
+#include <sys/wait.h>
 #include <toml++/toml.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "app/batch.h"
 #include "app/cli.h"
+#include "app/commands.h"
 #include "app/figure_runs.h"
 #include "app/commands.h"
 #include "app/runner.h"
@@ -128,14 +131,94 @@ std::string wedge_fields(const std::string& metrics_csv) {
 
 }  // namespace
 
+// DIR/members.txt: member k's run directory on line k, the numbering --task takes.
+void write_members(const std::string& out, const std::vector<BatchRun>& batch) {
+  std::ostringstream m;
+  for (const auto& r : batch) m << r.name << '\n';
+  std::ofstream(fs::path(out) / "members.txt") << m.str();
+}
+
+// A shell word in single quotes.
+std::string quoted(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+// DIR/sweep.sbatch: a job array whose task i runs member todo[i] with `decm sweep --task`.
+// 120 s before the time limit Slurm sends the batch shell USR1; it passes SIGTERM on to
+// decm, which checkpoints and exits 130, and requeues the task, which then resumes from
+// the snapshot. Submitted with sbatch unless --no-submit.
+int submit_array(const Args& a, const std::string& file, const std::string& out, const std::vector<std::size_t>& todo,
+                 std::size_t members) {
+  const long long cpus = a.get_int("cpus");
+  if (cpus < 1) throw UsageError("decm sweep: --cpus must be >= 1");
+  std::ostringstream list;
+  for (std::size_t i = 0; i < todo.size(); ++i) list << (i ? " " : "") << todo[i];
+  const auto full = [](const std::string& p) { return fs::absolute(p).lexically_normal().string(); };
+  const std::string decm = full(program_path()), sweep = full(file), dir = full(out);
+  std::ostringstream sh;
+  sh << "#!/bin/bash\n"
+     << "# decm sweep " << quoted(sweep) << ": " << todo.size() << " of " << members
+     << " members, one per array task (written by decm sweep --slurm; submit with sbatch)\n"
+     << "#SBATCH --job-name=decm-sweep\n"
+     << "#SBATCH --array=0-" << todo.size() - 1 << "\n"
+     << "#SBATCH --cpus-per-task=" << cpus << "\n"
+     << "#SBATCH --ntasks=1\n"
+     << "#SBATCH --requeue\n"
+     << "#SBATCH --signal=B:USR1@120\n"
+     << "#SBATCH --output=" << dir << "/slurm-%A_%a.out\n";
+  if (a.has("partition")) sh << "#SBATCH --partition=" << a.get("partition") << "\n";
+  if (a.has("time")) sh << "#SBATCH --time=" << a.get("time") << "\n";
+  sh << "members=(" << list.str() << ")\n"
+     << "member=${members[${SLURM_ARRAY_TASK_ID:?run as a Slurm array task}]}\n"
+     << quoted(decm) << " sweep " << quoted(sweep) << " --out " << quoted(dir)
+     << " --task \"$member\" --threads " << cpus << " &\n"
+     << "pid=$!\n"
+     << "# warned before the time limit: decm checkpoints and exits 130, the task is requeued\n"
+     << "trap 'kill -TERM $pid; wait $pid; status=$?; scontrol requeue "
+        "\"${SLURM_ARRAY_JOB_ID}_${SLURM_ARRAY_TASK_ID}\"; exit $status' USR1\n"
+     << "wait $pid\n"
+     << "exit $?\n";
+  const std::string script = (fs::path(out) / "sweep.sbatch").string();
+  std::ofstream(script) << sh.str();
+  std::printf("%s: %zu of %zu members to run\n", script.c_str(), todo.size(), members);
+  if (a.has("no-submit")) return 0;
+  if (std::system("command -v sbatch > /dev/null 2>&1") != 0)
+    throw std::runtime_error("no sbatch on PATH (not a Slurm submit host?): " + script +
+                             " is written; submit it there, or use --no-submit");
+  const std::string cmd = "sbatch " + quoted(script);
+  std::fflush(stdout);
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0)
+    throw std::runtime_error("`" + cmd + "` failed (exit " +
+                             std::to_string(WIFEXITED(rc) ? WEXITSTATUS(rc) : rc) + ")");
+  std::printf("decm sweep: submitted; when every task has finished, run the same command again to gather %s/sweep.csv\n",
+              out.c_str());
+  return 0;
+}
+
 int cmd_sweep(int argc, char** argv) {
   return guarded("sweep", [&] {
-    Args a("sweep", "SWEEP.toml --out DIR",
+    Args a("sweep", "SWEEP.toml --out DIR [--task N | --slurm [options]]",
            "Runs a base preset over every combination of the values in [vary], several runs at once,\n"
-           "into DIR/<run>/, skipping finished runs and resuming interrupted ones; writes DIR/sweep.csv.");
-    a.positional("SWEEP.toml", "the sweep description").option("out", "DIR", "where the runs go");
+           "into DIR/<run>/, skipping finished runs and resuming interrupted ones; writes DIR/sweep.csv.\n"
+           "On a cluster: --slurm submits the unfinished members as a Slurm job array (each task runs\n"
+           "--task N), and once all are finished the same command gathers DIR/sweep.csv.");
+    a.positional("SWEEP.toml", "the sweep description")
+        .option("out", "DIR", "where the runs go")
+        .option("task", "N", "run member N alone (0-based, in the order of DIR/members.txt): for a job array")
+        .option("threads", "T", "engine threads per run (default: the file's threads)")
+        .option("slurm", "", "submit the unfinished members as an sbatch job array, or gather when all are done")
+        .option("partition", "P", "with --slurm: the partition")
+        .option("time", "T", "with --slurm: each task's time limit (Slurm's format, e.g. 2:00:00)")
+        .option("cpus", "C", "with --slurm: CPUs per task, the engine threads of each run", "1")
+        .option("no-submit", "", "with --slurm: write DIR/sweep.sbatch, do not call sbatch");
     if (!a.parse(argc, argv)) return 0;
     if (!a.has("out")) throw UsageError("decm sweep: --out DIR is required");
+    if (a.has("task") && a.has("slurm")) throw UsageError("decm sweep: --task and --slurm: give one");
+    for (const char* k : {"partition", "time", "no-submit"})
+      if (a.has(k) && !a.has("slurm")) throw UsageError(std::string("decm sweep: --") + k + " needs --slurm");
     const std::string file = a.pos(0), out = a.get("out");
     const toml::table t = parse_toml_file(file, "sweep file");
     for (const auto& [k, v] : t) {
@@ -158,7 +241,8 @@ int cmd_sweep(int argc, char** argv) {
                         "give a base preset or [vary] preset = [...], not both");
     const std::string preset = preset_name ? find_preset(*preset_name) : std::string();
     const int jobs = static_cast<int>(t["jobs"].value_or<std::int64_t>(omp_get_num_procs()));
-    const int threads = static_cast<int>(t["threads"].value_or<std::int64_t>(1));
+    const int threads =
+        a.has("threads") ? static_cast<int>(a.get_int("threads")) : static_cast<int>(t["threads"].value_or<std::int64_t>(1));
     const long long steps = t["steps"].value_or<std::int64_t>(-1);
     if (jobs < 1 || threads < 1) throw ConfigError(file, 0, "jobs", "jobs and threads must be >= 1");
     std::vector<std::string> fixed;
@@ -207,8 +291,26 @@ int cmd_sweep(int argc, char** argv) {
 
     std::vector<BatchRun> batch;
     for (const auto& r : runs) batch.push_back(BatchRun{r.name, r.preset, r.overrides, steps});
+    fs::create_directories(out);
+    write_members(out, batch);
+    if (a.has("task")) {
+      // one member, as a job array's task runs it; resumed from its snapshot when requeued
+      const long long k = a.get_int("task");
+      if (k < 0 || k >= static_cast<long long>(batch.size()))
+        throw UsageError("decm sweep: --task " + std::to_string(k) + ": the sweep has members 0 to " +
+                         std::to_string(batch.size() - 1));
+      std::vector<BatchRun> one{batch[static_cast<std::size_t>(k)]};
+      return run_batch(one, out, 1, threads, "sweep");
+    }
+    if (a.has("slurm")) {
+      std::vector<std::size_t> todo;
+      for (std::size_t k = 0; k < batch.size(); ++k)
+        if (!run_finished(batch[k], out)) todo.push_back(k);
+      if (!todo.empty()) return submit_array(a, file, out, todo, batch.size());
+      std::fprintf(stderr, "decm sweep: all %zu members are finished: gathering\n", batch.size());
+    }
     const auto t0 = std::chrono::steady_clock::now();
-    const int status = run_batch(batch, out, jobs, threads, "sweep");
+    const int status = a.has("slurm") ? 0 : run_batch(batch, out, jobs, threads, "sweep");
 
     std::ostringstream csv;
     csv << "run";
