@@ -4,8 +4,9 @@
 # Slurm would run each task (SLURM_ARRAY_TASK_ID set; its #SBATCH lines are comments to
 # bash) finishes them, USR1 (Slurm's warning before the time limit) makes a task
 # checkpoint and ask to be requeued, the requeued task resumes, and --slurm with every
-# member finished gathers sweep.csv without submitting. No Slurm daemon runs here: the
-# requeue is recorded by a stand-in `scontrol` on PATH (the closing notes say why).
+# member finished gathers sweep.csv without submitting. Without a Slurm daemon, in
+# seconds: the requeue is recorded by a stand-in `scontrol` on PATH (slurm_cluster.sh
+# does it all on a real Slurm).
 source "$(dirname "$0")/common.sh"
 cat > "$WORK/s.toml" <<TOML
 preset = "table1-paper"
@@ -65,4 +66,4 @@ for m in $(cat "$D/members.txt"); do
   [ -n "$a" ] && [ "$a" = "$b" ] || fail "$m: hash $a on the array, $b locally"
 done
 out=$("$DECM" sweep "$WORK/s.toml" --out "$D" --time 1:00 2>&1); [ $? -eq 2 ] || fail "--time without --slurm: $out"
-echo "slurm: all passed (array simulated: no slurmd here)"
+echo "slurm: all passed (the array run by hand)"

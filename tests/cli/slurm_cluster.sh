@@ -2,7 +2,8 @@
 # decm sweep --slurm against a real single-node Slurm on localhost (Debian's slurm-wlm
 # and munge, started here with a minimal configuration and stopped at the end): the
 # array is submitted with sbatch, every task runs its member, and the same command then
-# gathers sweep.csv, with the hashes a local sweep gives. Needs root (the daemons) and
+# gathers sweep.csv, with the hashes a local sweep gives; a task warned before its time
+# limit checkpoints, is requeued by Slurm and resumes to the same hash. Needs root (the daemons) and
 # the packages (.ci/setup installs them); without them it says so and fails.
 source "$(dirname "$0")/common.sh"
 [ "$(id -u)" -eq 0 ] || fail "needs root to start munged, slurmctld and slurmd"
@@ -87,4 +88,29 @@ for m in $(cat "$D/members.txt"); do
   b=$(sed -n 's/.*"state_hash": "\([0-9a-f]*\)".*/\1/p' "$WORK/local/$m/summary.json")
   [ -n "$a" ] && [ "$a" = "$b" ] || fail "$m: hash $a from Slurm, $b locally"
 done
-echo "slurm_cluster: job $job, 4 tasks on a real slurmd, gathered; hashes as a local sweep"
+# Slurm's warning before a time limit, sent by hand (USR1 to the batch shell): the task
+# checkpoints, asks to be requeued, waits out Slurm's requeue delay (about 3 minutes),
+# resumes and finishes with the hash of an uninterrupted run
+cat > "$WORK/r.toml" <<TOML
+preset = "table1-paper"
+threads = 1
+set = ["pack.rows=4", "pack.bottom_row=40", "backstop.step_m=0.002", "backstop.foot_radius_m=76", "output.checkpoint_every_s=0.5"]
+[vary]
+"material.mu" = [0.5]
+TOML
+R="$WORK/requeue"
+"$DECM" sweep "$WORK/r.toml" --out "$R" --slurm --cpus 1 > "$WORK/r.log" 2>&1 || fail "--slurm: $(cat "$WORK/r.log")"
+rjob=$(sed -n 's/^Submitted batch job \([0-9]*\).*/\1/p' "$WORK/r.log")
+m=$(cat "$R/members.txt")
+for _ in $(seq 1 60); do [ -f "$R/$m/snapshot.bin" ] && break; sleep 0.5; done
+sleep 1
+scancel --signal=USR1 --batch "${rjob}_0" || fail "scancel --signal=USR1"
+for _ in $(seq 1 300); do [ -z "$(squeue -h -j "$rjob" 2> /dev/null)" ] && break; sleep 1; done
+[ -z "$(squeue -h -j "$rjob")" ] || fail "the requeued task did not finish in 5 minutes: $(squeue)"
+grep -q "resuming" "$R"/slurm-"${rjob}"_0.out || fail "the task did not resume: $(cat "$R"/slurm-*.out)"
+"$DECM" sweep "$WORK/r.toml" --out "$WORK/rlocal" > /dev/null 2>&1 || fail "local run"
+a=$(sed -n 's/.*"state_hash": "\([0-9a-f]*\)".*/\1/p' "$R/$m/summary.json")
+b=$(sed -n 's/.*"state_hash": "\([0-9a-f]*\)".*/\1/p' "$WORK/rlocal/$m/summary.json")
+[ -n "$a" ] && [ "$a" = "$b" ] || fail "requeued: hash $a, uninterrupted $b"
+echo "slurm_cluster: job $job, 4 tasks on a real slurmd, gathered, hashes as a local sweep; job $rjob warned, requeued, resumed, the same hash"
+
