@@ -43,8 +43,12 @@ Args& Args::positional(const std::string& name, const std::string& help, bool re
   auto p = std::make_unique<Pos>();
   const bool many = name.size() > 3 && name.ends_with("...");
   p->name = many ? name.substr(0, name.size() - 3) : name;
-  CLI::Option* o = app_.add_option(p->name, p->values, help)->type_name("");
-  o->expected(many ? -1 : 1);
+  p->many = many;
+  // a single positional bound to a string, not a vector: CLI11 (2.1) hands a vector
+  // every word left, so a second positional never got its word
+  CLI::Option* o = many ? app_.add_option(p->name, p->values, help)->expected(-1)
+                        : app_.add_option(p->name, p->one, help);
+  o->type_name("");
   if (required) o->required();
   pos_.push_back(std::move(p));
   return *this;
@@ -120,15 +124,16 @@ std::vector<std::string> Args::all(const std::string& name) const {
 
 std::string Args::pos(std::size_t k) const {
   for (const auto& p : pos_) {
-    if (k < p->values.size()) return p->values[k];
-    k -= p->values.size();
+    const std::size_t n = p->many ? p->values.size() : (app_.count(p->name) > 0 ? 1 : 0);
+    if (k < n) return p->many ? p->values[k] : p->one;
+    k -= n;
   }
   return {};
 }
 
 std::size_t Args::npos() const {
   std::size_t n = 0;
-  for (const auto& p : pos_) n += p->values.size();
+  for (const auto& p : pos_) n += p->many ? p->values.size() : (app_.count(p->name) > 0 ? 1 : 0);
   return n;
 }
 

@@ -48,7 +48,9 @@ class Args {
   };
   struct Pos {
     std::string name;
-    std::vector<std::string> values;
+    bool many = false;                // NAME...: every value left
+    std::string one;                  // a single positional: CLI11 fills it with one word
+    std::vector<std::string> values;  // NAME...
   };
   std::string command_, synopsis_;
   CLI::App app_;

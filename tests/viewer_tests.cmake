@@ -23,4 +23,10 @@ if(TARGET decm_viewer AND XVFB_RUN)
   add_test(NAME "viewer: window under Xvfb, screenshot shows discs and UI"
            COMMAND sh -c "rm -f '${_shot}' && ${XVFB_RUN} -a -s '-screen 0 1280x800x24' $<TARGET_FILE:decm> view classroom-weak-base --run-steps 200 --screenshot '${_shot}' --quit && $<TARGET_FILE:decm_viewer_screenshot_check> '${_shot}' 1280 800")
   set_tests_properties("viewer: window under Xvfb, screenshot shows discs and UI" PROPERTIES TIMEOUT 600)
+  # the README's classroom command: two presets (the second positional was once taken
+  # for a second value of the first), at UI scale 1.5
+  set(_shot2 ${CMAKE_CURRENT_BINARY_DIR}/viewer_xvfb_two.png)
+  add_test(NAME "viewer: the README's two wedges at UI scale 1.5 under Xvfb"
+           COMMAND sh -c "rm -f '${_shot2}' && ${XVFB_RUN} -a -s '-screen 0 1280x800x24' $<TARGET_FILE:decm> view classroom-weak-base classroom-strong-base --ui-scale 1.5 --run-steps 200 --screenshot '${_shot2}' --quit && $<TARGET_FILE:decm_viewer_screenshot_check> '${_shot2}' 1280 800")
+  set_tests_properties("viewer: the README's two wedges at UI scale 1.5 under Xvfb" PROPERTIES TIMEOUT 600)
 endif()
