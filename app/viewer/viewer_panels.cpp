@@ -102,13 +102,24 @@ void Viewer::side_panel(float width) {
   ImGui::End();
 }
 
+namespace {
+// Puts the next button on this line if it fits there, else on the next: a row of
+// buttons wraps at any UI scale instead of running off the panel's edge.
+void same_line_if_fits(const char* next_label) {
+  const ImGuiStyle& st = ImGui::GetStyle();
+  const float w = ImGui::CalcTextSize(next_label).x + 2 * st.FramePadding.x;
+  const float right = ImGui::GetWindowPos().x + ImGui::GetWindowContentRegionMax().x;
+  if (ImGui::GetItemRectMax().x + st.ItemSpacing.x + w <= right) ImGui::SameLine();
+}
+}  // namespace
+
 void Viewer::run_controls() {
   // status: paused/running, UI frame rate
   if (ImGui::Button(paused_ ? "Run  (space)" : "Pause (space)")) {
     paused_ = !paused_;
     for (auto& r : runs_) r.engine->set_paused(paused_);
   }
-  ImGui::SameLine();
+  same_line_if_fits("Step (n)");
   if (ImGui::Button("Step (n)")) {
     paused_ = true;
     for (auto& r : runs_) {
@@ -116,13 +127,13 @@ void Viewer::run_controls() {
       else r.engine->single_step(1);
     }
   }
-  ImGui::SameLine();
+  same_line_if_fits("Reset (r)");
   if (ImGui::Button("Reset (r)"))
     for (auto& r : runs_) r.engine->reset();
-  ImGui::SameLine();
+  same_line_if_fits("Fit (f)");
   if (ImGui::Button("Fit (f)"))
     for (auto& r : runs_) r.auto_fit = true;
-  ImGui::SameLine();
+  same_line_if_fits("Help (h)");
   if (ImGui::Button("Help (h)")) help_ = !help_;
 
   if (ImGui::Checkbox("full speed", &full_speed_) ||
