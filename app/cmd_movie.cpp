@@ -55,37 +55,14 @@ Frame between(const Frame& a, const Frame& b, double t) {
   return f;
 }
 
-// Where the wedge is in frame f, and the camera box around it whose width over height is
-// `aspect`: from the backstop leftwards over the columns that stand above the initial
-// surface, gaps of up to three pack heights allowed (pop-ups ahead of the wedge, as
-// render::frame_box takes the wedge), with h0 of margin ahead and half of it behind; at
-// least as wide as makes the wedge's top fill 4/5 of the height.
+// The camera box around the wedge in frame f (render::wedge_extent) whose width over
+// height is `aspect`: h0 of margin ahead of the toe and half of it behind the backstop,
+// at least as wide as makes the wedge's top fill 4/5 of the height.
 render::WorldBox wedge_camera(const Frame& f, double aspect) {
-  double r_mean = 0;
-  for (float r : f.r) r_mean += r;
-  r_mean = f.size() ? r_mean / double(f.size()) : 1;
-  const double h0 = f.height0_m > 0 ? f.height0_m : 1, bin = 2 * r_mean, bx = f.backstop_x_m;
-  const auto nb = static_cast<std::size_t>(std::max(1.0, std::ceil(bx / bin)));
-  std::vector<double> col(nb, 0.0);
-  double top = h0;
-  for (std::size_t k = 0; k < f.size(); ++k) {
-    if (!(f.x[k] >= 0) || f.x[k] >= bx) continue;
-    const auto c = std::min(nb - 1, static_cast<std::size_t>(f.x[k] / bin));
-    col[c] = std::max(col[c], double(f.y[k] + f.r[k]));
-    top = std::max(top, double(f.y[k] + f.r[k]));
-  }
-  double toe = bx, last_high = bx;
-  for (std::size_t c = nb; c-- > 0;) {
-    const double xc = (double(c) + 0.5) * bin;
-    if (col[c] > h0 + 2 * r_mean) {
-      toe = xc;
-      last_high = xc;
-    } else if (last_high - xc > 3 * h0) {
-      break;
-    }
-  }
-  const double y1 = top + 2 * r_mean, x1 = bx + 0.5 * h0;
-  const double width = std::max(x1 - (toe - h0), aspect * y1 / 0.8);
+  const render::WedgeExtent e = render::wedge_extent(f);
+  const double h0 = e.h0 > 0 ? e.h0 : 1;
+  const double y1 = std::max(e.top, h0) + 2 * e.r_mean, x1 = e.backstop_x + 0.5 * h0;
+  const double width = std::max(x1 - (e.toe_x - h0), aspect * y1 / 0.8);
   return {x1 - width, x1, 0.0, std::max(y1, width / aspect)};
 }
 

@@ -238,49 +238,66 @@ std::vector<double> surface(const Frame& f, double xmin, double bin, std::size_t
 }
 }  // namespace
 
-WorldBox frame_box(const Frame& f, bool wedge_only) {
+namespace {
+// The model's extent in x (elements and walls, the base left out), its surface in 2R
+// columns, and the wedge's toe in it.
+struct Extent {
+  double xmin = 0, xmax = 0, top = 0, h0 = 0, rmean = 1, bx = 0, toe = 0;
+};
+Extent extent_of(const Frame& f) {
+  Extent e;
   const std::size_t n = f.size();
-  double rmean = 0, xmin = 0, xmax = std::max(f.length0_m, f.backstop_x_m + f.convergence_m);
+  double rmean = 0;
+  e.xmax = std::max(f.length0_m, f.backstop_x_m + f.convergence_m);
   for (std::size_t i = 0; i < n; ++i) {
     rmean += f.r[i];
-    xmin = std::min(xmin, double(f.x[i] - f.r[i]));
-    xmax = std::max(xmax, double(f.x[i] + f.r[i]));
+    e.xmin = std::min(e.xmin, double(f.x[i] - f.r[i]));
+    e.xmax = std::max(e.xmax, double(f.x[i] + f.r[i]));
   }
-  rmean = n ? rmean / double(n) : 1;
+  e.rmean = n ? rmean / double(n) : 1;
   for (const auto& w : drawn_walls(f)) {
     if (w.kind == WallKind::Base) continue;  // the base may be drawn long
-    xmin = std::min<double>(xmin, std::min(w.x0, w.x1));
-    xmax = std::max<double>(xmax, std::max(w.x0, w.x1));
+    e.xmin = std::min<double>(e.xmin, std::min(w.x0, w.x1));
+    e.xmax = std::max<double>(e.xmax, std::max(w.x0, w.x1));
   }
-  const double bin = 2 * rmean;
-  const auto nb = static_cast<std::size_t>(std::max(1.0, std::ceil((xmax - xmin) / bin)));
-  const auto col = surface(f, xmin, bin, nb);
-  double top = 0;
-  for (double t : col) top = std::max(top, t);
-  const double h0 = f.height0_m > 0 ? f.height0_m : top;
-  WorldBox b{xmin, xmax, 0.0, std::max(top, h0) + 2 * rmean};
-  if (!wedge_only || n == 0) return b;
-
+  const double bin = 2 * e.rmean;
+  const auto nb = static_cast<std::size_t>(std::max(1.0, std::ceil((e.xmax - e.xmin) / bin)));
+  const auto col = surface(f, e.xmin, bin, nb);
+  for (double t : col) e.top = std::max(e.top, t);
+  e.h0 = f.height0_m > 0 ? f.height0_m : e.top;
   // The wedge: from the backstop leftwards over the columns that stand above the initial
   // surface, gaps shorter than 3 pack heights allowed (pop-ups ahead of the wedge).
-  const double bx = f.backstop_x_m > 0 ? f.backstop_x_m : xmax;
-  const double threshold = h0 + 2 * rmean;
-  double toe = bx;
-  double last_high = bx;
+  e.bx = f.backstop_x_m > 0 ? f.backstop_x_m : e.xmax;
+  const double threshold = e.h0 + 2 * e.rmean;
+  e.toe = e.bx;
+  double last_high = e.bx;
   for (std::size_t k = nb; k-- > 0;) {
-    const double xc = xmin + (double(k) + 0.5) * bin;
-    if (xc > bx) continue;
+    const double xc = e.xmin + (double(k) + 0.5) * bin;
+    if (xc > e.bx) continue;
     if (col[k] > threshold) {
-      toe = xc;
+      e.toe = xc;
       last_high = xc;
-    } else if (last_high - xc > 3 * h0) {
+    } else if (last_high - xc > 3 * e.h0) {
       break;
     }
   }
-  const double span = std::max(bx - toe, 10 * h0);
-  b.x0 = std::max(xmin, bx - span - 1.5 * h0);
-  b.x1 = std::min(xmax, bx + 0.12 * span);
+  return e;
+}
+}  // namespace
+
+WorldBox frame_box(const Frame& f, bool wedge_only) {
+  const Extent e = extent_of(f);
+  WorldBox b{e.xmin, e.xmax, 0.0, std::max(e.top, e.h0) + 2 * e.rmean};
+  if (!wedge_only || f.size() == 0) return b;
+  const double span = std::max(e.bx - e.toe, 10 * e.h0);
+  b.x0 = std::max(e.xmin, e.bx - span - 1.5 * e.h0);
+  b.x1 = std::min(e.xmax, e.bx + 0.12 * span);
   return b;
+}
+
+WedgeExtent wedge_extent(const Frame& f) {
+  const Extent e = extent_of(f);
+  return {e.toe, e.bx, e.top, e.h0, e.rmean};
 }
 
 View view_for_box(const WorldBox& b, int width_px, int height_px, float ui_scale) {

@@ -48,6 +48,14 @@ struct WorldBox {
   void unite(const WorldBox& b);
 };
 WorldBox frame_box(const Frame& f, bool wedge_only);
+// Where the wedge is, as frame_box finds it [m]: its toe (from the backstop leftwards
+// over the columns that stand above the initial surface, gaps shorter than 3 pack
+// heights allowed: pop-ups ahead of the wedge count), the backstop, the highest surface,
+// the initial height and the elements' mean radius.
+struct WedgeExtent {
+  double toe_x = 0, backstop_x = 0, top = 0, h0 = 0, r_mean = 1;
+};
+WedgeExtent wedge_extent(const Frame& f);
 // Fits box into a viewport, keeping room for the title (top) and the bars (bottom); the
 // box sits on the bottom of the free area so the base lines up across panels.
 View view_for_box(const WorldBox& b, int width_px, int height_px, float ui_scale = 1);
