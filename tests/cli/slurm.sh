@@ -61,8 +61,8 @@ grep -q "gathering" "$WORK/g.log" || fail "no gathering: $(cat "$WORK/g.log")"
 # the same members, the same results as one local sweep would give (resume is bitwise)
 "$DECM" sweep "$WORK/s.toml" --out "$WORK/local" > /dev/null 2>&1 || fail "local sweep"
 for m in $(cat "$D/members.txt"); do
-  a=$(sed -n 's/.*"state_hash": "\([0-9a-f]*\)".*/\1/p' "$D/$m/summary.json")
-  b=$(sed -n 's/.*"state_hash": "\([0-9a-f]*\)".*/\1/p' "$WORK/local/$m/summary.json")
+  a=$(json_field "$D/$m/summary.json" state_hash)
+  b=$(json_field "$WORK/local/$m/summary.json" state_hash)
   [ -n "$a" ] && [ "$a" = "$b" ] || fail "$m: hash $a on the array, $b locally"
 done
 out=$("$DECM" sweep "$WORK/s.toml" --out "$D" --time 1:00 2>&1); [ $? -eq 2 ] || fail "--time without --slurm: $out"

@@ -84,8 +84,8 @@ grep -q "gathering" "$WORK/g.log" || fail "no gathering: $(cat "$WORK/g.log")"
 [ "$(grep -c ',stopped,3000,' "$D/sweep.csv")" -eq 4 ] || fail "sweep.csv: $(cat "$D/sweep.csv") $(cat "$D"/slurm-*.out)"
 "$DECM" sweep "$WORK/s.toml" --out "$WORK/local" > /dev/null 2>&1 || fail "local sweep"
 for m in $(cat "$D/members.txt"); do
-  a=$(sed -n 's/.*"state_hash": "\([0-9a-f]*\)".*/\1/p' "$D/$m/summary.json")
-  b=$(sed -n 's/.*"state_hash": "\([0-9a-f]*\)".*/\1/p' "$WORK/local/$m/summary.json")
+  a=$(json_field "$D/$m/summary.json" state_hash)
+  b=$(json_field "$WORK/local/$m/summary.json" state_hash)
   [ -n "$a" ] && [ "$a" = "$b" ] || fail "$m: hash $a from Slurm, $b locally"
 done
 # Slurm's warning before a time limit, sent by hand (USR1 to the batch shell): the task
@@ -109,8 +109,8 @@ for _ in $(seq 1 300); do [ -z "$(squeue -h -j "$rjob" 2> /dev/null)" ] && break
 [ -z "$(squeue -h -j "$rjob")" ] || fail "the requeued task did not finish in 5 minutes: $(squeue)"
 grep -q "resuming" "$R"/slurm-"${rjob}"_0.out || fail "the task did not resume: $(cat "$R"/slurm-*.out)"
 "$DECM" sweep "$WORK/r.toml" --out "$WORK/rlocal" > /dev/null 2>&1 || fail "local run"
-a=$(sed -n 's/.*"state_hash": "\([0-9a-f]*\)".*/\1/p' "$R/$m/summary.json")
-b=$(sed -n 's/.*"state_hash": "\([0-9a-f]*\)".*/\1/p' "$WORK/rlocal/$m/summary.json")
+a=$(json_field "$R/$m/summary.json" state_hash)
+b=$(json_field "$WORK/rlocal/$m/summary.json" state_hash)
 [ -n "$a" ] && [ "$a" = "$b" ] || fail "requeued: hash $a, uninterrupted $b"
 echo "slurm_cluster: job $job, 4 tasks on a real slurmd, gathered, hashes as a local sweep; job $rjob warned, requeued, resumed, the same hash"
 
