@@ -244,6 +244,7 @@ int cmd_sweep(int argc, char** argv) {
     const int threads =
         a.has("threads") ? static_cast<int>(a.get_int("threads")) : static_cast<int>(t["threads"].value_or<std::int64_t>(1));
     const long long steps = t["steps"].value_or<std::int64_t>(-1);
+    if (a.has("threads") && threads < 1) throw UsageError("decm sweep: --threads must be >= 1");
     if (jobs < 1 || threads < 1) throw ConfigError(file, 0, "jobs", "jobs and threads must be >= 1");
     std::vector<std::string> fixed;
     if (const auto* arr = t["set"].as_array())
